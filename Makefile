@@ -1,0 +1,54 @@
+# Vicinity: the two commands are `make run` and `make test` (see README.md).
+# Every target installs missing Debian packages first (deps/apt-packages.txt, via deps/install.sh).
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := build
+
+BUILD    ?= build
+JOBS     ?= $(shell nproc)
+RELEASE  := $(BUILD)/release
+ASAN     := $(BUILD)/asan
+VICINITY := $(RELEASE)/bin/vicinity
+DEMO     := $(BUILD)/demo/fireball.ply
+# Built with AddressSanitizer + UBSan: the suites that feed untrusted input to the loaders.
+ASAN_TESTS := src/scene/scene_tests src/base/base_tests
+
+.PHONY: deps build run test test-unit test-asan test-integration bench clean
+
+deps:
+	@deps/install.sh
+
+build: deps
+	@cmake -S server -B $(RELEASE) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+	@cmake --build $(RELEASE) -j $(JOBS)
+
+# The most complete thing the project does so far: generate the demo scene and describe it.
+# (Once the server lands, this starts it on the demo scene and prints the URL.)
+run: build
+	@mkdir -p $(dir $(DEMO))
+	@[ -f $(DEMO) ] || $(VICINITY) gen fireball -n 200000 -o $(DEMO)
+	@$(VICINITY) info $(DEMO)
+
+test: test-unit test-asan test-integration
+	@echo "make test: all suites passed"
+
+test-unit: build
+	@cd $(RELEASE) && ctest --output-on-failure -j $(JOBS)
+
+test-asan: deps
+	@cmake -S server -B $(ASAN) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DVICINITY_SANITIZE=address,undefined -DVICINITY_BENCH=OFF >/dev/null
+	@cmake --build $(ASAN) -j $(JOBS) --target $(notdir $(ASAN_TESTS))
+	@for t in $(ASAN_TESTS); do \
+	  echo "== $$t (address,undefined)"; \
+	  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 $(ASAN)/$$t --gtest_brief=1; \
+	done
+
+test-integration: build
+	@VICINITY_BIN=$(abspath $(VICINITY)) python3 -m pytest -q tests/integration
+
+bench: build
+	@server/bench/run_bench.sh $(RELEASE) $(BUILD)/bench
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,55 @@
+# Vicinity server: one library per stage of the data's path (see docs/ARCHITECTURE.md).
+# Layering is expressed only through target_link_libraries:
+#   base -> math -> scene -> (trace, textures) -> (bake, render, edges) -> codec -> jobs -> net -> app
+cmake_minimum_required(VERSION 3.25)
+project(vicinity LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VICINITY_TESTS "Build the unit tests" ON)
+option(VICINITY_BENCH "Build the benchmarks" ON)
+set(VICINITY_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+
+# Warnings and flags every target of ours uses (pbrt-v4 style: one INTERFACE target).
+add_library(vicinity_flags INTERFACE)
+target_compile_options(vicinity_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Werror -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual
+  -Wcast-align -Wnull-dereference -Wimplicit-fallthrough
+  # GCC 12 reports false -Wrestrict positives inside std::string at -O3 (GCC bug 105329).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+if(VICINITY_SANITIZE)
+  target_compile_options(vicinity_flags INTERFACE -fsanitize=${VICINITY_SANITIZE} -fno-omit-frame-pointer
+                                                  -fno-sanitize-recover=all)
+  target_link_options(vicinity_flags INTERFACE -fsanitize=${VICINITY_SANITIZE})
+endif()
+
+if(VICINITY_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# vicinity_add_test(NAME SOURCES... LIBS ...): a GoogleTest executable registered with ctest.
+function(vicinity_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main vicinity_flags)
+  target_compile_definitions(${name} PRIVATE
+    VICINITY_TESTDATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/testdata"
+    VICINITY_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../../shared/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(src/base)
+add_subdirectory(src/math)
+add_subdirectory(src/scene)
+add_subdirectory(src/app)
+if(VICINITY_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,4 @@
+# Benchmarks (`make bench`), never run as tests: they report figures for docs/BENCHMARKS.md.
+add_executable(bench_load bench_load.cpp)
+target_link_libraries(bench_load PRIVATE vicinity_scene vicinity_flags)
+set_target_properties(bench_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

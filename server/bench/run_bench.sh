@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# make bench: the figures docs/BENCHMARKS.md records. Usage: run_bench.sh BUILD_DIR DATA_DIR
+# Generates its inputs with `vicinity gen` (deterministic seeds), then runs each benchmark in a
+# fresh process so peak-memory figures belong to one load.
+set -euo pipefail
+build=$1
+data=$2
+bin=$build/bin
+mkdir -p "$data"
+
+echo "# make bench on $(hostname), $(nproc) cores, $(date -u +%Y-%m-%dT%H:%MZ)"
+echo "# cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
+
+echo "## load: 1M particles (vicinity gen random -n 1000000 --seed 1), page cache warm, best of 3"
+for f in random-1m.ply random-1m.csv; do
+  [ -f "$data/$f" ] || "$bin/vicinity" gen random -n 1000000 --seed 1 -o "$data/$f" >/dev/null
+  cat "$data/$f" >/dev/null  # warm the page cache: this measures parsing, not the disk
+  "$bin/bench_load" "$data/$f" --repeat 3
+done
+echo "## load: 1M particles with 4 varying attributes and per-particle radii (MPM-like columns)"
+if [ ! -f "$data/mpm-1m.ply" ]; then
+  "$bin/vicinity" gen fireball -n 1000000 --seed 1 -o "$data/fireball-1m.csv" >/dev/null
+  # Vary the radius and add two more columns, so every column is stored (the worst case for memory).
+  awk -F, 'NR == 1 {print $0 ",J,material"; next}
+           {srand(NR); $4 = $4 * (0.5 + rand()); print $1 "," $2 "," $3 "," $4 "," $5 "," $6 "," rand() "," (NR % 3)}' \
+    OFS=, "$data/fireball-1m.csv" > "$data/mpm-1m.csv.tmp" && mv "$data/mpm-1m.csv.tmp" "$data/mpm-1m.csv"
+  "$bin/vicinity" info "$data/mpm-1m.csv" >/dev/null
+fi
+for f in mpm-1m.csv; do
+  cat "$data/$f" >/dev/null
+  "$bin/bench_load" "$data/$f" --repeat 3
+done

@@ -1,0 +1,35 @@
+#include "app/LoadArgs.h"
+
+namespace vicinity {
+
+const std::vector<OptionSpec>& load_option_specs() {
+  static const std::vector<OptionSpec> specs = {
+      {"format", true, "csv | ply | lammps | xyz (default: from the file name)"},
+      {"radius", true, "radius of every particle (overrides the file; default: file, else estimated)"},
+      {"timestep", true, "LAMMPS: load the block whose ITEM: TIMESTEP is this (default: the first)"},
+      {"drop-invalid", false, "drop and count particles with NaN/Inf position or bad radius instead of failing"},
+      {"max-particles", true, "refuse files with more particles than this"},
+  };
+  return specs;
+}
+
+LoadOptions load_options_from(const Args& args) {
+  LoadOptions options;
+  if (const auto f = args.value("format")) {
+    const auto format = format_from_name(*f);
+    if (!format) throw UsageError("--format must be csv, ply, lammps or xyz, got '" + *f + "'");
+    options.format = *format;
+  }
+  options.radius = args.number("radius");
+  if (options.radius && !(*options.radius > 0)) throw UsageError("--radius must be positive");
+  options.timestep = args.integer("timestep");
+  options.drop_invalid = args.flag("drop-invalid");
+  if (const auto m = args.integer("max-particles")) {
+    if (*m < 1 || static_cast<std::uint64_t>(*m) > kMaxParticleLimit)
+      throw UsageError("--max-particles must be between 1 and " + std::to_string(kMaxParticleLimit));
+    options.max_particles = static_cast<std::uint64_t>(*m);
+  }
+  return options;
+}
+
+}  // namespace vicinity

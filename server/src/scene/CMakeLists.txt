@@ -1,0 +1,33 @@
+# scene: the Scene (SoA particles relative to a double origin), its loaders (csv, ply, lammps,
+# xyz), writers, generators and statistics. The first stage of the data's path.
+add_library(vicinity_scene STATIC
+  ColumnNames.cpp
+  CsvLoader.cpp
+  ElementRadii.cpp
+  FileReader.cpp
+  Generators.cpp
+  LammpsLoader.cpp
+  Loader.cpp
+  PlyLoader.cpp
+  RadiusEstimate.cpp
+  Scene.cpp
+  SceneBuilder.cpp
+  SceneStats.cpp
+  SceneWriter.cpp
+  XyzLoader.cpp)
+target_link_libraries(vicinity_scene PUBLIC vicinity_base vicinity_math)
+
+if(VICINITY_TESTS)
+  vicinity_add_test(scene_tests
+    SOURCES
+      CsvLoader_test.cpp
+      Generators_test.cpp
+      LammpsLoader_test.cpp
+      LoaderRobustness_test.cpp
+      PlyLoader_test.cpp
+      RadiusEstimate_test.cpp
+      SceneBuilder_test.cpp
+      SharedData_test.cpp
+      XyzLoader_test.cpp
+    LIBS vicinity_scene)
+endif()

@@ -1,0 +1,16 @@
+// Van der Waals radii by chemical element, for formats that name elements but give no radius
+// (XYZ). Values in Angstrom: Bondi (1964) where it has one, completed for the main-group elements
+// by Mantina et al. (2009), the tables molecular viewers (Jmol, VMD, PyMOL) build on. Elements
+// without a published van der Waals radius in those tables (most transition metals) are absent:
+// the loader then asks for --radius rather than guess.
+#pragma once
+
+#include <optional>
+#include <string_view>
+
+namespace vicinity {
+
+// `element` is a symbol ("C", "cl", "Cl") or an atomic number ("6").
+std::optional<double> van_der_waals_radius(std::string_view element);
+
+}  // namespace vicinity

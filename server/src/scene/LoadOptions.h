@@ -1,0 +1,28 @@
+// LoadOptions: what a user can tell a loader (the CLI's --format, --radius, --timestep, ...).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace vicinity {
+
+enum class Format { Auto, Csv, Ply, Lammps, Xyz };
+
+// Particle ids are 32-bit source indices, so no scene can hold more than this.
+inline constexpr std::uint64_t kMaxParticleLimit = 0xFFFFFFFFull;
+
+struct LoadOptions {
+  Format format = Format::Auto;
+  std::optional<double> radius;           // overrides radii in the file, and the estimate
+  std::optional<std::int64_t> timestep;   // LAMMPS: the ITEM: TIMESTEP value to load
+  bool drop_invalid = false;              // drop (and count) records with NaN/Inf/<=0 instead of failing
+  std::uint64_t max_particles = kMaxParticleLimit;
+};
+
+// "csv", "ply", "lammps", "xyz" (case-insensitive); nullopt for anything else.
+std::optional<Format> format_from_name(std::string_view name);
+std::string_view format_name(Format format);
+
+}  // namespace vicinity

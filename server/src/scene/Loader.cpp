@@ -1,0 +1,63 @@
+#include "scene/Loader.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "base/InputError.h"
+#include "scene/Fields.h"
+#include "scene/FormatLoaders.h"
+
+namespace vicinity {
+
+std::optional<Format> format_from_name(std::string_view name) {
+  if (iequals(name, "csv")) return Format::Csv;
+  if (iequals(name, "ply")) return Format::Ply;
+  if (iequals(name, "lammps") || iequals(name, "lammpstrj") || iequals(name, "dump")) return Format::Lammps;
+  if (iequals(name, "xyz") || iequals(name, "extxyz")) return Format::Xyz;
+  return std::nullopt;
+}
+
+std::string_view format_name(Format format) {
+  switch (format) {
+    case Format::Auto: return "auto";
+    case Format::Csv: return "csv";
+    case Format::Ply: return "ply";
+    case Format::Lammps: return "lammps";
+    case Format::Xyz: return "xyz";
+  }
+  return "?";
+}
+
+Format detect_format(const std::string& path) {
+  const std::filesystem::path p(path);
+  std::string ext = p.extension().string();
+  if (!ext.empty()) ext.erase(0, 1);
+  if (iequals(ext, "txt")) return Format::Csv;
+  if (auto f = format_from_name(ext)) return *f;
+  if (p.filename().string().rfind("dump.", 0) == 0) return Format::Lammps;
+  std::ifstream in(path, std::ios::binary);
+  char head[6] = {};
+  in.read(head, sizeof head);
+  const std::string_view start(head, static_cast<std::size_t>(in.gcount()));
+  if (start.substr(0, 4) == "ply\n" || start.substr(0, 5) == "ply\r\n") return Format::Ply;
+  if (start.substr(0, 5) == "ITEM:") return Format::Lammps;
+  throw InputError(path + ": cannot tell the format from the name; use --format csv|ply|lammps|xyz");
+}
+
+Scene load_scene(const std::string& path, const LoadOptions& options) {
+  if (options.radius && !(std::isfinite(*options.radius) && *options.radius > 0))
+    throw InputError("--radius must be a positive number");
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
+  const Format format = options.format == Format::Auto ? detect_format(path) : options.format;
+  switch (format) {
+    case Format::Csv: return load_csv(path, options);
+    case Format::Ply: return load_ply(path, options);
+    case Format::Lammps: return load_lammps_dump(path, options);
+    case Format::Xyz: return load_xyz(path, options);
+    case Format::Auto: break;
+  }
+  throw InputError(path + ": unknown format");
+}
+
+}  // namespace vicinity

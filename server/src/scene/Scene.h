@@ -1,0 +1,81 @@
+// Scene: the particles of one data set, immutable after load.
+//
+// Structure of arrays: x, y, z as float32 *relative to a double-precision origin* (the centre of
+// the bounds), so a data set at 1e6 + 0.001 keeps the relative precision of one near zero; a
+// radius per particle or one global radius; any number of named float32 attributes. Particle ids
+// are the index of the record in the source file; they are stored only when records were dropped.
+// Crops and other subsets are index lists over a Scene, never copies of its data.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "math/Bounds3.h"
+#include "math/Vec3.h"
+
+namespace vicinity {
+
+struct Attribute {
+  std::string name;
+  std::vector<float> values;
+};
+
+// The plain data a Scene is made of. Filled by SceneBuilder (loaders, generators).
+struct SceneData {
+  std::string source;                   // file name or generator description
+  std::string format;                   // e.g. "ply (binary_little_endian)"
+  Vec3d origin;                         // absolute position that x/y/z are relative to
+  std::vector<float> x, y, z;           // positions relative to origin
+  std::vector<float> radii;             // empty: every particle has global_radius
+  float global_radius = 0.f;
+  std::vector<Attribute> attributes;    // each with one value per particle
+  std::vector<std::uint32_t> source_ids;  // empty: id == index
+  Bounds3d bounds;                      // of the spheres (centre +- radius), absolute
+  std::vector<std::string> notes;       // what loading decided: estimates, dropped records, ...
+};
+
+class Scene {
+ public:
+  explicit Scene(SceneData data);  // CHECKs that the arrays agree in size
+  Scene(Scene&&) = default;
+  Scene& operator=(Scene&&) = default;
+  Scene(const Scene&) = delete;  // scenes are large: share them, do not copy them
+  Scene& operator=(const Scene&) = delete;
+
+  std::size_t size() const { return data_.x.size(); }
+  const std::string& source() const { return data_.source; }
+  const std::string& format() const { return data_.format; }
+  const std::vector<std::string>& notes() const { return data_.notes; }
+
+  const Vec3d& origin() const { return data_.origin; }
+  std::span<const float> x() const { return data_.x; }
+  std::span<const float> y() const { return data_.y; }
+  std::span<const float> z() const { return data_.z; }
+  Vec3f local_position(std::size_t i) const { return {data_.x[i], data_.y[i], data_.z[i]}; }
+  Vec3d position(std::size_t i) const { return data_.origin + Vec3d(local_position(i)); }
+
+  bool has_per_particle_radius() const { return !data_.radii.empty(); }
+  float radius(std::size_t i) const { return data_.radii.empty() ? data_.global_radius : data_.radii[i]; }
+  std::span<const float> radii() const { return data_.radii; }  // empty if global
+  float global_radius() const { return data_.global_radius; }
+
+  const std::vector<Attribute>& attributes() const { return data_.attributes; }
+  const Attribute* find_attribute(std::string_view name) const;
+
+  std::uint32_t source_id(std::size_t i) const {
+    return data_.source_ids.empty() ? static_cast<std::uint32_t>(i) : data_.source_ids[i];
+  }
+  const Bounds3d& bounds() const { return data_.bounds; }
+  Bounds3f local_bounds() const;  // bounds relative to origin
+
+  // Bytes held by the particle arrays (what a user pays in memory for this scene).
+  std::size_t memory_bytes() const;
+
+ private:
+  SceneData data_;
+};
+
+}  // namespace vicinity
