@@ -10,11 +10,18 @@
 namespace vicinity {
 namespace {
 
-std::filesystem::path temp_dir() {
-  auto dir = std::filesystem::temp_directory_path() / ("vicinity-atomic-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+// A directory of its own per test, removed afterwards.
+class AtomicFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("vicinity-atomic-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+};
 
 std::string read_all(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -27,9 +34,8 @@ size_t files_in(const std::filesystem::path& dir) {
   return static_cast<size_t>(std::distance(std::filesystem::directory_iterator(dir), {}));
 }
 
-TEST(AtomicFile, CommitReplacesOldContentWhole) {
-  const auto dir = temp_dir() / "commit";
-  std::filesystem::create_directories(dir);
+TEST_F(AtomicFileTest, CommitReplacesOldContentWhole) {
+  const auto& dir = dir_;
   const auto target = dir / "out.txt";
   { std::ofstream(target) << "old"; }
   {
@@ -43,9 +49,8 @@ TEST(AtomicFile, CommitReplacesOldContentWhole) {
   EXPECT_EQ(files_in(dir), 1u);  // no temporary left behind
 }
 
-TEST(AtomicFile, AbandonedWriteLeavesNoTraceAndKeepsOldFile) {
-  const auto dir = temp_dir() / "abandon";
-  std::filesystem::create_directories(dir);
+TEST_F(AtomicFileTest, AbandonedWriteLeavesNoTraceAndKeepsOldFile) {
+  const auto& dir = dir_;
   const auto target = dir / "out.txt";
   { std::ofstream(target) << "old"; }
   {

@@ -13,17 +13,68 @@
 #include <string_view>
 
 #include "base/InputError.h"
+#include "scene/Loader.h"
 
 namespace vicinity::testing {
 
-// A fresh path in a per-process temp directory; the file holds `content` (binary-safe).
+// The per-process directory the helpers below write into, removed when the tests exit.
+inline const std::filesystem::path& temp_dir() {
+  struct Dir {
+    std::filesystem::path path =
+        std::filesystem::temp_directory_path() / ("vicinity-scene-tests-" + std::to_string(::getpid()));
+    Dir() { std::filesystem::create_directories(path); }
+    ~Dir() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  };
+  static const Dir dir;
+  return dir.path;
+}
+
+// A fresh path in temp_dir() whose file holds `content` (binary-safe).
 inline std::string write_temp_file(std::string_view name, std::string_view content) {
   static std::atomic<int> counter{0};
-  const auto dir = std::filesystem::temp_directory_path() / ("vicinity-scene-tests-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto path = dir / (std::to_string(counter++) + "-" + std::string(name));
+  const auto path = temp_dir() / (std::to_string(counter++) + "-" + std::string(name));
   std::ofstream(path, std::ios::binary).write(content.data(), static_cast<std::streamsize>(content.size()));
   return path.string();
+}
+
+// A file with its own name in its own directory, removed with the object: for tests whose
+// messages must show a predictable path.
+class TempFile {
+ public:
+  TempFile(const std::string& filename, const std::string& content) {
+    static std::atomic<int> counter{0};
+    dir_ = temp_dir() / ("file-" + std::to_string(counter++));
+    std::filesystem::create_directories(dir_);
+    path_ = (dir_ / filename).string();
+    std::ofstream(path_, std::ios::binary) << content;
+  }
+  ~TempFile() {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir_, ignored);
+  }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::filesystem::path dir_;
+  std::string path_;
+};
+
+inline std::string testdata(const std::string& name) { return std::string(VICINITY_TESTDATA_DIR) + "/" + name; }
+
+// what() of the InputError that loading `path` must throw.
+inline std::string load_error(const std::string& path, const LoadOptions& options = {}) {
+  try {
+    (void)load_scene(path, options);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << path << " loaded without an InputError";
+  return {};
 }
 
 inline std::string temp_path(std::string_view name) { return write_temp_file(name, ""); }

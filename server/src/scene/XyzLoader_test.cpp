@@ -12,6 +12,7 @@
 
 #include "base/InputError.h"
 #include "scene/Loader.h"
+#include "scene/TestFiles.h"
 
 namespace vicinity {
 namespace {
@@ -20,43 +21,9 @@ namespace {
 constexpr double kPosTol = 1e-5;
 constexpr double kRadiusTol = 1e-6;
 
-std::string testdata(const std::string& name) { return std::string(VICINITY_TESTDATA_DIR) + "/" + name; }
-
-// A file written by the test into its own fresh directory, removed with it.
-class TempFile {
- public:
-  TempFile(const std::string& filename, const std::string& content) {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() /
-           ("vicinity_xyz_test_" + std::string(info->name()) + "_" + std::to_string(std::random_device{}()));
-    std::filesystem::create_directories(dir_);
-    path_ = (dir_ / filename).string();
-    std::ofstream out(path_, std::ios::binary);
-    out << content;
-  }
-  ~TempFile() {
-    std::error_code ec;
-    std::filesystem::remove_all(dir_, ec);
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  const std::string& path() const { return path_; }
-
- private:
-  std::filesystem::path dir_;
-  std::string path_;
-};
-
-// what() of the InputError that loading `path` must throw.
-std::string load_error(const std::string& path, const LoadOptions& options = {}) {
-  try {
-    (void)load_scene(path, options);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << path << " loaded without an InputError";
-  return {};
-}
+using testing::load_error;
+using testing::TempFile;
+using testing::testdata;
 
 void expect_position(const Scene& scene, std::size_t i, double x, double y, double z) {
   const Vec3d p = scene.position(i);
