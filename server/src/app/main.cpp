@@ -16,6 +16,7 @@ constexpr const char* kUsage =
     "commands:\n"
     "  gen KIND -n N -o FILE   write a synthetic scene (cylinder, fireball, random, sphere, pair, overlap)\n"
     "  info FILE               describe a particle file (csv, ply, lammps dump, xyz)\n"
+    "  render FILE -o IMAGE    ray trace one frame to .png or .exr (with depth)\n"
     "run 'vicinity COMMAND --help' for a command's options\n";
 
 }  // namespace
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   try {
     if (command == "gen") return vicinity::run_gen(argc, argv);
     if (command == "info") return vicinity::run_info(argc, argv);
+    if (command == "render") return vicinity::run_render(argc, argv);
     std::fprintf(stderr, "vicinity: unknown command '%s'\n%s", argv[1], kUsage);
     return 2;
   } catch (const vicinity::HelpRequest& help) {
@@ -42,6 +44,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "vicinity %s: out of memory\n", argv[1]);
+    return 1;
+  } catch (const std::exception& e) {  // library failures (Embree, OpenEXR) that are not the input's fault
+    std::fprintf(stderr, "vicinity %s: internal error: %s\n", argv[1], e.what());
     return 1;
   }
 }

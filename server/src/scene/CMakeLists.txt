@@ -2,6 +2,7 @@
 # xyz), writers, generators and statistics. The first stage of the data's path.
 add_library(vicinity_scene STATIC
   ColumnNames.cpp
+  Crop.cpp
   CsvLoader.cpp
   ElementRadii.cpp
   FileReader.cpp
@@ -21,6 +22,7 @@ if(VICINITY_TESTS)
   vicinity_add_test(scene_tests
     SOURCES
       CsvLoader_test.cpp
+      Crop_test.cpp
       Generators_test.cpp
       LammpsLoader_test.cpp
       LoaderRobustness_test.cpp

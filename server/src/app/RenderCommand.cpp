@@ -1,0 +1,220 @@
+// vicinity render SCENE -o out.png|out.exr: one frame from the command line, with the camera,
+// shading, crop and edge options the server's sessions will have. PNG gets the edge overlay
+// composited; EXR holds linear R, G, B (edges composited too), Z (the depth buffer) and, with
+// edges on, the overlay's coverage as channel "edge".
+#include <tbb/task_arena.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "app/Args.h"
+#include "app/Commands.h"
+#include "app/LoadArgs.h"
+#include "base/InputError.h"
+#include "imageio/ImageIO.h"
+#include "render/Renderer.h"
+#include "scene/Fields.h"
+#include "scene/Loader.h"
+
+namespace vicinity {
+
+namespace {
+
+std::vector<OptionSpec> render_options() {
+  std::vector<OptionSpec> specs = load_option_specs();
+  const std::vector<OptionSpec> own = {
+      {"o", true, "output image, .png or .exr (required)"},
+      {"size", true, "WxH in pixels (default 1280x720)"},
+      {"eye", true, "camera position X,Y,Z (default: a view of the whole scene)"},
+      {"look-at", true, "point the camera looks at (default: the scene's centre)"},
+      {"up", true, "camera up vector (default 0,0,1)"},
+      {"fov", true, "vertical field of view in degrees (default 40)"},
+      {"ortho", true, "orthographic camera with this view height, instead of a pinhole"},
+      {"threads", true, "worker threads (default: all cores)"},
+      {"attribute", true, "colour by this attribute"},
+      {"colormap", true, "viridis (default), magma, inferno, plasma, cividis, coolwarm, grey"},
+      {"range", true, "LO,HI of the colour map (default: the attribute's finite range)"},
+      {"log", false, "logarithmic colour scale"},
+      {"nan-colour", true, "R,G,B in [0,1] for NaN values (default magenta)"},
+      {"below-colour", true, "R,G,B for values below the range (default: the map's first colour)"},
+      {"above-colour", true, "R,G,B for values above the range (default: the map's last colour)"},
+      {"colour", true, "R,G,B of every particle when no attribute is chosen"},
+      {"light", true, "direction towards the light X,Y,Z (default: from the camera's upper left)"},
+      {"phong", false, "add a Phong highlight"},
+      {"shadows", false, "hard shadows from the light"},
+      {"ambient", true, "ambient term (default 0.3)"},
+      {"background", true, "R,G,B background (default 1,1,1)"},
+      {"supersample", true, "K: KxK jittered samples per pixel (default 1)"},
+      {"reduce", true, "render at 1/2 or 1/4 resolution (2 or 4)"},
+      {"seed", true, "jitter seed (default 0)"},
+      {"crop-box", true, "X0,Y0,Z0,X1,Y1,Z1: keep particles whose centre is inside"},
+      {"crop-attribute", true, "NAME:LO:HI: keep particles with LO <= NAME <= HI"},
+      {"edges", false, "silhouette edges"},
+      {"edge-threshold", true, "depth discontinuity for an edge, in mean particle radii (default 1)"},
+      {"edge-graded", false, "edge intensity grows with the discontinuity"},
+      {"edge-kernel", true, "3 (default) or 5"},
+  };
+  specs.insert(specs.end(), own.begin(), own.end());
+  return specs;
+}
+
+Vec3f colour_arg(const Args& args, const char* name, Vec3f fallback) {
+  const auto v = args.vector(name);
+  if (!v) return fallback;
+  if (v->x < 0 || v->x > 1 || v->y < 0 || v->y > 1 || v->z < 0 || v->z > 1)
+    throw UsageError(std::string("--") + name + " takes R,G,B values in [0, 1]");
+  return Vec3f(*v);
+}
+
+std::vector<double> numbers_arg(const std::string& name, const std::string& text, std::size_t count, char delimiter = ',') {
+  std::vector<std::string_view> parts;
+  split_fields(text, delimiter, parts);
+  std::vector<double> out(parts.size());
+  bool ok = parts.size() == count;
+  for (std::size_t i = 0; ok && i < parts.size(); ++i) ok = parse_number(parts[i], out[i]) && std::isfinite(out[i]);
+  if (!ok) throw UsageError("--" + name + " needs " + std::to_string(count) + " numbers separated by '" + delimiter + "', got '" + text + "'");
+  return out;
+}
+
+Crop crop_from(const Args& args) {
+  Crop crop;
+  if (const auto box = args.value("crop-box")) {
+    const auto v = numbers_arg("crop-box", *box, 6);
+    crop.box = Bounds3d({v[0], v[1], v[2]}, {v[3], v[4], v[5]});
+  }
+  if (const auto range = args.value("crop-attribute")) {
+    const std::size_t first = range->find(':'), last = range->rfind(':');
+    if (first == std::string::npos || first == last) throw UsageError("--crop-attribute needs NAME:LO:HI, got '" + *range + "'");
+    const auto v = numbers_arg("crop-attribute", range->substr(first + 1), 2, ':');
+    crop.attribute = AttributeRange{range->substr(0, first), static_cast<float>(v[0]), static_cast<float>(v[1])};
+  }
+  return crop;
+}
+
+RenderSettings settings_from(const Args& args) {
+  RenderSettings s;
+  if (const auto size = args.value("size")) {
+    const std::size_t x = size->find('x');
+    std::int64_t w = 0, h = 0;
+    if (x == std::string::npos || !parse_integer(size->substr(0, x), w) || !parse_integer(size->substr(x + 1), h))
+      throw UsageError("--size needs WxH, e.g. 1280x720, got '" + *size + "'");
+    s.width = static_cast<int>(std::clamp<std::int64_t>(w, -1, 1 << 20));
+    s.height = static_cast<int>(std::clamp<std::int64_t>(h, -1, 1 << 20));
+  }
+  if (const auto k = args.integer("supersample")) s.supersample = static_cast<int>(std::clamp<std::int64_t>(*k, -1, 99));
+  if (const auto r = args.integer("reduce")) s.reduce = static_cast<int>(std::clamp<std::int64_t>(*r, -1, 99));
+  if (const auto seed = args.integer("seed")) s.seed = static_cast<std::uint64_t>(*seed);
+  ShadingSettings& sh = s.shading;
+  sh.attribute = args.value("attribute");
+  if (const auto name = args.value("colormap")) {
+    const auto kind = colormap_from_name(*name);
+    if (!kind) throw UsageError("unknown --colormap '" + *name + "'; choose one of " + std::string(kColorMapNames));
+    sh.mapping.kind = *kind;
+  }
+  if (const auto range = args.value("range")) {
+    const auto v = numbers_arg("range", *range, 2);
+    sh.mapping.lo = static_cast<float>(v[0]);
+    sh.mapping.hi = static_cast<float>(v[1]);
+    sh.auto_range = false;
+  }
+  sh.mapping.log_scale = args.flag("log");
+  sh.mapping.nan_srgb = colour_arg(args, "nan-colour", sh.mapping.nan_srgb);
+  if (args.value("below-colour")) sh.mapping.below_srgb = colour_arg(args, "below-colour", {});
+  if (args.value("above-colour")) sh.mapping.above_srgb = colour_arg(args, "above-colour", {});
+  sh.particle_srgb = colour_arg(args, "colour", sh.particle_srgb);
+  sh.light_direction = args.vector("light");
+  sh.phong = args.flag("phong");
+  sh.shadows = args.flag("shadows");
+  if (const auto a = args.number("ambient")) sh.ambient = static_cast<float>(*a);
+  sh.background_srgb = colour_arg(args, "background", sh.background_srgb);
+  s.edges.enabled = args.flag("edges");
+  s.edges.threshold = 1.0f;
+  if (const auto t = args.number("edge-threshold")) s.edges.threshold = static_cast<float>(*t);
+  s.edges.graded = args.flag("edge-graded");
+  if (const auto k = args.integer("edge-kernel")) s.edges.kernel = static_cast<int>(std::clamp<std::int64_t>(*k, -1, 99));
+  return s;
+}
+
+CameraParams camera_from(const Args& args, const Scene& scene, const RenderSettings& s) {
+  const double aspect = static_cast<double>(s.width) / std::max(1, s.height);
+  CameraParams c = CameraParams::framing(scene.bounds(), aspect, args.number("fov").value_or(40.0));
+  const auto eye = args.vector("eye");
+  const auto look_at = args.vector("look-at");
+  if (look_at) c.look_at = *look_at;
+  if (eye) c.eye = *eye;
+  else if (look_at) c.eye = *look_at + (c.eye - scene.bounds().centre());  // keep the framing distance
+  if (const auto up = args.vector("up")) c.up = *up;
+  if (const auto ortho = args.number("ortho")) c.ortho_height = *ortho;
+  return c;
+}
+
+// Edge coverage over the colour: the overlay a client composites, done here for still images.
+void composite_edges(Frame& frame) {
+  if (frame.edges.empty()) return;
+  for (std::size_t p = 0; p < frame.edges.size(); ++p) {
+    const int keep = 255 - frame.edges[p];
+    for (int c = 0; c < 3; ++c) {
+      std::uint8_t& v = frame.rgb[3 * p + static_cast<std::size_t>(c)];
+      v = static_cast<std::uint8_t>((v * keep + 127) / 255);
+      if (!frame.linear_rgb.empty()) frame.linear_rgb[3 * p + static_cast<std::size_t>(c)] *= static_cast<float>(keep) / 255.f;
+    }
+  }
+}
+
+void write_image(const std::string& path, const Frame& frame) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".png") return write_png(path, frame.width, frame.height, frame.rgb);
+  const std::size_t n = static_cast<std::size_t>(frame.width) * frame.height;
+  std::vector<float> r(n), g(n), b(n), edge;
+  for (std::size_t p = 0; p < n; ++p) r[p] = frame.linear_rgb[3 * p], g[p] = frame.linear_rgb[3 * p + 1], b[p] = frame.linear_rgb[3 * p + 2];
+  std::vector<ExrChannel> channels = {{"R", r}, {"G", g}, {"B", b}, {"Z", frame.depth}};
+  if (!frame.edges.empty()) {
+    edge.resize(n);
+    for (std::size_t p = 0; p < n; ++p) edge[p] = frame.edges[p] / 255.f;
+    channels.push_back({"edge", edge});
+  }
+  write_exr(path, frame.width, frame.height, channels);
+}
+
+}  // namespace
+
+int run_render(int argc, char** argv) {
+  const std::vector<OptionSpec> specs = render_options();
+  const Args args("render", specs, argc, argv, 2);
+  if (args.positionals().size() != 1) throw UsageError("usage: vicinity render SCENE -o out.png|out.exr [options]\n" + Args::help_text(specs));
+  const auto out = args.value("o");
+  const std::string ext = out ? std::filesystem::path(*out).extension().string() : "";
+  if (!out || (ext != ".png" && ext != ".exr")) throw UsageError("vicinity render needs -o FILE.png or -o FILE.exr");
+  RenderSettings settings = settings_from(args);
+  settings.keep_linear = ext == ".exr";
+  const Crop crop = crop_from(args);
+  const int threads = static_cast<int>(args.integer("threads").value_or(tbb::task_arena::automatic));
+  if (threads != tbb::task_arena::automatic && (threads < 1 || threads > 4096)) throw UsageError("--threads must be 1..4096");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const Scene scene = load_scene(args.positionals()[0], load_options_from(args));
+  const double load_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const CameraParams camera = camera_from(args, scene, settings);
+  EmbreeDevice device;
+  tbb::task_arena arena(threads);
+  Frame frame;
+  double build_ms = 0;
+  std::size_t selected = 0;
+  arena.execute([&] {
+    const SphereBvh bvh(device, scene, select(scene, crop));
+    build_ms = bvh.stats().build_ms;
+    selected = bvh.size();
+    Renderer renderer;
+    frame = renderer.render(bvh, camera, settings);
+  });
+  composite_edges(frame);
+  write_image(*out, frame);
+  const FrameTimings& t = frame.timings;
+  std::printf("%dx%d, %zu of %zu particles: load %.1f ms, BVH %.1f ms, trace %.1f ms, shade %.1f ms, edges %.1f ms -> %s\n",
+              frame.width, frame.height, selected, scene.size(), load_ms, build_ms, t.trace_ms, t.shade_ms, t.edges_ms,
+              out->c_str());
+  return 0;
+}
+
+}  // namespace vicinity

@@ -1,0 +1,10 @@
+# render: camera, colour maps, shading, the tiled two-pass renderer and its Frame.
+find_package(TBB REQUIRED)
+add_library(vicinity_render STATIC Camera.cpp ColorMap.cpp ColorMapTables.cpp Renderer.cpp)
+target_link_libraries(vicinity_render PUBLIC vicinity_trace vicinity_edges TBB::tbb)
+
+if(VICINITY_TESTS)
+  vicinity_add_test(render_tests
+    SOURCES ColorMap_test.cpp Camera_test.cpp Renderer_test.cpp RendererRobustness_test.cpp
+    LIBS vicinity_render)
+endif()

@@ -1,0 +1,40 @@
+// What a frame looks like: size, sampling, shading and edges. Plain data; the CLI and (later)
+// each server session fill one.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "edges/Edges.h"
+#include "math/Vec3.h"
+#include "render/ColorMap.h"
+
+namespace vicinity {
+
+struct ShadingSettings {
+  std::optional<std::string> attribute;    // colour by this attribute; none: one colour
+  ColorMapping mapping;                    // map, range, log scale, NaN and out-of-range colours
+  bool auto_range = true;                  // range from the attribute's finite min/max (whole scene)
+  Vec3f particle_srgb{0.72f, 0.76f, 0.86f};  // the one colour when no attribute is chosen
+  std::optional<Vec3d> light_direction;    // towards the light, world frame; none: from the camera's upper left
+  float ambient = 0.3f;                    // constant now; the vicinity-shading bake will modulate it
+  float diffuse = 0.7f;
+  bool phong = false;
+  float specular = 0.35f, shininess = 40.f;
+  bool shadows = false;
+  Vec3f background_srgb{1.f, 1.f, 1.f};
+};
+
+struct RenderSettings {
+  int width = 1280, height = 720;
+  int supersample = 1;     // k: k x k jittered samples per pixel (still frames)
+  int reduce = 1;          // 1, 2 or 4: render at width/reduce x height/reduce (interaction)
+  std::uint64_t seed = 0;  // jitter; the image depends on it, never on the thread count
+  ShadingSettings shading;
+  EdgeSettings edges;
+  bool keep_linear = false;     // fill Frame::linear_rgb
+  bool keep_particles = false;  // fill Frame::particles
+};
+
+}  // namespace vicinity

@@ -1,0 +1,365 @@
+#include "render/Renderer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "base/InputError.h"
+#include "math/Rng.h"
+#include "render/Srgb8.h"
+#include "trace/SphereIntersect.h"
+
+namespace vicinity {
+
+namespace {
+
+constexpr int kTile = 16;  // samples (trace) or pixels (shade) per tile side
+constexpr int kLanes = 16;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Slab test in double; [t0, t1] is the part of the ray (t >= 0) inside the box.
+bool clip_to_box(const Vec3d& o, const Vec3d& d, const Bounds3d& box, double& t0, double& t1) {
+  t0 = 0.0;
+  t1 = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0.0) {
+      if (o[a] < box.lo[a] || o[a] > box.hi[a]) return false;
+      continue;
+    }
+    const double inv = 1.0 / d[a];
+    double ta = (box.lo[a] - o[a]) * inv, tb = (box.hi[a] - o[a]) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// Image position of a sample: pixel centre without supersampling, jittered in its k x k cell with.
+void sample_position(int sx, int sy, int factor, int sample_width, std::uint64_t seed, double& px, double& py) {
+  if (factor == 1) {
+    px = sx + 0.5;
+    py = sy + 0.5;
+    return;
+  }
+  Rng rng(seed, static_cast<std::uint64_t>(sy) * static_cast<std::uint64_t>(sample_width) + static_cast<std::uint64_t>(sx));
+  px = (sx + rng.uniform_double()) / factor;
+  py = (sy + rng.uniform_double()) / factor;
+}
+
+double ulp_of(double v) { return std::nextafter(static_cast<float>(std::abs(v)), kInf) - static_cast<float>(std::abs(v)); }
+
+void validate(const RenderSettings& s) {
+  if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384)
+    throw InputError("render: the image size must be between 1x1 and 16384x16384");
+  if (s.supersample < 1 || s.supersample > 8) throw InputError("render: supersampling must be 1..8");
+  if (s.reduce != 1 && s.reduce != 2 && s.reduce != 4) throw InputError("render: reduced resolution must be 1, 2 or 4");
+  if (s.edges.enabled && s.edges.kernel != 3 && s.edges.kernel != 5) throw InputError("render: the edge kernel must be 3 or 5");
+  if (s.edges.enabled && !(s.edges.threshold >= 0)) throw InputError("render: the edge threshold must be >= 0");
+}
+
+}  // namespace
+
+Frame Renderer::render(const SphereBvh& bvh, const CameraParams& camera_params, const RenderSettings& settings) {
+  validate(settings);
+  const auto t_start = Clock::now();
+  pixel_width_ = std::max(1, settings.width / settings.reduce);
+  pixel_height_ = std::max(1, settings.height / settings.reduce);
+  factor_ = settings.supersample;
+  sample_width_ = pixel_width_ * factor_;
+  sample_height_ = pixel_height_ * factor_;
+  seed_ = settings.seed;
+  mean_radius_ = bvh.mean_radius() > 0 ? bvh.mean_radius() : 1.0;
+  const Camera camera(camera_params, pixel_width_, pixel_height_);
+  const std::size_t samples = static_cast<std::size_t>(sample_width_) * sample_height_;
+  gbuffer_.resize(samples);
+  sample_depth_.resize(samples);
+
+  Frame frame;
+  frame.width = pixel_width_;
+  frame.height = pixel_height_;
+  frame.primary_rays = samples;
+
+  auto t0 = Clock::now();
+  trace(bvh, camera);
+  frame.timings.trace_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  shade(bvh, camera, settings, frame);
+  frame.timings.shade_ms = ms_since(t0);
+
+  if (settings.edges.enabled) {
+    t0 = Clock::now();
+    frame.edges = edges(settings.edges);
+    frame.timings.edges_ms = ms_since(t0);
+  }
+  frame.timings.total_ms = ms_since(t_start);
+  return frame;
+}
+
+void Renderer::trace(const SphereBvh& bvh, const Camera& camera) {
+  const Vec3d shift = bvh.scene().origin();
+  Bounds3d box(Vec3d(bvh.local_bounds().lo), Vec3d(bvh.local_bounds().hi));
+  // Start rays a little outside the box (never inside a sphere), with a margin relative to it.
+  const double margin = 1e-3 * std::max(box.diagonal(), 1e-30);
+  box = Bounds3d(box.lo - Vec3d(margin, margin, margin), box.hi + Vec3d(margin, margin, margin));
+  const bool empty = bvh.size() == 0;
+  const int tiles_x = (sample_width_ + kTile - 1) / kTile, tiles_y = (sample_height_ + kTile - 1) / kTile;
+
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(64) RTCRayHit16 packet;
+    alignas(64) int valid[kLanes];
+    Vec3d origin[kLanes], direction[kLanes];
+    double start[kLanes];
+    std::size_t index[kLanes];
+    for (int tile = range.begin(); tile != range.end(); ++tile) {
+      const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
+      for (int by = y0; by < y0 + kTile; by += 4)
+        for (int bx = x0; bx < x0 + kTile; bx += 4) {
+          bool any = false;
+          for (int lane = 0; lane < kLanes; ++lane) {
+            valid[lane] = 0;
+            const int sx = bx + lane % 4, sy = by + lane / 4;
+            if (sx >= sample_width_ || sy >= sample_height_) continue;
+            const std::size_t i = static_cast<std::size_t>(sy) * sample_width_ + sx;
+            index[lane] = i;
+            gbuffer_[i] = {kInf, kNoParticle, 0, 0, 0, false};
+            sample_depth_[i] = kInf;
+            double px, py, t_in, t_out;
+            sample_position(sx, sy, factor_, sample_width_, seed_, px, py);
+            Vec3d o, d;
+            camera.ray(px, py, shift, o, d);
+            if (empty || !clip_to_box(o, d, box, t_in, t_out)) continue;  // nothing there to hit
+            start[lane] = t_in;
+            origin[lane] = o + d * t_in;  // re-based next to the data: float from here on is enough
+            direction[lane] = d;
+            packet.ray.org_x[lane] = static_cast<float>(origin[lane].x);
+            packet.ray.org_y[lane] = static_cast<float>(origin[lane].y);
+            packet.ray.org_z[lane] = static_cast<float>(origin[lane].z);
+            packet.ray.dir_x[lane] = static_cast<float>(d.x);
+            packet.ray.dir_y[lane] = static_cast<float>(d.y);
+            packet.ray.dir_z[lane] = static_cast<float>(d.z);
+            packet.ray.tnear[lane] = 0.f;
+            packet.ray.tfar[lane] = kInf;
+            packet.ray.time[lane] = 0.f;
+            packet.ray.mask[lane] = 0xFFFFFFFFu;
+            packet.ray.id[lane] = static_cast<unsigned>(lane);
+            packet.ray.flags[lane] = 0;
+            packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+            valid[lane] = -1;
+            any = true;
+          }
+          if (!any) continue;
+          rtcIntersect16(valid, bvh.handle(), &context, &packet);
+          for (int lane = 0; lane < kLanes; ++lane) {
+            if (!valid[lane] || packet.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
+            const std::uint32_t prim = packet.hit.primID[lane];
+            const Vec3d c(bvh.centre(prim));
+            const double r = bvh.radius(prim);
+            const SphereHit h = intersect_sphere(origin[lane], direction[lane], c, r);
+            double t;
+            Vec3d n;
+            bool inside = false;
+            if (h.hit) {
+              t = h.t;
+              n = h.normal;
+              inside = h.from_inside;
+            } else {  // grazing: Embree's float ray touched, the exact one passes by: a silhouette pixel
+              t = packet.ray.tfar[lane];
+              const Vec3d offset = origin[lane] + direction[lane] * t - c;
+              n = length(offset) > 0 ? normalize(offset) : -direction[lane];
+            }
+            if (inside) n = -n;  // the inner wall faces the viewer
+            Sample& s = gbuffer_[index[lane]];
+            s = {static_cast<float>(start[lane] + t), prim, static_cast<float>(n.x), static_cast<float>(n.y),
+                 static_cast<float>(n.z), inside};
+            sample_depth_[index[lane]] = s.t;
+          }
+        }
+    }
+  });
+}
+
+void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSettings& settings, Frame& frame) {
+  const ShadingSettings& sh = settings.shading;
+  const Scene& scene = bvh.scene();
+  const Attribute* attribute = nullptr;
+  ColorMapping mapping = sh.mapping;
+  if (sh.attribute) {
+    attribute = scene.find_attribute(*sh.attribute);
+    if (!attribute) throw InputError("render: no attribute '" + *sh.attribute + "' to colour by");
+    if (sh.auto_range) {
+      float lo = kInf, hi = -kInf;
+      for (float v : attribute->values)
+        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+      if (lo <= hi) mapping.lo = lo, mapping.hi = hi;  // all NaN: keep the given range, every pixel gets the NaN colour
+    }
+  }
+  const ColorLut lut(mapping);
+  const Vec3f uniform_linear{srgb_to_linear(sh.particle_srgb.x), srgb_to_linear(sh.particle_srgb.y),
+                             srgb_to_linear(sh.particle_srgb.z)};
+  const Vec3f background{srgb_to_linear(sh.background_srgb.x), srgb_to_linear(sh.background_srgb.y),
+                         srgb_to_linear(sh.background_srgb.z)};
+  Vec3d light = sh.light_direction ? *sh.light_direction
+                                   : -0.7 * camera.forward() + 0.55 * camera.up() - 0.45 * camera.right();
+  if (!(length(light) > 0) || !is_finite(light)) throw InputError("render: the light direction must be a non-zero vector");
+  light = normalize(light);
+  const Vec3f L(light);
+  static const Srgb8Encoder encoder;
+
+  const std::size_t pixels = static_cast<std::size_t>(pixel_width_) * pixel_height_;
+  frame.rgb.assign(3 * pixels, 0);
+  frame.depth.assign(pixels, kInf);
+  if (settings.keep_linear) frame.linear_rgb.assign(3 * pixels, 0.f);
+  if (settings.keep_particles) frame.particles.assign(pixels, kNoParticle);
+
+  const int k = factor_, per_pixel = k * k;
+  const float inv_samples = 1.f / static_cast<float>(per_pixel);
+  const int tiles_x = (pixel_width_ + kTile - 1) / kTile, tiles_y = (pixel_height_ + kTile - 1) / kTile;
+  // Per thread: which of the tile's samples are lit (shadow rays answer it in packets of 16).
+  tbb::enumerable_thread_specific<std::vector<std::uint8_t>> lit_scratch(
+      [&] { return std::vector<std::uint8_t>(static_cast<std::size_t>(kTile) * kTile * per_pixel); });
+  std::atomic<std::uint64_t> shadow_rays{0};
+
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
+    std::vector<std::uint8_t>& lit = lit_scratch.local();
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    alignas(64) RTCRay16 shadow;
+    alignas(64) int valid[kLanes];
+    int slot_of_lane[kLanes];
+    std::uint64_t rays = 0;
+    for (int tile = range.begin(); tile != range.end(); ++tile) {
+      const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
+      const int x1 = std::min(x0 + kTile, pixel_width_), y1 = std::min(y0 + kTile, pixel_height_);
+      const auto sample_at = [&](int x, int y, int s) -> const Sample& {
+        return gbuffer_[static_cast<std::size_t>(y * k + s / k) * sample_width_ + static_cast<std::size_t>(x * k + s % k)];
+      };
+      const auto slot = [&](int x, int y, int s) {
+        return static_cast<std::size_t>(((y - y0) * kTile + (x - x0)) * per_pixel + s);
+      };
+
+      // Shadow rays for the tile's samples that face the light, 16 at a time.
+      if (sh.shadows) {
+        int lanes = 0;
+        const auto flush = [&] {
+          if (lanes == 0) return;
+          for (int lane = lanes; lane < kLanes; ++lane) valid[lane] = 0;
+          rtcOccluded16(valid, bvh.handle(), &context, &shadow);
+          for (int lane = 0; lane < lanes; ++lane) lit[static_cast<std::size_t>(slot_of_lane[lane])] = shadow.tfar[lane] >= 0.f;
+          rays += static_cast<std::uint64_t>(lanes);
+          lanes = 0;
+        };
+        for (int y = y0; y < y1; ++y)
+          for (int x = x0; x < x1; ++x)
+            for (int s = 0; s < per_pixel; ++s) {
+              const Sample& smp = sample_at(x, y, s);
+              lit[slot(x, y, s)] = 1;
+              if (smp.primitive == kNoParticle || smp.inside) continue;
+              const Vec3f n{smp.nx, smp.ny, smp.nz};
+              if (dot(n, L) <= 0.f) continue;  // self-shadowed: no ray needed
+              // Start on the surface (centre + r n: exact) plus an offset relative to the radius,
+              // never less than the float spacing there.
+              const Vec3d c(bvh.centre(smp.primitive));
+              const double r = bvh.radius(smp.primitive);
+              const Vec3d p = c + Vec3d(n) * r;
+              const double eps = 1e-3 * r + 4.0 * ulp_of(std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}));
+              const Vec3d o = p + Vec3d(n) * eps;
+              shadow.org_x[lanes] = static_cast<float>(o.x);
+              shadow.org_y[lanes] = static_cast<float>(o.y);
+              shadow.org_z[lanes] = static_cast<float>(o.z);
+              shadow.dir_x[lanes] = L.x;
+              shadow.dir_y[lanes] = L.y;
+              shadow.dir_z[lanes] = L.z;
+              shadow.tnear[lanes] = 0.f;
+              shadow.tfar[lanes] = kInf;
+              shadow.time[lanes] = 0.f;
+              shadow.mask[lanes] = 0xFFFFFFFFu;
+              shadow.id[lanes] = static_cast<unsigned>(lanes);
+              shadow.flags[lanes] = 0;
+              valid[lanes] = -1;
+              slot_of_lane[lanes] = static_cast<int>(slot(x, y, s));
+              if (++lanes == kLanes) flush();
+            }
+        flush();
+      }
+
+      for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) {
+          Vec3f sum{0, 0, 0};
+          float nearest = kInf;
+          for (int s = 0; s < per_pixel; ++s) {
+            const Sample& smp = sample_at(x, y, s);
+            if (smp.primitive == kNoParticle) {
+              sum += background;
+              continue;
+            }
+            nearest = std::min(nearest, smp.t);
+            const std::uint32_t particle = bvh.particle(smp.primitive);
+            const Vec3f base = attribute ? lut.lookup(attribute->values[particle]) : uniform_linear;
+            const Vec3f n{smp.nx, smp.ny, smp.nz};
+            const bool lit_here = !sh.shadows || lit[slot(x, y, s)];
+            const float n_dot_l = lit_here ? std::max(0.f, dot(n, L)) : 0.f;
+            // The ambient term: constant until the vicinity-shading bake provides occlusion.
+            Vec3f colour = base * (sh.ambient + sh.diffuse * n_dot_l);
+            if (sh.phong && n_dot_l > 0.f) {
+              double px, py;
+              sample_position(x * k + s % k, y * k + s / k, k, sample_width_, seed_, px, py);
+              Vec3d o, d;
+              camera.ray(px, py, Vec3d(), o, d);
+              const Vec3f h = normalize(L - Vec3f(d));
+              const float spec = sh.specular * std::pow(std::max(0.f, dot(n, h)), sh.shininess);
+              colour += Vec3f(spec, spec, spec);
+            }
+            sum += colour;
+          }
+          const std::size_t p = static_cast<std::size_t>(y) * pixel_width_ + x;
+          const Vec3f c = sum * inv_samples;
+          frame.rgb[3 * p + 0] = encoder.encode(c.x);
+          frame.rgb[3 * p + 1] = encoder.encode(c.y);
+          frame.rgb[3 * p + 2] = encoder.encode(c.z);
+          frame.depth[p] = nearest;
+          if (settings.keep_linear) {
+            frame.linear_rgb[3 * p + 0] = c.x;
+            frame.linear_rgb[3 * p + 1] = c.y;
+            frame.linear_rgb[3 * p + 2] = c.z;
+          }
+          if (settings.keep_particles) {
+            const Sample& first = sample_at(x, y, 0);
+            frame.particles[p] = first.primitive == kNoParticle ? kNoParticle : bvh.particle(first.primitive);
+          }
+        }
+    }
+    shadow_rays += rays;
+  });
+  frame.shadow_rays = shadow_rays.load();
+}
+
+std::vector<std::uint8_t> Renderer::edges(const EdgeSettings& settings) const {
+  const std::size_t pixels = static_cast<std::size_t>(pixel_width_) * pixel_height_;
+  std::vector<std::uint8_t> mask(pixels, 0);
+  if (sample_depth_.empty()) return mask;
+  const float threshold = static_cast<float>(settings.threshold * mean_radius_);
+  if (factor_ == 1) {
+    detect_edges(sample_depth_, sample_width_, sample_height_, threshold, settings.graded, settings.kernel, mask);
+  } else {
+    std::vector<std::uint8_t> fine(sample_depth_.size());
+    detect_edges(sample_depth_, sample_width_, sample_height_, threshold, settings.graded, settings.kernel, fine);
+    downsample_mask(fine, pixel_width_, pixel_height_, factor_, mask);
+  }
+  return mask;
+}
+
+}  // namespace vicinity

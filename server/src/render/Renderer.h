@@ -1,0 +1,56 @@
+// Renderer: ray traces a SphereBvh into a Frame.
+//
+// Two passes over 16x16-sample tiles in parallel (TBB, the caller's arena):
+//   1. trace: primary rays in packets of 16 (4x4 samples) into a G-buffer of (t, primitive,
+//      normal). Each ray is first clipped to the BVH's bounds in double precision and re-based to
+//      start where it enters them, so a far camera costs no float precision; rays that miss the
+//      bounds are never traced. Embree finds the sphere; the hit distance and normal are
+//      recomputed with the robust double-precision test (trace/SphereIntersect.h).
+//   2. shade: colour from the attribute's colour map, Lambert plus optional Phong from one
+//      directional light, optional hard shadows (packets of 16 occlusion rays), the ambient
+//      term, then the k x k samples of a pixel are averaged and encoded to sRGB.
+// Edges run on the G-buffer's depth at sample resolution and are filtered down to pixels.
+//
+// Every random number derives from (settings.seed, sample index) and every pixel is computed
+// independently, so the image is the same bit for bit for any number of threads. The Renderer
+// keeps its G-buffer between frames (no allocation per frame at a steady size).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "render/Camera.h"
+#include "render/Frame.h"
+#include "render/RenderSettings.h"
+#include "trace/SphereBvh.h"
+
+namespace vicinity {
+
+class Renderer {
+ public:
+  // Throws InputError for settings that make no image (size, supersampling, reduce, unknown
+  // attribute).
+  Frame render(const SphereBvh& bvh, const CameraParams& camera, const RenderSettings& settings);
+
+  // The edge overlay for a new threshold from the last frame's cached depth: traces no ray.
+  std::vector<std::uint8_t> edges(const EdgeSettings& edges) const;
+
+ private:
+  struct Sample {
+    float t;
+    std::uint32_t primitive;
+    float nx, ny, nz;  // unit normal facing the viewer, scene frame
+    bool inside;       // the camera is inside this sphere: no shadow ray
+  };
+
+  void trace(const SphereBvh& bvh, const Camera& camera);
+  void shade(const SphereBvh& bvh, const Camera& camera, const RenderSettings& settings, Frame& frame);
+
+  int sample_width_ = 0, sample_height_ = 0, factor_ = 1, pixel_width_ = 0, pixel_height_ = 0;
+  std::uint64_t seed_ = 0;
+  double mean_radius_ = 1;
+  std::vector<Sample> gbuffer_;
+  std::vector<float> sample_depth_;
+};
+
+}  // namespace vicinity

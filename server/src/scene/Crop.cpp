@@ -1,0 +1,51 @@
+#include "scene/Crop.h"
+
+#include <cmath>
+
+#include "base/InputError.h"
+
+namespace vicinity {
+
+bool Crop::operator==(const Crop& other) const {
+  const auto same_box = [](const std::optional<Bounds3d>& a, const std::optional<Bounds3d>& b) {
+    return a.has_value() == b.has_value() && (!a || (a->lo == b->lo && a->hi == b->hi));
+  };
+  const auto same_range = [](const std::optional<AttributeRange>& a, const std::optional<AttributeRange>& b) {
+    return a.has_value() == b.has_value() && (!a || (a->name == b->name && a->lo == b->lo && a->hi == b->hi));
+  };
+  return same_box(box, other.box) && same_range(attribute, other.attribute);
+}
+
+CropSelection select(const Scene& scene, const Crop& crop) {
+  if (crop.empty()) return CropSelection::all(scene.size());
+  const Attribute* attribute = nullptr;
+  if (crop.attribute) {
+    attribute = scene.find_attribute(crop.attribute->name);
+    if (!attribute) {
+      std::string names;
+      for (const Attribute& a : scene.attributes()) names += (names.empty() ? "" : ", ") + a.name;
+      throw InputError("crop: no attribute '" + crop.attribute->name + "' (the scene has: " +
+                       (names.empty() ? "none" : names) + ")");
+    }
+    if (!(crop.attribute->lo <= crop.attribute->hi))
+      throw InputError("crop: attribute range of '" + crop.attribute->name + "' must have lo <= hi");
+  }
+  if (crop.box && (!is_finite(crop.box->lo) || !is_finite(crop.box->hi) || crop.box->empty()))
+    throw InputError("crop: the box must be finite with lo <= hi on every axis");
+
+  // Box test in the scene's local frame, in double, so a crop at 1e6 is as exact as one at 0.
+  const Bounds3d local_box = crop.box ? Bounds3d(crop.box->lo - scene.origin(), crop.box->hi - scene.origin()) : Bounds3d();
+  std::vector<std::uint32_t> indices;
+  for (std::size_t i = 0; i < scene.size(); ++i) {
+    if (crop.box && !local_box.contains(Vec3d(scene.local_position(i)))) continue;
+    if (attribute) {
+      const float v = attribute->values[i];
+      if (!(v >= crop.attribute->lo && v <= crop.attribute->hi)) continue;  // NaN is outside
+    }
+    indices.push_back(static_cast<std::uint32_t>(i));
+  }
+  if (indices.size() == scene.size()) return CropSelection::all(scene.size());
+  return CropSelection::of(std::move(indices));
+}
+
+}  // namespace vicinity

@@ -1,0 +1,51 @@
+// Crop: which particles of a scene take part in rendering and baking: an axis-aligned box (on
+// particle centres, absolute coordinates) and/or an attribute range [lo, hi], combined with AND.
+// select() turns a crop into a CropSelection, a sorted index list over the Scene (never a copy of
+// its data); an empty crop selects everything without storing an index per particle.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "math/Bounds3.h"
+#include "scene/Scene.h"
+
+namespace vicinity {
+
+struct AttributeRange {
+  std::string name;
+  float lo = 0.f, hi = 0.f;  // inclusive; NaN values are never inside
+};
+
+struct Crop {
+  std::optional<Bounds3d> box;
+  std::optional<AttributeRange> attribute;
+  bool empty() const { return !box && !attribute; }
+  bool operator==(const Crop& other) const;
+};
+
+class CropSelection {
+ public:
+  static CropSelection all(std::size_t count) { return CropSelection(count, {}); }
+  static CropSelection of(std::vector<std::uint32_t> indices) {
+    const std::size_t n = indices.size();
+    return CropSelection(n, std::move(indices));
+  }
+  std::size_t size() const { return count_; }
+  bool selects_all() const { return indices_.empty() && count_ > 0; }
+  // The i-th selected particle's index in the Scene.
+  std::uint32_t operator[](std::size_t i) const { return indices_.empty() ? static_cast<std::uint32_t>(i) : indices_[i]; }
+
+ private:
+  CropSelection(std::size_t count, std::vector<std::uint32_t> indices) : count_(count), indices_(std::move(indices)) {}
+  std::size_t count_;
+  std::vector<std::uint32_t> indices_;
+};
+
+// Throws InputError when the attribute does not exist (naming the ones that do) or the range
+// or box is inverted or not finite.
+CropSelection select(const Scene& scene, const Crop& crop);
+
+}  // namespace vicinity

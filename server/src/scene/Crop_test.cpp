@@ -1,0 +1,77 @@
+#include "scene/Crop.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "scene/SceneBuilder.h"
+#include "scene/TestFiles.h"
+
+namespace vicinity {
+namespace {
+
+using testing::expect_input_error;
+
+// A 10-particle row along x at `offset`, attribute "v" = index (particle 7 has NaN).
+Scene row(double offset = 0) {
+  ColumnLayout layout;
+  layout.has_radius = true;
+  layout.attribute_names = {"v"};
+  SceneBuilder b("row", "test", {}, layout);
+  for (int i = 0; i < 10; ++i) {
+    const double p[3] = {offset + i, offset, offset};
+    const float v = i == 7 ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(i);
+    b.add(p, 0.25, &v, RecordRef::line(static_cast<std::uint64_t>(i) + 1));
+  }
+  return std::move(b).finish();
+}
+
+std::vector<std::uint32_t> ids(const CropSelection& s) {
+  std::vector<std::uint32_t> out;
+  for (std::size_t i = 0; i < s.size(); ++i) out.push_back(s[i]);
+  return out;
+}
+
+TEST(Crop, EmptyCropSelectsAllWithoutAnIndexList) {
+  const Scene s = row();
+  const CropSelection all = select(s, {});
+  EXPECT_TRUE(all.selects_all());
+  EXPECT_EQ(all.size(), 10u);
+  EXPECT_EQ(all[9], 9u);
+}
+
+TEST(Crop, BoxAttributeAndBoth) {
+  const Scene s = row();
+  Crop box;
+  box.box = Bounds3d({1.5, -1, -1}, {5.0, 1, 1});
+  EXPECT_EQ(ids(select(s, box)), (std::vector<std::uint32_t>{2, 3, 4, 5}));
+  Crop range;
+  range.attribute = AttributeRange{"v", 4.f, 8.f};
+  EXPECT_EQ(ids(select(s, range)), (std::vector<std::uint32_t>{4, 5, 6, 8}));  // NaN (7) is outside any range
+  Crop both = box;
+  both.attribute = range.attribute;
+  EXPECT_EQ(ids(select(s, both)), (std::vector<std::uint32_t>{4, 5}));
+}
+
+TEST(Crop, BoxFarFromOriginIsExact) {
+  const Scene s = row(1e6);
+  Crop box;
+  box.box = Bounds3d({1e6 + 2.999, 1e6 - 1, 1e6 - 1}, {1e6 + 3.001, 1e6 + 1, 1e6 + 1});
+  EXPECT_EQ(ids(select(s, box)), (std::vector<std::uint32_t>{3}));
+}
+
+TEST(Crop, BadCropsNameTheProblem) {
+  const Scene s = row();
+  Crop unknown;
+  unknown.attribute = AttributeRange{"speed", 0, 1};
+  expect_input_error([&] { select(s, unknown); }, {"no attribute 'speed'", "the scene has: v"});
+  Crop inverted;
+  inverted.attribute = AttributeRange{"v", 3, 1};
+  expect_input_error([&] { select(s, inverted); }, {"lo <= hi"});
+  Crop nan_box;
+  nan_box.box = Bounds3d({0, 0, std::numeric_limits<double>::quiet_NaN()}, {1, 1, 1});
+  expect_input_error([&] { select(s, nan_box); }, {"box must be finite"});
+}
+
+}  // namespace
+}  // namespace vicinity
