@@ -30,3 +30,6 @@ for f in mpm-1m.csv; do
   cat "$data/$f" >/dev/null
   "$bin/bench_load" "$data/$f" --repeat 3
 done
+
+echo "## render: 1280x720 frames, 1 and 2 threads, with the raw Embree rate for the same rays (best of 3)"
+"$bin/bench_render" --repeat 3

@@ -53,7 +53,8 @@ void Camera::ray(double px, double py, const Vec3d& origin_shift, Vec3d& origin,
     direction = forward_;
   } else {
     origin = params_.eye - origin_shift;
-    direction = normalize(forward_ + right_ * sx + up_ * sy);
+    const Vec3d d = forward_ + right_ * sx + up_ * sy;
+    direction = d * (1.0 / std::sqrt(dot(d, d)));  // one division, not three
   }
 }
 

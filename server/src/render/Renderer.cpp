@@ -10,7 +10,7 @@
 #include <limits>
 
 #include "base/InputError.h"
-#include "math/Rng.h"
+#include "render/PrimaryRays.h"
 #include "render/Srgb8.h"
 #include "trace/SphereIntersect.h"
 
@@ -25,37 +25,6 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-// Slab test in double; [t0, t1] is the part of the ray (t >= 0) inside the box.
-bool clip_to_box(const Vec3d& o, const Vec3d& d, const Bounds3d& box, double& t0, double& t1) {
-  t0 = 0.0;
-  t1 = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    if (d[a] == 0.0) {
-      if (o[a] < box.lo[a] || o[a] > box.hi[a]) return false;
-      continue;
-    }
-    const double inv = 1.0 / d[a];
-    double ta = (box.lo[a] - o[a]) * inv, tb = (box.hi[a] - o[a]) * inv;
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-    if (t0 > t1) return false;
-  }
-  return true;
-}
-
-// Image position of a sample: pixel centre without supersampling, jittered in its k x k cell with.
-void sample_position(int sx, int sy, int factor, int sample_width, std::uint64_t seed, double& px, double& py) {
-  if (factor == 1) {
-    px = sx + 0.5;
-    py = sy + 0.5;
-    return;
-  }
-  Rng rng(seed, static_cast<std::uint64_t>(sy) * static_cast<std::uint64_t>(sample_width) + static_cast<std::uint64_t>(sx));
-  px = (sx + rng.uniform_double()) / factor;
-  py = (sy + rng.uniform_double()) / factor;
-}
-
 double ulp_of(double v) { return std::nextafter(static_cast<float>(std::abs(v)), kInf) - static_cast<float>(std::abs(v)); }
 
 void validate(const RenderSettings& s) {
@@ -68,6 +37,13 @@ void validate(const RenderSettings& s) {
 }
 
 }  // namespace
+
+Vec3d light_direction(const ShadingSettings& shading, const Camera& camera) {
+  const Vec3d light = shading.light_direction ? *shading.light_direction
+                                              : -0.7 * camera.forward() + 0.55 * camera.up() - 0.45 * camera.right();
+  if (!(length(light) > 0) || !is_finite(light)) throw InputError("render: the light direction must be a non-zero vector");
+  return normalize(light);
+}
 
 Frame Renderer::render(const SphereBvh& bvh, const CameraParams& camera_params, const RenderSettings& settings) {
   validate(settings);
@@ -107,12 +83,7 @@ Frame Renderer::render(const SphereBvh& bvh, const CameraParams& camera_params, 
 }
 
 void Renderer::trace(const SphereBvh& bvh, const Camera& camera) {
-  const Vec3d shift = bvh.scene().origin();
-  Bounds3d box(Vec3d(bvh.local_bounds().lo), Vec3d(bvh.local_bounds().hi));
-  // Start rays a little outside the box (never inside a sphere), with a margin relative to it.
-  const double margin = 1e-3 * std::max(box.diagonal(), 1e-30);
-  box = Bounds3d(box.lo - Vec3d(margin, margin, margin), box.hi + Vec3d(margin, margin, margin));
-  const bool empty = bvh.size() == 0;
+  const PrimaryRays rays(camera, bvh, factor_, sample_width_, seed_);
   const int tiles_x = (sample_width_ + kTile - 1) / kTile, tiles_y = (sample_height_ + kTile - 1) / kTile;
 
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
@@ -137,14 +108,8 @@ void Renderer::trace(const SphereBvh& bvh, const Camera& camera) {
             index[lane] = i;
             gbuffer_[i] = {kInf, kNoParticle, 0, 0, 0, false};
             sample_depth_[i] = kInf;
-            double px, py, t_in, t_out;
-            sample_position(sx, sy, factor_, sample_width_, seed_, px, py);
-            Vec3d o, d;
-            camera.ray(px, py, shift, o, d);
-            if (empty || !clip_to_box(o, d, box, t_in, t_out)) continue;  // nothing there to hit
-            start[lane] = t_in;
-            origin[lane] = o + d * t_in;  // re-based next to the data: float from here on is enough
-            direction[lane] = d;
+            if (!rays.ray(sx, sy, origin[lane], direction[lane], start[lane])) continue;  // nothing there to hit
+            const Vec3d& d = direction[lane];
             packet.ray.org_x[lane] = static_cast<float>(origin[lane].x);
             packet.ray.org_y[lane] = static_cast<float>(origin[lane].y);
             packet.ray.org_z[lane] = static_cast<float>(origin[lane].z);
@@ -212,12 +177,9 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
                              srgb_to_linear(sh.particle_srgb.z)};
   const Vec3f background{srgb_to_linear(sh.background_srgb.x), srgb_to_linear(sh.background_srgb.y),
                          srgb_to_linear(sh.background_srgb.z)};
-  Vec3d light = sh.light_direction ? *sh.light_direction
-                                   : -0.7 * camera.forward() + 0.55 * camera.up() - 0.45 * camera.right();
-  if (!(length(light) > 0) || !is_finite(light)) throw InputError("render: the light direction must be a non-zero vector");
-  light = normalize(light);
-  const Vec3f L(light);
+  const Vec3f L(light_direction(sh, camera));
   static const Srgb8Encoder encoder;
+  const PrimaryRays primary(camera, bvh, factor_, sample_width_, seed_);
 
   const std::size_t pixels = static_cast<std::size_t>(pixel_width_) * pixel_height_;
   frame.rgb.assign(3 * pixels, 0);
@@ -316,7 +278,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
             Vec3f colour = base * (sh.ambient + sh.diffuse * n_dot_l);
             if (sh.phong && n_dot_l > 0.f) {
               double px, py;
-              sample_position(x * k + s % k, y * k + s / k, k, sample_width_, seed_, px, py);
+              primary.position(x * k + s % k, y * k + s / k, px, py);
               Vec3d o, d;
               camera.ray(px, py, Vec3d(), o, d);
               const Vec3f h = normalize(L - Vec3f(d));

@@ -26,6 +26,10 @@
 
 namespace vicinity {
 
+// The unit direction towards the light: the settings' own, or from the camera's upper left.
+// Throws InputError for a zero or non-finite direction.
+Vec3d light_direction(const ShadingSettings& shading, const Camera& camera);
+
 class Renderer {
  public:
   // Throws InputError for settings that make no image (size, supersampling, reduce, unknown

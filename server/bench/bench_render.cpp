@@ -1,0 +1,208 @@
+// bench_render: 1280x720 frames of the two scenes (1M random spheres, the ~955k
+// fireball), each configuration on 1 and 2 threads, next to the raw Embree rate for the very same
+// rays measured in the same run: the primary rays from PrimaryRays in the renderer's packets of
+// 16, and for shadows the same occlusion rays from the same hit points. The ratio raw time /
+// render time is what we optimise (target >= 0.7). Prints Markdown rows for docs/BENCHMARKS.md.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "render/PrimaryRays.h"
+#include "render/Renderer.h"
+#include "scene/Generators.h"
+
+namespace vicinity {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+struct RawHit {
+  std::uint32_t prim = RTC_INVALID_GEOMETRY_ID;
+  float t = kInf;
+  Vec3f origin, direction;
+};
+
+// The renderer's primary rays, traced with nothing but Embree: same tiles, same packets.
+double raw_primary(const SphereBvh& bvh, const Camera& camera, int sw, int sh, int factor, std::vector<RawHit>& hits) {
+  const PrimaryRays rays(camera, bvh, factor, sw, 0);
+  hits.assign(static_cast<std::size_t>(sw) * sh, {});
+  const int tiles_x = (sw + 15) / 16, tiles_y = (sh + 15) / 16;
+  const auto t0 = Clock::now();
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(64) RTCRayHit16 packet;
+    alignas(64) int valid[16];
+    std::size_t index[16];
+    for (int tile = range.begin(); tile != range.end(); ++tile) {
+      const int x0 = (tile % tiles_x) * 16, y0 = (tile / tiles_x) * 16;
+      for (int by = y0; by < y0 + 16; by += 4)
+        for (int bx = x0; bx < x0 + 16; bx += 4) {
+          bool any = false;
+          for (int lane = 0; lane < 16; ++lane) {
+            valid[lane] = 0;
+            const int sx = bx + lane % 4, sy = by + lane / 4;
+            if (sx >= sw || sy >= sh) continue;
+            Vec3d o, d;
+            double start;
+            if (!rays.ray(sx, sy, o, d, start)) continue;
+            index[lane] = static_cast<std::size_t>(sy) * sw + sx;
+            packet.ray.org_x[lane] = static_cast<float>(o.x), packet.ray.org_y[lane] = static_cast<float>(o.y);
+            packet.ray.org_z[lane] = static_cast<float>(o.z);
+            packet.ray.dir_x[lane] = static_cast<float>(d.x), packet.ray.dir_y[lane] = static_cast<float>(d.y);
+            packet.ray.dir_z[lane] = static_cast<float>(d.z);
+            packet.ray.tnear[lane] = 0.f, packet.ray.tfar[lane] = kInf, packet.ray.time[lane] = 0.f;
+            packet.ray.mask[lane] = ~0u, packet.ray.id[lane] = 0, packet.ray.flags[lane] = 0;
+            packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+            valid[lane] = -1;
+            any = true;
+          }
+          if (!any) continue;
+          rtcIntersect16(valid, bvh.handle(), &context, &packet);
+          for (int lane = 0; lane < 16; ++lane)
+            if (valid[lane] && packet.hit.geomID[lane] != RTC_INVALID_GEOMETRY_ID)
+              hits[index[lane]] = {packet.hit.primID[lane], packet.ray.tfar[lane],
+                                   {packet.ray.org_x[lane], packet.ray.org_y[lane], packet.ray.org_z[lane]},
+                                   {packet.ray.dir_x[lane], packet.ray.dir_y[lane], packet.ray.dir_z[lane]}};
+        }
+    }
+  });
+  return ms_since(t0);
+}
+
+// The renderer's shadow rays (same origins, same light), 16 per packet, nothing else.
+double raw_shadows(const SphereBvh& bvh, const std::vector<RawHit>& hits, Vec3f light, std::uint64_t& count) {
+  std::atomic<std::uint64_t> total{0};
+  const auto t0 = Clock::now();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, hits.size(), 4096), [&](const tbb::blocked_range<std::size_t>& range) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    alignas(64) RTCRay16 ray;
+    alignas(64) int valid[16];
+    int lanes = 0;
+    std::uint64_t n = 0;
+    const auto flush = [&] {
+      for (int l = lanes; l < 16; ++l) valid[l] = 0;
+      if (lanes) rtcOccluded16(valid, bvh.handle(), &context, &ray);
+      n += static_cast<std::uint64_t>(lanes);
+      lanes = 0;
+    };
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const RawHit& h = hits[i];
+      if (h.prim == RTC_INVALID_GEOMETRY_ID) continue;
+      const Vec3f c = bvh.centre(h.prim);
+      const float r = bvh.radius(h.prim);
+      const Vec3f n3 = normalize(h.origin + h.direction * h.t - c);
+      if (dot(n3, light) <= 0.f) continue;
+      const Vec3f o = c + n3 * (r * 1.001f);
+      ray.org_x[lanes] = o.x, ray.org_y[lanes] = o.y, ray.org_z[lanes] = o.z;
+      ray.dir_x[lanes] = light.x, ray.dir_y[lanes] = light.y, ray.dir_z[lanes] = light.z;
+      ray.tnear[lanes] = 0.f, ray.tfar[lanes] = kInf, ray.time[lanes] = 0.f, ray.mask[lanes] = ~0u;
+      ray.id[lanes] = 0, ray.flags[lanes] = 0;
+      valid[lanes] = -1;
+      if (++lanes == 16) flush();
+    }
+    flush();
+    total += n;
+  });
+  count = total.load();
+  return ms_since(t0);
+}
+
+struct Config {
+  const char* name;
+  bool shadows, edges;
+  int supersample;
+};
+
+template <typename F>
+double best_of(int repeat, F&& f) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < repeat; ++i) best = std::min(best, f());
+  return best;
+}
+
+void bench_scene(const char* label, const Scene& scene, int width, int height, int repeat) {
+  EmbreeDevice device;
+  std::printf("\n### %s: %zu spheres, %dx%d\n\n", label, scene.size(), width, height);
+  std::printf("| threads | frame | render ms (trace / shade / edges) | rays | render Mrays/s | raw Embree ms | raw Mrays/s | raw / render |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (int threads : {1, 2}) {
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      const SphereBvh bvh(device, scene, select(scene, {}));
+      std::fprintf(stderr, "%s, %d thread(s): BVH build %.1f ms, %.1f bytes/sphere (BVH) + %.1f (sphere buffer)\n", label,
+                   threads, bvh.stats().build_ms, static_cast<double>(bvh.stats().bvh_bytes) / scene.size(),
+                   static_cast<double>(bvh.stats().buffer_bytes) / scene.size());
+      std::printf("| %d | BVH build | %.1f ms; %.1f B/sphere BVH + %.1f B/sphere buffer | | | | | |\n", threads,
+                  bvh.stats().build_ms, static_cast<double>(bvh.stats().bvh_bytes) / scene.size(),
+                  static_cast<double>(bvh.stats().buffer_bytes) / scene.size());
+      const CameraParams params = CameraParams::framing(scene.bounds(), static_cast<double>(width) / height);
+      for (const Config& config : {Config{"primary", false, false, 1}, Config{"+ shadows", true, false, 1},
+                                   Config{"+ edges", false, true, 1}, Config{"2x2 supersampled", false, false, 2}}) {
+        RenderSettings s;
+        s.width = width;
+        s.height = height;
+        s.supersample = config.supersample;
+        s.shading.attribute = scene.attributes().front().name;
+        s.shading.shadows = config.shadows;
+        s.edges.enabled = config.edges;
+        Renderer renderer;
+        Frame frame = renderer.render(bvh, params, s);  // warm-up
+        FrameTimings best{1e30, 1e30, 1e30, 1e30};
+        for (int i = 0; i < repeat; ++i) {
+          frame = renderer.render(bvh, params, s);
+          if (frame.timings.total_ms < best.total_ms) best = frame.timings;
+        }
+        const Camera camera(params, width, height);
+        std::vector<RawHit> hits;
+        const int sw = width * config.supersample, sh = height * config.supersample;
+        raw_primary(bvh, camera, sw, sh, config.supersample, hits);  // warm-up
+        std::uint64_t shadow_rays = 0;
+        const double raw_ms = best_of(repeat, [&] {
+          double ms = raw_primary(bvh, camera, sw, sh, config.supersample, hits);
+          if (config.shadows) ms += raw_shadows(bvh, hits, Vec3f(light_direction(s.shading, camera)), shadow_rays);
+          return ms;
+        });
+        const double rays = static_cast<double>(frame.primary_rays + frame.shadow_rays);
+        const double traced_ms = best.trace_ms + best.shade_ms;  // edges are reported on their own
+        std::printf("| %d | %s | %.1f (%.1f / %.1f / %.2f) | %.2fM | %.2f | %.1f | %.2f | %.2f |\n", threads, config.name,
+                    best.total_ms, best.trace_ms, best.shade_ms, best.edges_ms, rays / 1e6, rays / traced_ms / 1e3, raw_ms,
+                    static_cast<double>(frame.primary_rays + shadow_rays) / raw_ms / 1e3, raw_ms / traced_ms);
+        std::fflush(stdout);
+      }
+    });
+  }
+}
+
+}  // namespace
+}  // namespace vicinity
+
+int main(int argc, char** argv) {
+  using namespace vicinity;
+  int width = 1280, height = 720, repeat = 3;
+  std::uint64_t random_n = 1000000, fireball_n = 955464;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::strcmp(argv[i], "--repeat") == 0) repeat = std::max(1, std::atoi(argv[i + 1]));
+    if (std::strcmp(argv[i], "--random") == 0) random_n = std::strtoull(argv[i + 1], nullptr, 10);
+    if (std::strcmp(argv[i], "--fireball") == 0) fireball_n = std::strtoull(argv[i + 1], nullptr, 10);
+  }
+  GeneratorParams random;
+  random.count = random_n;
+  bench_scene("random (gen random -n 1000000)", generate(GeneratorKind::Random, random), width, height, repeat);
+  GeneratorParams fireball;
+  fireball.count = fireball_n;
+  bench_scene("fireball (gen fireball -n 955464)", generate(GeneratorKind::Fireball, fireball), width, height, repeat);
+  return 0;
+}
