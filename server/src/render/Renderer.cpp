@@ -213,6 +213,15 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
         return static_cast<std::size_t>(((y - y0) * kTile + (x - x0)) * per_pixel + s);
       };
 
+      // Neighbouring pixels often show particles far apart in memory (files are rarely sorted in
+      // space): ask for the tile's attribute values up front, so their cache misses overlap.
+      if (attribute)
+        for (int y = y0; y < y1; ++y)
+          for (int x = x0; x < x1; ++x)
+            for (int s = 0; s < per_pixel; ++s)
+              if (const Sample& smp = sample_at(x, y, s); smp.primitive != kNoParticle)
+                __builtin_prefetch(&attribute->values[bvh.particle(smp.primitive)]);
+
       // Shadow rays for the tile's samples that face the light, 16 at a time.
       if (sh.shadows) {
         int lanes = 0;
