@@ -10,8 +10,9 @@ RELEASE  := $(BUILD)/release
 ASAN     := $(BUILD)/asan
 VICINITY := $(RELEASE)/bin/vicinity
 DEMO     := $(BUILD)/demo/fireball.ply
-# Built with AddressSanitizer + UBSan: the suites that feed untrusted input to the loaders.
-ASAN_TESTS := src/scene/scene_tests src/base/base_tests
+# Built with AddressSanitizer + UBSan: the suites that parse untrusted input (loaders, image
+# readers) and the edge filter's hand-vectorised loops.
+ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_tests src/edges/edges_tests
 
 .PHONY: deps build run test test-unit test-asan test-integration bench clean
 
