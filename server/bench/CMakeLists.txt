@@ -6,3 +6,7 @@ set_target_properties(bench_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_B
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE vicinity_render vicinity_flags)
 set_target_properties(bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(bench_bake bench_bake.cpp)
+target_link_libraries(bench_bake PRIVATE vicinity_bake vicinity_flags)
+set_target_properties(bench_bake PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

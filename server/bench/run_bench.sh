@@ -33,3 +33,6 @@ done
 
 echo "## render: 1280x720 frames, 1 and 2 threads, with the raw Embree rate for the same rays (best of 3)"
 "$bin/bench_render" --repeat 3
+
+echo "## bake: error against run time for samples per texel (two-sphere analytic; dense lattice vs S=400)"
+"$bin/bench_bake" --dense 2000

@@ -10,7 +10,9 @@
 
 #include "app/Args.h"
 #include "app/Commands.h"
+#include "app/CropArgs.h"
 #include "app/LoadArgs.h"
+#include "app/TextureArgs.h"
 #include "base/InputError.h"
 #include "imageio/ImageIO.h"
 #include "render/Renderer.h"
@@ -23,7 +25,9 @@ namespace {
 
 std::vector<OptionSpec> render_options() {
   std::vector<OptionSpec> specs = load_option_specs();
+  specs.insert(specs.end(), crop_option_specs().begin(), crop_option_specs().end());
   const std::vector<OptionSpec> own = {
+      {"textures", true, "baked vicinity shading (.exr from vicinity bake) for the ambient term"},
       {"o", true, "output image, .png or .exr (required)"},
       {"size", true, "WxH in pixels (default 1280x720)"},
       {"eye", true, "camera position X,Y,Z (default: a view of the whole scene)"},
@@ -48,8 +52,6 @@ std::vector<OptionSpec> render_options() {
       {"supersample", true, "K: KxK jittered samples per pixel (default 1)"},
       {"reduce", true, "render at 1/2 or 1/4 resolution (2 or 4)"},
       {"seed", true, "jitter seed (default 0)"},
-      {"crop-box", true, "X0,Y0,Z0,X1,Y1,Z1: keep particles whose centre is inside"},
-      {"crop-attribute", true, "NAME:LO:HI: keep particles with LO <= NAME <= HI"},
       {"edges", false, "silhouette edges"},
       {"edge-threshold", true, "depth discontinuity for an edge, in mean particle radii (default 1)"},
       {"edge-graded", false, "edge intensity grows with the discontinuity"},
@@ -65,31 +67,6 @@ Vec3f colour_arg(const Args& args, const char* name, Vec3f fallback) {
   if (v->x < 0 || v->x > 1 || v->y < 0 || v->y > 1 || v->z < 0 || v->z > 1)
     throw UsageError(std::string("--") + name + " takes R,G,B values in [0, 1]");
   return Vec3f(*v);
-}
-
-std::vector<double> numbers_arg(const std::string& name, const std::string& text, std::size_t count, char delimiter = ',') {
-  std::vector<std::string_view> parts;
-  split_fields(text, delimiter, parts);
-  std::vector<double> out(parts.size());
-  bool ok = parts.size() == count;
-  for (std::size_t i = 0; ok && i < parts.size(); ++i) ok = parse_number(parts[i], out[i]) && std::isfinite(out[i]);
-  if (!ok) throw UsageError("--" + name + " needs " + std::to_string(count) + " numbers separated by '" + delimiter + "', got '" + text + "'");
-  return out;
-}
-
-Crop crop_from(const Args& args) {
-  Crop crop;
-  if (const auto box = args.value("crop-box")) {
-    const auto v = numbers_arg("crop-box", *box, 6);
-    crop.box = Bounds3d({v[0], v[1], v[2]}, {v[3], v[4], v[5]});
-  }
-  if (const auto range = args.value("crop-attribute")) {
-    const std::size_t first = range->find(':'), last = range->rfind(':');
-    if (first == std::string::npos || first == last) throw UsageError("--crop-attribute needs NAME:LO:HI, got '" + *range + "'");
-    const auto v = numbers_arg("crop-attribute", range->substr(first + 1), 2, ':');
-    crop.attribute = AttributeRange{range->substr(0, first), static_cast<float>(v[0]), static_cast<float>(v[1])};
-  }
-  return crop;
 }
 
 RenderSettings settings_from(const Args& args) {
@@ -201,10 +178,15 @@ int run_render(int argc, char** argv) {
   Frame frame;
   double build_ms = 0;
   std::size_t selected = 0;
+  TextureSet textures;
   arena.execute([&] {
     const SphereBvh bvh(device, scene, select(scene, crop));
     build_ms = bvh.stats().build_ms;
     selected = bvh.size();
+    if (const auto path = args.value("textures")) {
+      textures = load_textures_for(*path, scene, crop, bvh.size());
+      settings.shading.textures = &textures;
+    }
     Renderer renderer;
     frame = renderer.render(bvh, camera, settings);
   });

@@ -17,6 +17,7 @@ constexpr const char* kUsage =
     "  gen KIND -n N -o FILE   write a synthetic scene (cylinder, fireball, random, sphere, pair, overlap)\n"
     "  info FILE               describe a particle file (csv, ply, lammps dump, xyz)\n"
     "  render FILE -o IMAGE    ray trace one frame to .png or .exr (with depth)\n"
+    "  bake FILE -o TEX.exr    bake vicinity shading (per-particle ambient occlusion) to OpenEXR\n"
     "run 'vicinity COMMAND --help' for a command's options\n";
 
 }  // namespace
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     if (command == "gen") return vicinity::run_gen(argc, argv);
     if (command == "info") return vicinity::run_info(argc, argv);
     if (command == "render") return vicinity::run_render(argc, argv);
+    if (command == "bake") return vicinity::run_bake(argc, argv);
     std::fprintf(stderr, "vicinity: unknown command '%s'\n%s", argv[1], kUsage);
     return 2;
   } catch (const vicinity::HelpRequest& help) {

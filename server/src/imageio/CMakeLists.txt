@@ -2,7 +2,6 @@
 # channels (OpenEXR 3). Both writers are atomic through base's AtomicFile; the libraries stay
 # PRIVATE, so only ImageIO.h (std types only) is seen by the stages that write images.
 find_package(PNG REQUIRED)
-find_package(OpenEXR 3 REQUIRED CONFIG)
 
 add_library(vicinity_imageio STATIC Png.cpp Exr.cpp)
 target_link_libraries(vicinity_imageio PUBLIC vicinity_base PRIVATE PNG::PNG OpenEXR::OpenEXR)

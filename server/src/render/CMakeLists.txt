@@ -1,7 +1,6 @@
 # render: camera, colour maps, shading, the tiled two-pass renderer and its Frame.
-find_package(TBB REQUIRED)
 add_library(vicinity_render STATIC Camera.cpp ColorMap.cpp ColorMapTables.cpp PrimaryRays.cpp Renderer.cpp)
-target_link_libraries(vicinity_render PUBLIC vicinity_trace vicinity_edges TBB::tbb)
+target_link_libraries(vicinity_render PUBLIC vicinity_trace vicinity_edges vicinity_textures TBB::tbb)
 
 if(VICINITY_TESTS)
   vicinity_add_test(render_tests

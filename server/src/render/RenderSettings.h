@@ -9,6 +9,7 @@
 #include "edges/Edges.h"
 #include "math/Vec3.h"
 #include "render/ColorMap.h"
+#include "textures/TextureSet.h"
 
 namespace vicinity {
 
@@ -18,7 +19,8 @@ struct ShadingSettings {
   bool auto_range = true;                  // range from the attribute's finite min/max (whole scene)
   Vec3f particle_srgb{0.72f, 0.76f, 0.86f};  // the one colour when no attribute is chosen
   std::optional<Vec3d> light_direction;    // towards the light, world frame; none: from the camera's upper left
-  float ambient = 0.3f;                    // constant now; the vicinity-shading bake will modulate it
+  float ambient = 0.3f;                    // times the baked vicinity shading when `textures` is set
+  const TextureSet* textures = nullptr;    // baked for the same scene and crop (rows = BVH primitives)
   float diffuse = 0.7f;
   bool phong = false;
   float specular = 0.35f, shininess = 40.f;

@@ -12,6 +12,7 @@
 #include "base/InputError.h"
 #include "render/PrimaryRays.h"
 #include "render/Srgb8.h"
+#include "textures/UvMapping.h"
 #include "trace/SphereIntersect.h"
 
 namespace vicinity {
@@ -172,6 +173,9 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
       if (lo <= hi) mapping.lo = lo, mapping.hi = hi;  // all NaN: keep the given range, every pixel gets the NaN colour
     }
   }
+  if (sh.textures && sh.textures->size() != bvh.size())
+    throw InputError("render: the textures hold " + std::to_string(sh.textures->size()) + " particles, the crop has " +
+                     std::to_string(bvh.size()));
   const ColorLut lut(mapping);
   const Vec3f uniform_linear{srgb_to_linear(sh.particle_srgb.x), srgb_to_linear(sh.particle_srgb.y),
                              srgb_to_linear(sh.particle_srgb.z)};
@@ -283,8 +287,15 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
             const Vec3f n{smp.nx, smp.ny, smp.nz};
             const bool lit_here = !sh.shadows || lit[slot(x, y, s)];
             const float n_dot_l = lit_here ? std::max(0.f, dot(n, L)) : 0.f;
-            // The ambient term: constant until the vicinity-shading bake provides occlusion.
-            Vec3f colour = base * (sh.ambient + sh.diffuse * n_dot_l);
+            // Vicinity shading: the ambient term times the baked visibility at this point of the
+            // sphere (the outward normal's uv; for the inner wall the normal was flipped).
+            float ambient = sh.ambient;
+            if (sh.textures) {
+              const Vec3f outward = smp.inside ? -n : n;
+              const Uv<float> uv = uv_of_direction(outward);
+              ambient *= sh.textures->lookup(smp.primitive, uv.u, uv.v);
+            }
+            Vec3f colour = base * (ambient + sh.diffuse * n_dot_l);
             if (sh.phong && n_dot_l > 0.f) {
               double px, py;
               primary.position(x * k + s % k, y * k + s / k, px, py);

@@ -13,6 +13,7 @@ add_library(vicinity_scene STATIC
   RadiusEstimate.cpp
   Scene.cpp
   SceneBuilder.cpp
+  SceneHash.cpp
   SceneStats.cpp
   SceneWriter.cpp
   XyzLoader.cpp)

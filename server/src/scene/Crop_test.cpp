@@ -1,4 +1,5 @@
 #include "scene/Crop.h"
+#include "scene/SceneHash.h"
 
 #include <gtest/gtest.h>
 
@@ -71,6 +72,28 @@ TEST(Crop, BadCropsNameTheProblem) {
   Crop nan_box;
   nan_box.box = Bounds3d({0, 0, std::numeric_limits<double>::quiet_NaN()}, {1, 1, 1});
   expect_input_error([&] { select(s, nan_box); }, {"box must be finite"});
+}
+
+}  // namespace
+}  // namespace vicinity
+
+namespace vicinity {
+namespace {
+
+TEST(SceneHash, ChangesWithGeometryNotWithAttributes) {
+  const Scene a = row(), b = row();
+  EXPECT_EQ(geometry_hash(a), geometry_hash(b));
+  EXPECT_NE(geometry_hash(a), geometry_hash(row(1.0)));  // moved
+  EXPECT_EQ(hash_hex(0xabcull), "0000000000000abc");
+}
+
+TEST(SceneHash, CropDescriptionsAreCanonical) {
+  Crop c;
+  EXPECT_EQ(describe(c), "all");
+  c.attribute = AttributeRange{"v", 0.5f, 2.f};
+  EXPECT_EQ(describe(c), "attribute v in [0.5, 2]");
+  c.box = Bounds3d({0, 0, 0}, {1, 2, 3});
+  EXPECT_EQ(describe(c), "box 0,0,0..1,2,3; attribute v in [0.5, 2]");
 }
 
 }  // namespace

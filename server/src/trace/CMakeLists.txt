@@ -1,8 +1,8 @@
-# trace: the Embree device, per-crop sphere BVHs, and robust ray/sphere intersection.
-find_package(embree 3.13 REQUIRED)
-add_library(vicinity_trace STATIC EmbreeDevice.cpp SphereBvh.cpp)
+# trace: the Embree device, per-crop sphere BVHs, robust ray/sphere intersection, and the sphere grid
+# for exact point-in-sphere queries.
+add_library(vicinity_trace STATIC EmbreeDevice.cpp SphereBvh.cpp SphereGrid.cpp)
 target_link_libraries(vicinity_trace PUBLIC vicinity_scene embree)
 
 if(VICINITY_TESTS)
-  vicinity_add_test(trace_tests SOURCES SphereIntersect_test.cpp SphereBvh_test.cpp LIBS vicinity_trace)
+  vicinity_add_test(trace_tests SOURCES SphereGrid_test.cpp SphereIntersect_test.cpp SphereBvh_test.cpp LIBS vicinity_trace)
 endif()

@@ -1,0 +1,117 @@
+// bench_bake: error against run time for the bake's samples per texel.
+//   1. Two unit spheres 3 apart: RMSE of every texel in the analytic regime against the exact
+//      cosine-weighted visibility 1 - cos(theta) sin^2(alpha) averaged over the texel.
+//   2. A dense MPM-like block (touching spheres on a cubic lattice): RMSE against a S = 400
+//      reference bake of the same scene.
+// For S in {1, 4, 9, 16, 25, 49, 100, 400}: bake seconds, rays, Mrays/s and RMSE, as Markdown.
+#include <tbb/task_arena.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <numbers>
+#include <vector>
+
+#include "bake/Baker.h"
+#include "scene/Generators.h"
+#include "scene/SceneBuilder.h"
+#include "textures/UvMapping.h"
+
+namespace vicinity {
+namespace {
+
+struct Run {
+  std::vector<float> ao;
+  double seconds = 0;
+  std::uint64_t rays = 0;
+};
+
+Run run_bake(EmbreeDevice& device, const Scene& scene, int samples) {
+  Run run;
+  const SphereBvh bvh(device, scene, select(scene, {}));
+  BakeSettings s;
+  s.samples = samples;
+  BakeProgress progress;
+  const auto t0 = std::chrono::steady_clock::now();
+  const BakeResult result = bake(bvh, s, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t>) {
+    run.ao.insert(run.ao.end(), ao.begin(), ao.end());
+  });
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.rays = result.rays;
+  return run;
+}
+
+double analytic_texel(int i, int j, int res, const Vec3d& occluder) {
+  double sum = 0;
+  const int g = 12;
+  for (int b = 0; b < g; ++b)
+    for (int a = 0; a < g; ++a) {
+      const Vec3d n = direction_of_uv((i + (a + 0.5) / g) / res, (j + (b + 0.5) / g) / res);
+      const Vec3d to = occluder - n;
+      const double d = length(to), alpha = std::asin(1.0 / d), theta = std::acos(dot(n, to) / d);
+      if (theta + alpha <= std::numbers::pi / 2) sum += 1.0 - std::cos(theta) * std::sin(alpha) * std::sin(alpha);
+      else if (theta >= std::numbers::pi / 2 + alpha) sum += 1.0;
+      else return -1;
+    }
+  return sum / (g * g);
+}
+
+}  // namespace
+}  // namespace vicinity
+
+int main(int argc, char** argv) {
+  using namespace vicinity;
+  std::uint64_t dense_n = 2000;
+  for (int i = 1; i + 1 < argc; i += 2)
+    if (std::strcmp(argv[i], "--dense") == 0) dense_n = std::strtoull(argv[i + 1], nullptr, 10);
+  EmbreeDevice device;
+  tbb::task_arena arena;
+  arena.execute([&] {
+    const int samples[] = {1, 4, 9, 16, 25, 49, 100, 400};
+
+    ColumnLayout layout;
+    layout.has_radius = true;
+    SceneBuilder builder("two spheres", "bench", {}, layout);
+    const double a[3] = {0, 0, 0}, b[3] = {0, 0, 3};
+    builder.add(a, 1.0, nullptr, RecordRef::line(1));
+    builder.add(b, 1.0, nullptr, RecordRef::line(2));
+    const Scene pair = std::move(builder).finish();
+    std::vector<double> expected(256);
+    for (int j = 0; j < 16; ++j)
+      for (int i = 0; i < 16; ++i) expected[static_cast<std::size_t>(j * 16 + i)] = analytic_texel(i, j, 16, {0, 0, 3});
+    std::printf("### Two spheres (analytic), 16x16 texels\n\n| S | bake s | rays | Mrays/s | RMSE vs analytic |\n|---|---|---|---|---|\n");
+    for (int s : samples) {
+      const Run r = run_bake(device, pair, s);
+      double sq = 0;
+      int n = 0;
+      for (std::size_t k = 0; k < 256; ++k)
+        if (expected[k] >= 0) sq += (r.ao[k] - expected[k]) * (r.ao[k] - expected[k]), ++n;
+      std::printf("| %d | %.4f | %llu | %.2f | %.5f |\n", s, r.seconds, static_cast<unsigned long long>(r.rays),
+                  static_cast<double>(r.rays) / r.seconds / 1e6, std::sqrt(sq / n));
+      std::fflush(stdout);
+    }
+
+    GeneratorParams p;
+    p.count = dense_n;
+    const Scene dense = generate(GeneratorKind::Cylinder, p);
+    std::printf("\n### Dense MPM-like lattice (gen cylinder -n %llu: %zu touching spheres), 16x16 texels\n\n",
+                static_cast<unsigned long long>(dense_n), dense.size());
+    const Run reference = run_bake(device, dense, 400);
+    std::printf("| S | bake s | rays | Mrays/s | RMSE vs S=400 |\n|---|---|---|---|---|\n");
+    for (int s : samples) {
+      if (s == 400) {
+        std::printf("| 400 (reference) | %.2f | %llu | %.2f | 0 |\n", reference.seconds, static_cast<unsigned long long>(reference.rays),
+                    static_cast<double>(reference.rays) / reference.seconds / 1e6);
+        continue;
+      }
+      const Run r = run_bake(device, dense, s);
+      double sq = 0;
+      for (std::size_t k = 0; k < r.ao.size(); ++k) sq += (r.ao[k] - reference.ao[k]) * (r.ao[k] - reference.ao[k]);
+      std::printf("| %d | %.3f | %llu | %.2f | %.5f |\n", s, r.seconds, static_cast<unsigned long long>(r.rays),
+                  static_cast<double>(r.rays) / r.seconds / 1e6, std::sqrt(sq / static_cast<double>(r.ao.size())));
+      std::fflush(stdout);
+    }
+  });
+  return 0;
+}

@@ -1,0 +1,157 @@
+// vicinity bake SCENE -o textures.exr: bakes vicinity shading for a scene (or a crop of it) and
+// streams the textures to an OpenEXR file that appears only when complete. On a terminal it
+// shows a progress bar with particles, rays/s and the ETA.
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "app/Args.h"
+#include "app/Commands.h"
+#include "app/CropArgs.h"
+#include "app/LoadArgs.h"
+#include "bake/Baker.h"
+#include "scene/Loader.h"
+#include "scene/SceneHash.h"
+#include "textures/TextureFile.h"
+
+namespace vicinity {
+
+namespace {
+
+std::vector<OptionSpec> bake_options() {
+  std::vector<OptionSpec> specs = load_option_specs();
+  specs.insert(specs.end(), crop_option_specs().begin(), crop_option_specs().end());
+  const std::vector<OptionSpec> own = {
+      {"o", true, "output textures, .exr (required)"},
+      {"resolution", true, "texels per side of each particle's texture (default 16)"},
+      {"samples", true, "rays per texel (default 49: a 7x7 jittered pattern)"},
+      {"seed", true, "random seed (default 0); a particle's rays depend only on (seed, its id)"},
+      {"threads", true, "worker threads (default: all cores)"},
+      {"gamma", true, "gamma applied when the textures are loaded for rendering (default 2)"},
+      {"background", true, "luminance of the uniform background (default 1)"},
+      {"sky", true, "X,Y,Z: a sky gradient with this up direction instead of a uniform background"},
+      {"sky-top", true, "sky luminance straight up (default 1)"},
+      {"sky-bottom", true, "sky luminance straight down (default 0.2)"},
+      {"max-distance", true, "rays stop after this many radii (default: unbounded)"},
+      {"no-inside", false, "do not classify texels inside other particles (the 2004 method's behaviour)"},
+      {"quiet", false, "no progress bar"},
+  };
+  specs.insert(specs.end(), own.begin(), own.end());
+  return specs;
+}
+
+BakeSettings settings_from(const Args& args) {
+  BakeSettings s;
+  const auto int_option = [&](const char* name, int& out) {
+    if (const auto v = args.integer(name)) out = static_cast<int>(std::clamp<std::int64_t>(*v, -1, 1 << 30));
+  };
+  int_option("resolution", s.resolution);
+  int_option("samples", s.samples);
+  if (const auto seed = args.integer("seed")) s.seed = static_cast<std::uint64_t>(*seed);
+  if (const auto g = args.number("gamma")) s.gamma = static_cast<float>(*g);
+  if (const auto b = args.number("background")) s.background.uniform = static_cast<float>(*b);
+  if (const auto up = args.vector("sky")) {
+    s.background.sky = true;
+    s.background.up = *up;
+  }
+  if (const auto t = args.number("sky-top")) s.background.top = static_cast<float>(*t);
+  if (const auto b = args.number("sky-bottom")) s.background.bottom = static_cast<float>(*b);
+  if (const auto d = args.number("max-distance")) s.max_distance = static_cast<float>(*d);
+  s.classify_inside = !args.flag("no-inside");
+  if (const std::string problem = s.validate(); !problem.empty()) throw UsageError(problem);
+  return s;
+}
+
+std::string duration(double seconds) {
+  char buf[32];
+  const long s = static_cast<long>(seconds + 0.5);
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", s / 3600, (s / 60) % 60);
+  else if (s >= 60) std::snprintf(buf, sizeof buf, "%ldm%02lds", s / 60, s % 60);
+  else std::snprintf(buf, sizeof buf, "%lds", s);
+  return buf;
+}
+
+void draw_progress(const BakeProgress& progress, std::size_t total, double seconds) {
+  const std::uint64_t done = progress.particles_done.load();
+  const double fraction = total ? static_cast<double>(done) / static_cast<double>(total) : 1.0;
+  const int width = 30, filled = static_cast<int>(fraction * width);
+  const double rate = seconds > 0 ? static_cast<double>(progress.rays.load()) / seconds : 0;
+  const std::string eta = fraction > 0 ? duration(seconds * (1 - fraction) / fraction) : "?";
+  std::fprintf(stderr, "\r[%.*s%*s] %5.1f%%  %llu/%zu particles  %.2f Mrays/s  ETA %s   ", filled,
+               "##############################", width - filled, "", 100 * fraction,
+               static_cast<unsigned long long>(done), total, rate / 1e6, eta.c_str());
+}
+
+}  // namespace
+
+int run_bake(int argc, char** argv) {
+  const std::vector<OptionSpec> specs = bake_options();
+  const Args args("bake", specs, argc, argv, 2);
+  if (args.positionals().size() != 1) throw UsageError("usage: vicinity bake SCENE -o textures.exr [options]\n" + Args::help_text(specs));
+  const auto out = args.value("o");
+  if (!out || out->size() < 4 || out->compare(out->size() - 4, 4, ".exr") != 0)
+    throw UsageError("vicinity bake needs -o FILE.exr");
+  const BakeSettings settings = settings_from(args);
+  const Crop crop = crop_from(args);
+  const int threads = static_cast<int>(args.integer("threads").value_or(tbb::task_arena::automatic));
+  if (threads != tbb::task_arena::automatic && (threads < 1 || threads > 4096)) throw UsageError("--threads must be 1..4096");
+  const bool show_progress = !args.flag("quiet") && ::isatty(STDERR_FILENO);
+
+  const Scene scene = load_scene(args.positionals()[0], load_options_from(args));
+  EmbreeDevice device;
+  tbb::task_arena arena(threads);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  BakeProgress progress;
+  BakeResult result;
+  std::size_t particles = 0;
+  std::exception_ptr failure;
+  std::atomic<bool> finished{false};
+
+  std::thread worker([&] {
+    try {
+      arena.execute([&] {
+        const SphereBvh bvh(device, scene, select(scene, crop));
+        particles = bvh.size();
+        TextureFileInfo info;
+        info.particles = bvh.size();
+        info.resolution = settings.resolution;
+        info.samples = settings.samples;
+        info.seed = settings.seed;
+        info.gamma = settings.gamma;
+        info.background = settings.background.describe();
+        info.scene_hash = geometry_hash(scene);
+        info.crop = describe(crop);
+        info.extra = {{"source", scene.source()},
+                      {"max_distance", settings.max_distance ? std::to_string(*settings.max_distance) : "none"},
+                      {"inside", settings.classify_inside ? "point query" : "off"}};
+        TextureFileWriter writer(*out, info);
+        result = bake(bvh, settings, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t> inside) {
+          writer.append(ao, inside);
+        });
+        writer.commit();
+      });
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    finished = true;
+  });
+  while (!finished) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    if (show_progress && particles > 0) draw_progress(progress, particles, elapsed());
+  }
+  worker.join();
+  if (show_progress) std::fputc('\n', stderr);
+  if (failure) std::rethrow_exception(failure);
+  const double seconds = elapsed();
+  std::printf("baked %zu particles (%dx%d texels, %d samples): %.1f s, %llu rays (%.2f Mrays/s), %llu inside texels -> %s\n",
+              particles, settings.resolution, settings.resolution, settings.samples, seconds,
+              static_cast<unsigned long long>(result.rays), static_cast<double>(result.rays) / seconds / 1e6,
+              static_cast<unsigned long long>(result.inside_texels), out->c_str());
+  return 0;
+}
+
+}  // namespace vicinity

@@ -1,0 +1,37 @@
+// What a bake computes (plain data; the CLI and, later, the REST job parameters fill one).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "math/Vec3.h"
+
+namespace vicinity {
+
+// The luminance a ray that escapes adds, by its direction.
+struct Background {
+  bool sky = false;
+  float uniform = 1.f;                 // uniform background
+  Vec3d up{0, 0, 1};                   // sky: gradient from `bottom` (looking down) to `top` (up)
+  float top = 1.f, bottom = 0.2f;
+  float luminance(const Vec3d& direction) const {
+    if (!sky) return uniform;
+    const double t = 0.5 * (1.0 + dot(direction, up));
+    return static_cast<float>(bottom + (top - bottom) * t);
+  }
+  std::string describe() const;  // stored in the texture file
+};
+
+struct BakeSettings {
+  int resolution = 16;      // texels per side
+  int samples = 49;         // rays per texel: a 7x7 jittered pattern when a square, random otherwise
+  std::uint64_t seed = 0;   // per particle the random stream is (seed, particle id)
+  Background background;
+  float gamma = 2.f;        // stored with the textures, applied when they are loaded for rendering
+  std::optional<float> max_distance;  // rays stop after this many radii (speed/quality knob)
+  bool classify_inside = true;        // exact point-in-sphere test of each texel's centre
+  std::string validate() const;       // empty when fine, else what is wrong (naming the field)
+};
+
+}  // namespace vicinity

@@ -1,0 +1,178 @@
+#include "bake/Baker.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "bake/Dilation.h"
+#include "bake/Sampling.h"
+#include "base/InputError.h"
+#include "math/Rng.h"
+#include "textures/UvMapping.h"
+#include "trace/SphereGrid.h"
+
+namespace vicinity {
+
+namespace {
+
+constexpr std::size_t kChunkParticles = 2048;  // rows handed to the sink at a time
+constexpr int kLanes = 16;
+
+// Per-thread state for baking one particle at a time; nothing in the loop allocates.
+struct ParticleBaker {
+  const SphereBvh& bvh;
+  const SphereGrid& grid;
+  const BakeSettings& settings;
+  Background background;
+  int res, samples, strata;  // strata: side of the jitter pattern (0 when samples is not a square)
+  float tfar;
+  std::vector<float> sums;
+  std::vector<std::uint16_t> permutation;
+  DilationScratch dilation;
+  RTCIntersectContext context;
+  alignas(64) RTCRay16 packet;
+  int valid[kLanes];
+  int texel_of_lane[kLanes];
+  float luminance_of_lane[kLanes];
+  int lanes = 0;
+  std::uint64_t rays = 0;
+
+  ParticleBaker(const SphereBvh& b, const SphereGrid& g, const BakeSettings& s)
+      : bvh(b), grid(g), settings(s), background(s.background), res(s.resolution), samples(s.samples) {
+    background.up = normalize(background.up);
+    const int root = static_cast<int>(std::lround(std::sqrt(static_cast<double>(samples))));
+    strata = root * root == samples ? root : 0;
+    tfar = std::numeric_limits<float>::infinity();
+    sums.resize(static_cast<std::size_t>(res) * res);
+    permutation.resize(static_cast<std::size_t>(samples));
+    rtcInitIntersectContext(&context);
+  }
+
+  void flush() {
+    if (lanes == 0) return;
+    for (int l = lanes; l < kLanes; ++l) valid[l] = 0;
+    rtcOccluded16(valid, bvh.handle(), &context, &packet);
+    for (int l = 0; l < lanes; ++l)
+      if (packet.tfar[l] >= 0.f) sums[static_cast<std::size_t>(texel_of_lane[l])] += luminance_of_lane[l];  // escaped
+    rays += static_cast<std::uint64_t>(lanes);
+    lanes = 0;
+  }
+
+  void add_ray(const Vec3d& origin, const Vec3d& direction, int texel) {
+    packet.org_x[lanes] = static_cast<float>(origin.x);
+    packet.org_y[lanes] = static_cast<float>(origin.y);
+    packet.org_z[lanes] = static_cast<float>(origin.z);
+    packet.dir_x[lanes] = static_cast<float>(direction.x);
+    packet.dir_y[lanes] = static_cast<float>(direction.y);
+    packet.dir_z[lanes] = static_cast<float>(direction.z);
+    packet.tnear[lanes] = 0.f;
+    packet.tfar[lanes] = tfar;
+    packet.time[lanes] = 0.f;
+    packet.mask[lanes] = 0xFFFFFFFFu;
+    packet.id[lanes] = static_cast<unsigned>(lanes);
+    packet.flags[lanes] = 0;
+    valid[lanes] = -1;
+    texel_of_lane[lanes] = texel;
+    luminance_of_lane[lanes] = background.luminance(direction);
+    if (++lanes == kLanes) flush();
+  }
+
+  // The sample's two jittered numbers in [0, 1): stratum k of a strata x strata pattern, or
+  // plain random numbers when `samples` is not a square.
+  void jittered(Rng& rng, int k, double& a, double& b) const {
+    if (strata == 0) {
+      a = rng.uniform_double();
+      b = rng.uniform_double();
+      return;
+    }
+    a = (k % strata + rng.uniform_double()) / strata;
+    b = (k / strata + rng.uniform_double()) / strata;
+  }
+
+  // Bakes primitive `prim` into ao / inside (res*res each).
+  void bake(std::uint32_t prim, float* ao, std::uint8_t* inside, std::uint64_t& inside_count) {
+    const Vec3d c(bvh.centre(prim));
+    const double r = bvh.radius(prim);
+    const double offset = 1e-3 * r;
+    if (settings.max_distance) tfar = static_cast<float>(*settings.max_distance * r);
+    Rng rng(settings.seed, bvh.scene().source_id(bvh.particle(prim)));
+    std::fill(sums.begin(), sums.end(), 0.f);
+    bool any_inside = false;
+    for (int j = 0; j < res; ++j)
+      for (int i = 0; i < res; ++i) {
+        const int texel = j * res + i;
+        inside[texel] = 0;
+        if (settings.classify_inside) {
+          const Vec3d d = direction_of_uv((i + 0.5) / res, (j + 0.5) / res);
+          if (grid.inside_another(Vec3f(c + d * r), prim)) {
+            inside[texel] = 1;
+            any_inside = true;
+            ++inside_count;
+            continue;
+          }
+        }
+        // Directions use their own jitter strata, shuffled against the positions' strata.
+        for (int k = 0; k < samples; ++k) permutation[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(k);
+        for (int k = samples - 1; k > 0; --k)
+          std::swap(permutation[static_cast<std::size_t>(k)], permutation[rng.uniform_below(static_cast<std::uint32_t>(k + 1))]);
+        for (int k = 0; k < samples; ++k) {
+          double su, sv, r1, r2;
+          jittered(rng, k, su, sv);
+          jittered(rng, permutation[static_cast<std::size_t>(k)], r1, r2);
+          const Vec3d n = direction_of_uv((i + su) / res, (j + sv) / res);
+          Vec3d t, b;
+          orthonormal_basis(n, t, b);
+          add_ray(c + n * (r + offset), cosine_direction(n, t, b, r1, r2), texel);
+        }
+      }
+    flush();
+    const float inv_samples = 1.f / static_cast<float>(samples);
+    for (std::size_t k = 0; k < sums.size(); ++k) ao[k] = inside[k] ? 0.f : sums[k] * inv_samples;
+    if (any_inside)
+      dilate_inside(res, std::span<float>(ao, sums.size()), std::span<const std::uint8_t>(inside, sums.size()), dilation);
+  }
+};
+
+}  // namespace
+
+BakeResult bake(const SphereBvh& bvh, const BakeSettings& settings, BakeProgress& progress, const BakeSink& sink) {
+  if (const std::string problem = settings.validate(); !problem.empty()) throw InputError("bake: " + problem);
+  const std::size_t texels = static_cast<std::size_t>(settings.resolution) * settings.resolution;
+  const std::size_t n = bvh.size();
+  std::vector<float> ao(std::min(n, kChunkParticles) * texels);
+  std::vector<std::uint8_t> inside(ao.size());
+  const SphereGrid grid(bvh);  // for the inside test
+  tbb::enumerable_thread_specific<ParticleBaker> bakers([&] { return ParticleBaker(bvh, grid, settings); });
+  BakeResult result;
+  for (std::size_t first = 0; first < n; first += kChunkParticles) {
+    const std::size_t count = std::min(kChunkParticles, n - first);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 8), [&](const tbb::blocked_range<std::size_t>& range) {
+      ParticleBaker& baker = bakers.local();
+      for (std::size_t k = range.begin(); k != range.end(); ++k) {
+        if (progress.cancel.load(std::memory_order_relaxed)) return;
+        std::uint64_t inside_count = 0;
+        const std::uint64_t rays_before = baker.rays;
+        baker.bake(static_cast<std::uint32_t>(first + k), ao.data() + k * texels, inside.data() + k * texels, inside_count);
+        progress.rays.fetch_add(baker.rays - rays_before, std::memory_order_relaxed);
+        progress.inside_texels.fetch_add(inside_count, std::memory_order_relaxed);
+        progress.particles_done.fetch_add(1, std::memory_order_relaxed);
+      }
+    });
+    if (progress.cancel.load()) {
+      result.cancelled = true;
+      break;
+    }
+    for (std::size_t k = 0; k < count * texels; ++k) result.ao_max = std::max(result.ao_max, ao[k]);
+    sink(first, count, std::span<const float>(ao.data(), count * texels), std::span<const std::uint8_t>(inside.data(), count * texels));
+  }
+  result.rays = progress.rays.load();
+  result.inside_texels = progress.inside_texels.load();
+  return result;
+}
+
+}  // namespace vicinity

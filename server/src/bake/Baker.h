@@ -1,0 +1,49 @@
+// bake(): vicinity shading for every particle of a SphereBvh (a crop of a scene).
+//
+// Per particle, a res x res texture over its sphere (textures/UvMapping.h). A texel whose centre
+// lies inside another particle is an *inside* texel: it traces no ray, and after the particle's
+// texels are baked it takes the average of its outside neighbours (wrapping in u, clamped in v),
+// repeated until all are filled, so bilinear lookups do not bleed dark along intersection circles.
+// Every other texel shoots `samples` rays: origins jittered over the texel's (u, v) square on the
+// sphere, offset along the normal by 1e-3 radius, directions cosine-distributed over the normal's
+// hemisphere from a second, independently permuted jittered pattern; an escaping ray adds the
+// background's luminance in its direction, a blocked one nothing; the texel is the mean.
+//
+// Particles are baked in parallel (TBB, the caller's arena) in chunks; each chunk's rows are
+// handed to `sink` in particle order, so a million-particle bake never holds all its texels.
+// Every random number derives from (seed, the particle's source id), so the result does not
+// depend on threads, chunking or crop.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <span>
+
+#include "bake/BakeSettings.h"
+#include "trace/SphereBvh.h"
+
+namespace vicinity {
+
+struct BakeProgress {
+  std::atomic<std::uint64_t> particles_done{0};
+  std::atomic<std::uint64_t> rays{0};
+  std::atomic<std::uint64_t> inside_texels{0};
+  std::atomic<bool> cancel{false};  // set by anyone; the bake stops between particles
+};
+
+struct BakeResult {
+  std::uint64_t rays = 0, inside_texels = 0;
+  float ao_max = 0.f;
+  bool cancelled = false;
+};
+
+// Rows handed to the sink: `count` particles from `first`, res*res linear AO values each, and
+// the inside flags in the same layout.
+using BakeSink = std::function<void(std::uint64_t first, std::size_t count, std::span<const float> ao,
+                                    std::span<const std::uint8_t> inside)>;
+
+// Throws InputError for invalid settings.
+BakeResult bake(const SphereBvh& bvh, const BakeSettings& settings, BakeProgress& progress, const BakeSink& sink);
+
+}  // namespace vicinity

@@ -1,0 +1,210 @@
+// The bake against geometry: an isolated sphere, the analytic occlusion of a sphere by another,
+// inside texels of overlapping spheres, determinism and the extreme cases.
+#include "bake/Baker.h"
+
+#include <gtest/gtest.h>
+#include <tbb/task_arena.h>
+
+#include <array>
+#include <cmath>
+#include <numbers>
+
+#include "math/Rng.h"
+#include "scene/SceneBuilder.h"
+#include "textures/UvMapping.h"
+
+namespace vicinity {
+namespace {
+
+EmbreeDevice& device() {
+  static EmbreeDevice d;
+  return d;
+}
+
+Scene scene_of(const std::vector<std::array<double, 4>>& balls) {
+  ColumnLayout layout;
+  layout.has_radius = true;
+  SceneBuilder builder("bake test", "test", {}, layout);
+  for (const auto& b : balls) builder.add(b.data(), b[3], nullptr, RecordRef::line(builder.records_seen() + 1));
+  return std::move(builder).finish();
+}
+
+struct Baked {
+  std::vector<float> ao;
+  std::vector<std::uint8_t> inside;
+  BakeResult result;
+};
+
+Baked bake_all(const Scene& scene, const BakeSettings& settings, int threads = 2) {
+  Baked out;
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    const SphereBvh bvh(device(), scene, select(scene, {}));
+    BakeProgress progress;
+    out.result = bake(bvh, settings, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t> in) {
+      out.ao.insert(out.ao.end(), ao.begin(), ao.end());
+      out.inside.insert(out.inside.end(), in.begin(), in.end());
+    });
+  });
+  return out;
+}
+
+TEST(Baker, IsolatedSphereIsFullyVisibleEverywhere) {
+  BakeSettings s;
+  s.samples = 16;
+  const Baked b = bake_all(scene_of({{0, 0, 0, 1}}), s);
+  ASSERT_EQ(b.ao.size(), 256u);
+  for (float v : b.ao) EXPECT_EQ(v, 1.f);
+  EXPECT_EQ(b.result.rays, 256u * 16);
+  EXPECT_EQ(b.result.ao_max, 1.f);
+}
+
+// Cosine-weighted visibility at a point with normal n, occluded by one sphere of angular radius
+// alpha (sin alpha = R / d) whose centre direction makes angle theta with n: 1 - cos(theta)
+// sin^2(alpha) when theta + alpha <= pi/2, and 1 when theta >= pi/2 + alpha (shared/REFERENCE.md).
+// Returns -1 between those regimes (the occluder straddles the horizon).
+double analytic_visibility(const Vec3d& point, const Vec3d& normal, const Vec3d& centre, double R) {
+  const Vec3d to = centre - point;
+  const double d = length(to);
+  const double alpha = std::asin(R / d), theta = std::acos(std::clamp(dot(normal, to) / d, -1.0, 1.0));
+  if (theta + alpha <= std::numbers::pi / 2) return 1.0 - std::cos(theta) * std::sin(alpha) * std::sin(alpha);
+  if (theta >= std::numbers::pi / 2 + alpha) return 1.0;
+  return -1.0;
+}
+
+// A texel's expected value: V averaged uniformly over its (u, v) square (as its samples are),
+// on a 12x12 grid; -1 when any point of the texel is outside the two analytic regimes.
+double expected_texel(int i, int j, int res, const Vec3d& occluder, double R) {
+  double sum = 0;
+  const int g = 12;
+  for (int b = 0; b < g; ++b)
+    for (int a = 0; a < g; ++a) {
+      const Vec3d n = direction_of_uv((i + (a + 0.5) / g) / res, (j + (b + 0.5) / g) / res);
+      const double v = analytic_visibility(n * 1.001, n, occluder, R);
+      if (v < 0) return -1;
+      sum += v;
+    }
+  return sum / (g * g);
+}
+
+TEST(Baker, TwoSpheresMatchTheAnalyticOcclusion) {
+  // Unit sphere at the origin, a unit occluder 3 above it: seen from A's top, alpha = 30 degrees.
+  const Vec3d occluder{0, 0, 3};
+  BakeSettings s;
+  s.samples = 400;  // 20 x 20 jittered
+  s.resolution = 16;
+  const Baked b = bake_all(scene_of({{0, 0, 0, 1}, {occluder.x, occluder.y, occluder.z, 1}}), s);
+  // Each ray is 0 or 1, so a texel's standard error is at most sqrt(V (1 - V) / S); jittered
+  // sampling only lowers it. Per texel allow 5 of those (plus the 1e-3 r origin offset's effect);
+  // over all texels the RMS error must be within 1.2 of them.
+  double squared = 0, variance = 0;
+  int checked = 0, occluded_texels = 0;
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 16; ++i) {
+      const double expected = expected_texel(i, j, 16, occluder, 1.0);
+      if (expected < 0) continue;
+      const double got = b.ao[static_cast<std::size_t>(j * 16 + i)];
+      const double sigma = std::sqrt(std::max(expected * (1 - expected), 1e-4) / s.samples);
+      EXPECT_NEAR(got, expected, 5 * sigma + 2e-3) << "texel " << i << "," << j;
+      squared += (got - expected) * (got - expected);
+      variance += sigma * sigma;
+      ++checked;
+      occluded_texels += expected < 0.99;
+    }
+  EXPECT_GT(checked, 150);
+  EXPECT_GT(occluded_texels, 20);
+  EXPECT_LT(std::sqrt(squared / checked), 1.2 * std::sqrt(variance / checked));
+}
+
+// Overlapping spheres: texels whose centre is inside the other sphere are inside, exactly, and
+// take their outside neighbours' values, so lookups along the intersection circle do not darken.
+TEST(Baker, OverlappingSpheresClassifyAndDilateInsideTexels) {
+  const double distance = 1.2;
+  const Baked b = bake_all(scene_of({{0, 0, 0, 1}, {distance, 0, 0, 1}}), [] { BakeSettings s; s.samples = 25; return s; }());
+  int inside = 0;
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 16; ++i) {
+      const Vec3d p = direction_of_uv((i + 0.5) / 16, (j + 0.5) / 16);  // on sphere 0
+      const bool expected = length(p - Vec3d(distance, 0, 0)) < 1.0;
+      const std::size_t k = static_cast<std::size_t>(j * 16 + i);
+      EXPECT_EQ(b.inside[k], expected ? 1 : 0) << i << "," << j;
+      inside += expected;
+    }
+  EXPECT_GT(inside, 10);
+  // Every inside texel holds an average of outside ones: never the dark 0 of an unfilled texel.
+  for (std::size_t k = 0; k < 256; ++k)
+    if (b.inside[k]) {
+      EXPECT_GT(b.ao[k], 0.1f) << k;
+    }
+  EXPECT_EQ(b.result.inside_texels, static_cast<std::uint64_t>(2 * inside));  // symmetric
+}
+
+TEST(Baker, SameResultOnOneAndTwoThreadsAndForAnyChunking) {
+  std::vector<std::array<double, 4>> balls;
+  Rng rng(3, 0);
+  for (int k = 0; k < 300; ++k) balls.push_back({rng.uniform_double(), rng.uniform_double(), rng.uniform_double(), 0.08});
+  BakeSettings s;
+  s.samples = 9;
+  s.resolution = 8;
+  const Scene scene = scene_of(balls);
+  const Baked one = bake_all(scene, s, 1), two = bake_all(scene, s, 2);
+  EXPECT_EQ(one.ao, two.ao);
+  EXPECT_EQ(one.inside, two.inside);
+}
+
+TEST(Baker, BuriedParticlesAndExtremeScenesStayFinite) {
+  // A small sphere inside a big one: all its texels are inside and it becomes dark; the big one
+  // sees the inner sphere nowhere (it is inside it).
+  const Baked nested = bake_all(scene_of({{0, 0, 0, 2}, {0.1, 0, 0, 0.5}}), [] { BakeSettings s; s.samples = 4; return s; }());
+  for (std::size_t k = 256; k < 512; ++k) {
+    EXPECT_EQ(nested.inside[k], 1);
+    EXPECT_EQ(nested.ao[k], 0.f);
+  }
+  // Radii over four orders of magnitude, far from the origin, coincident spheres.
+  std::vector<std::array<double, 4>> balls;
+  Rng rng(4, 0);
+  for (int k = 0; k < 200; ++k)
+    balls.push_back({1e6 + rng.uniform_double(), 1e6 + rng.uniform_double(), 1e6, std::pow(10.0, -4 + 4 * rng.uniform_double())});
+  balls.push_back(balls.front());
+  BakeSettings s;
+  s.samples = 4;
+  s.resolution = 4;
+  s.background.sky = true;
+  const Baked extreme = bake_all(scene_of(balls), s);
+  for (float v : extreme.ao) {
+    ASSERT_TRUE(std::isfinite(v));
+    ASSERT_GE(v, 0.f);
+    ASSERT_LE(v, 1.f);
+  }
+}
+
+TEST(Baker, SkyBackgroundIsBrighterOnTop) {
+  BakeSettings s;
+  s.samples = 64;
+  s.background.sky = true;
+  s.background.top = 1.f;
+  s.background.bottom = 0.f;
+  const Baked b = bake_all(scene_of({{0, 0, 0, 1}}), s);
+  const float top = b.ao[0 * 16 + 3], bottom = b.ao[15 * 16 + 3];  // first and last latitude rows
+  // Cosine-weighted mean of (1 + d.z) / 2 over the hemisphere of n = +-z: (1 +- 2/3) / 2.
+  EXPECT_NEAR(top, 5.0 / 6.0, 0.02);
+  EXPECT_NEAR(bottom, 1.0 / 6.0, 0.02);
+}
+
+TEST(Baker, InvalidSettingsAreErrorsNamingTheField) {
+  const Scene scene = scene_of({{0, 0, 0, 1}});
+  BakeSettings s;
+  s.resolution = 0;
+  EXPECT_THROW(bake_all(scene, s), InputError);
+  s = {};
+  s.samples = 0;
+  try {
+    bake_all(scene, s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("samples must be"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace vicinity
