@@ -3,6 +3,7 @@
 #include "bake/Baker.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <tbb/task_arena.h>
 
 #include <array>
@@ -204,6 +205,38 @@ TEST(Baker, InvalidSettingsAreErrorsNamingTheField) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("samples must be"), std::string::npos);
   }
+}
+
+}  // namespace
+}  // namespace vicinity
+
+#include <filesystem>
+
+#include "textures/TextureFile.h"
+
+namespace vicinity {
+namespace {
+
+TEST(Baker, TextureFileRoundTripIsExact) {
+  BakeSettings s;
+  s.samples = 9;
+  const Scene scene = scene_of({{0, 0, 0, 1}, {1.5, 0, 0, 1}, {0, 3, 0, 0.5}});
+  const Baked baked = bake_all(scene, s);
+  const auto path = (std::filesystem::temp_directory_path() / ("vicinity-bake-roundtrip-" + std::to_string(::getpid()) + ".exr")).string();
+  TextureFileInfo info;
+  info.particles = scene.size();
+  info.resolution = s.resolution;
+  info.samples = s.samples;
+  {
+    TextureFileWriter writer(path, info);
+    writer.append(baked.ao, baked.inside);
+    writer.commit();
+  }
+  const TextureFileData back = read_texture_file(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(back.ao, baked.ao);  // bit for bit
+  EXPECT_EQ(back.inside, baked.inside);
+  EXPECT_EQ(back.info.ao_max, baked.result.ao_max);
 }
 
 }  // namespace

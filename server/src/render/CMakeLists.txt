@@ -4,6 +4,6 @@ target_link_libraries(vicinity_render PUBLIC vicinity_trace vicinity_edges vicin
 
 if(VICINITY_TESTS)
   vicinity_add_test(render_tests
-    SOURCES ColorMap_test.cpp Camera_test.cpp Renderer_test.cpp RendererRobustness_test.cpp
-    LIBS vicinity_render)
+    SOURCES ColorMap_test.cpp Camera_test.cpp Renderer_test.cpp RendererRobustness_test.cpp RendererTextures_test.cpp
+    LIBS vicinity_render vicinity_bake)
 endif()
