@@ -27,11 +27,14 @@ struct Run {
   std::uint64_t rays = 0;
 };
 
-Run run_bake(EmbreeDevice& device, const Scene& scene, int samples) {
+Run run_bake(EmbreeDevice& device, const Scene& scene, int samples, bool culling = true, BakeResult* details = nullptr,
+             bool verify = false) {
   Run run;
   const SphereBvh bvh(device, scene, select(scene, {}));
   BakeSettings s;
   s.samples = samples;
+  s.neighbour_culling = culling;
+  s.verify_culling = verify;
   BakeProgress progress;
   const auto t0 = std::chrono::steady_clock::now();
   const BakeResult result = bake(bvh, s, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t>) {
@@ -39,6 +42,7 @@ Run run_bake(EmbreeDevice& device, const Scene& scene, int samples) {
   });
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   run.rays = result.rays;
+  if (details) *details = result;
   return run;
 }
 
@@ -110,6 +114,39 @@ int main(int argc, char** argv) {
       for (std::size_t k = 0; k < r.ao.size(); ++k) sq += (r.ao[k] - reference.ao[k]) * (r.ao[k] - reference.ao[k]);
       std::printf("| %d | %.3f | %llu | %.2f | %.5f |\n", s, r.seconds, static_cast<unsigned long long>(r.rays),
                   static_cast<double>(r.rays) / r.seconds / 1e6, std::sqrt(sq / static_cast<double>(r.ao.size())));
+      std::fflush(stdout);
+    }
+
+    // Exact neighbour culling against Embree alone, on the same rays (the same bake with the
+    // neighbour test off), and how often the two answers differ (a verification run).
+    std::printf("\n### Neighbour culling vs Embree alone, S = 49, 16x16 texels\n\n");
+    std::printf("| scene | spheres | Embree alone s | Mrays/s | with culling s | Mrays/s | speedup | rays culled | answers differing | max texel difference |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    GeneratorParams fp;
+    fp.count = 20000;
+    const Scene fireball = generate(GeneratorKind::Fireball, fp);
+    GeneratorParams cp;
+    cp.count = 20000;
+    const Scene cylinder = generate(GeneratorKind::Cylinder, cp);
+    GeneratorParams rp;
+    rp.count = 20000;
+    rp.radius = 0.02;
+    const Scene random = generate(GeneratorKind::Random, rp);
+    for (const auto& [name, scene] : {std::pair<const char*, const Scene*>{"cylinder lattice (touching)", &cylinder},
+                                      {"fireball (jittered, overlapping)", &fireball},
+                                      {"random, r = 0.02", &random}}) {
+      BakeResult plain_result, culled_result, verify_result;
+      const Run plain = run_bake(device, *scene, 49, false, &plain_result);
+      const Run culled = run_bake(device, *scene, 49, true, &culled_result);
+      run_bake(device, *scene, 49, true, &verify_result, true);
+      double max_diff = 0;
+      for (std::size_t k = 0; k < plain.ao.size(); ++k) max_diff = std::max(max_diff, static_cast<double>(std::abs(plain.ao[k] - culled.ao[k])));
+      std::printf("| %s | %zu | %.2f | %.2f | %.2f | %.2f | %.2fx | %.1f%% | %llu in %.2e | %.4f |\n", name, scene->size(), plain.seconds,
+                  static_cast<double>(plain.rays) / plain.seconds / 1e6, culled.seconds,
+                  static_cast<double>(culled.rays) / culled.seconds / 1e6, plain.seconds / culled.seconds,
+                  100.0 * static_cast<double>(culled_result.culled_rays) / static_cast<double>(culled_result.rays),
+                  static_cast<unsigned long long>(verify_result.culling_disagreements), static_cast<double>(verify_result.culled_rays),
+                  max_diff);
       std::fflush(stdout);
     }
   });

@@ -31,6 +31,11 @@ struct BakeSettings {
   float gamma = 2.f;        // stored with the textures, applied when they are loaded for rendering
   std::optional<float> max_distance;  // rays stop after this many radii (speed/quality knob)
   bool classify_inside = true;        // exact point-in-sphere test of each texel's centre
+  // Test each ray against the particle's near neighbours first and trace only those that pass
+  // them; exact for any-hit occlusion up to float rounding at grazing rays.
+  bool neighbour_culling = true;
+  float neighbour_reach = 1.f;        // neighbours whose surface is within this many radii
+  bool verify_culling = false;        // also trace culled rays with Embree and count disagreements
   std::string validate() const;       // empty when fine, else what is wrong (naming the field)
 };
 

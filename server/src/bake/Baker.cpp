@@ -39,8 +39,12 @@ struct ParticleBaker {
   int valid[kLanes];
   int texel_of_lane[kLanes];
   float luminance_of_lane[kLanes];
+  bool culled_lane[kLanes];
   int lanes = 0;
-  std::uint64_t rays = 0;
+  std::uint64_t rays = 0, culled = 0, disagreements = 0;
+  // The current particle's near neighbours, structure of arrays for the culling loop.
+  std::vector<std::uint32_t> neighbour_ids;
+  std::vector<float> nx, ny, nz, nr2;
 
   ParticleBaker(const SphereBvh& b, const SphereGrid& g, const BakeSettings& s)
       : bvh(b), grid(g), settings(s), background(s.background), res(s.resolution), samples(s.samples) {
@@ -57,13 +61,67 @@ struct ParticleBaker {
     if (lanes == 0) return;
     for (int l = lanes; l < kLanes; ++l) valid[l] = 0;
     rtcOccluded16(valid, bvh.handle(), &context, &packet);
-    for (int l = 0; l < lanes; ++l)
-      if (packet.tfar[l] >= 0.f) sums[static_cast<std::size_t>(texel_of_lane[l])] += luminance_of_lane[l];  // escaped
-    rays += static_cast<std::uint64_t>(lanes);
+    for (int l = 0; l < lanes; ++l) {
+      const bool escaped = packet.tfar[l] >= 0.f;
+      if (culled_lane[l]) disagreements += escaped;  // verify mode: the neighbour test said blocked
+      else if (escaped) sums[static_cast<std::size_t>(texel_of_lane[l])] += luminance_of_lane[l];
+    }
     lanes = 0;
   }
 
+  void gather_neighbours(std::uint32_t prim) {
+    grid.neighbours(prim, settings.neighbour_reach * bvh.radius(prim), neighbour_ids);
+    nx.clear(), ny.clear(), nz.clear(), nr2.clear();
+    for (std::uint32_t k : neighbour_ids) {
+      const Vec3f c = bvh.centre(k);
+      const float r = bvh.radius(k);
+      nx.push_back(c.x), ny.push_back(c.y), nz.push_back(c.z), nr2.push_back(r * r);
+    }
+  }
+
+  // True when the ray meets one of the near neighbours before tfar (any hit occludes). The same
+  // test as trace/SphereIntersect.h (discriminant from the perpendicular, not b^2 - c), in float
+  // and branch-free over the neighbours so it vectorises; unbounded rays need no square root.
+  bool blocked_by_neighbour(const Vec3f& o, const Vec3f& d) const {
+    const std::size_t n = nx.size();
+    const float* __restrict cx = nx.data();
+    const float* __restrict cy = ny.data();
+    const float* __restrict cz = nz.data();
+    const float* __restrict r2 = nr2.data();
+    int blocked = 0;
+    if (!settings.max_distance) {
+      for (std::size_t k = 0; k < n; ++k) {
+        const float fx = o.x - cx[k], fy = o.y - cy[k], fz = o.z - cz[k];
+        const float b = fx * d.x + fy * d.y + fz * d.z;  // < 0: the centre is ahead
+        const float px = fx - b * d.x, py = fy - b * d.y, pz = fz - b * d.z;
+        const float perp2 = px * px + py * py + pz * pz;
+        const float inside = fx * fx + fy * fy + fz * fz - r2[k];
+        blocked |= static_cast<int>(inside < 0.f) | (static_cast<int>(b < 0.f) & static_cast<int>(perp2 < r2[k]));
+      }
+      return blocked != 0;
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      const float fx = o.x - cx[k], fy = o.y - cy[k], fz = o.z - cz[k];
+      const float b = fx * d.x + fy * d.y + fz * d.z;
+      const float px = fx - b * d.x, py = fy - b * d.y, pz = fz - b * d.z;
+      const float perp2 = px * px + py * py + pz * pz;
+      const float inside = fx * fx + fy * fy + fz * fz - r2[k];
+      const float t_near = -b - std::sqrt(std::max(0.f, r2[k] - perp2));
+      blocked |= static_cast<int>(inside < 0.f) |
+                 (static_cast<int>(b < 0.f) & static_cast<int>(perp2 < r2[k]) & static_cast<int>(t_near <= tfar));
+    }
+    return blocked != 0;
+  }
+
   void add_ray(const Vec3d& origin, const Vec3d& direction, int texel) {
+    ++rays;
+    bool culled_here = false;
+    if (settings.neighbour_culling && blocked_by_neighbour(Vec3f(origin), Vec3f(direction))) {
+      ++culled;
+      if (!settings.verify_culling) return;  // occluded: adds nothing
+      culled_here = true;
+    }
+    culled_lane[lanes] = culled_here;
     packet.org_x[lanes] = static_cast<float>(origin.x);
     packet.org_y[lanes] = static_cast<float>(origin.y);
     packet.org_z[lanes] = static_cast<float>(origin.z);
@@ -102,6 +160,7 @@ struct ParticleBaker {
     if (settings.max_distance) tfar = static_cast<float>(*settings.max_distance * r);
     Rng rng(settings.seed, bvh.scene().source_id(bvh.particle(prim)));
     std::fill(sums.begin(), sums.end(), 0.f);
+    if (settings.neighbour_culling) gather_neighbours(prim);
     bool any_inside = false;
     for (int j = 0; j < res; ++j)
       for (int i = 0; i < res; ++i) {
@@ -124,7 +183,8 @@ struct ParticleBaker {
           double su, sv, r1, r2;
           jittered(rng, k, su, sv);
           jittered(rng, permutation[static_cast<std::size_t>(k)], r1, r2);
-          const Vec3d n = direction_of_uv((i + su) / res, (j + sv) / res);
+          // Single-precision trigonometry: a float direction is exact to 6e-8 of the radius.
+          const Vec3d n(direction_of_uv(static_cast<float>((i + su) / res), static_cast<float>((j + sv) / res)));
           Vec3d t, b;
           orthonormal_basis(n, t, b);
           add_ray(c + n * (r + offset), cosine_direction(n, t, b, r1, r2), texel);
@@ -156,9 +216,11 @@ BakeResult bake(const SphereBvh& bvh, const BakeSettings& settings, BakeProgress
       for (std::size_t k = range.begin(); k != range.end(); ++k) {
         if (progress.cancel.load(std::memory_order_relaxed)) return;
         std::uint64_t inside_count = 0;
-        const std::uint64_t rays_before = baker.rays;
+        const std::uint64_t rays_before = baker.rays, culled_before = baker.culled, disagreements_before = baker.disagreements;
         baker.bake(static_cast<std::uint32_t>(first + k), ao.data() + k * texels, inside.data() + k * texels, inside_count);
         progress.rays.fetch_add(baker.rays - rays_before, std::memory_order_relaxed);
+        progress.culled_rays.fetch_add(baker.culled - culled_before, std::memory_order_relaxed);
+        progress.culling_disagreements.fetch_add(baker.disagreements - disagreements_before, std::memory_order_relaxed);
         progress.inside_texels.fetch_add(inside_count, std::memory_order_relaxed);
         progress.particles_done.fetch_add(1, std::memory_order_relaxed);
       }
@@ -172,6 +234,8 @@ BakeResult bake(const SphereBvh& bvh, const BakeSettings& settings, BakeProgress
   }
   result.rays = progress.rays.load();
   result.inside_texels = progress.inside_texels.load();
+  result.culled_rays = progress.culled_rays.load();
+  result.culling_disagreements = progress.culling_disagreements.load();
   return result;
 }
 

@@ -241,3 +241,32 @@ TEST(Baker, TextureFileRoundTripIsExact) {
 
 }  // namespace
 }  // namespace vicinity
+
+namespace vicinity {
+namespace {
+
+// Culling by the near neighbours answers most rays of a dense scene without Embree, and never
+// differently from Embree (up to grazing rays: none here).
+TEST(Baker, NeighbourCullingIsExactAndAnswersMostRaysOfADenseScene) {
+  std::vector<std::array<double, 4>> lattice;
+  for (int z = 0; z < 6; ++z)
+    for (int y = 0; y < 6; ++y)
+      for (int x = 0; x < 6; ++x) lattice.push_back({2.0 * x, 2.0 * y, 2.0 * z, 1.0});  // touching
+  const Scene scene = scene_of(lattice);
+  BakeSettings s;
+  s.samples = 9;
+  s.resolution = 8;
+  s.neighbour_culling = false;
+  const Baked embree = bake_all(scene, s);
+  s.neighbour_culling = true;
+  const Baked culled = bake_all(scene, s);
+  EXPECT_EQ(culled.ao, embree.ao);
+  EXPECT_GT(culled.result.culled_rays, culled.result.rays / 2);
+  s.verify_culling = true;
+  const Baked verified = bake_all(scene, s);
+  EXPECT_EQ(verified.result.culling_disagreements, 0u);
+  EXPECT_EQ(verified.ao, embree.ao);
+}
+
+}  // namespace
+}  // namespace vicinity

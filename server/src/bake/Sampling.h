@@ -21,11 +21,13 @@ inline void orthonormal_basis(const Vec3d& n, Vec3d& t, Vec3d& b) {
 }
 
 // Malley's method: a uniform point on the unit disc lifted onto the hemisphere around n.
+// The angle's sine and cosine in single precision: directions need no more, and they are the
+// bake's most frequent transcendental call.
 inline Vec3d cosine_direction(const Vec3d& n, const Vec3d& t, const Vec3d& b, double r1, double r2) {
-  const double phi = 2.0 * std::numbers::pi * r1;
+  const float phi = 2.f * std::numbers::pi_v<float> * static_cast<float>(r1);
   const double s = std::sqrt(r2);
   const double z = std::sqrt(std::max(0.0, 1.0 - r2));
-  return t * (s * std::cos(phi)) + b * (s * std::sin(phi)) + n * z;
+  return t * (s * static_cast<double>(std::cos(phi))) + b * (s * static_cast<double>(std::sin(phi))) + n * z;
 }
 
 }  // namespace vicinity

@@ -32,7 +32,7 @@ TEST(Sampling, CosineDirectionsHaveTheCosineMoments) {
   const int count = 200000;
   for (int k = 0; k < count; ++k) {
     const Vec3d d = cosine_direction(n, t, b, rng.uniform_double(), rng.uniform_double());
-    ASSERT_NEAR(length(d), 1.0, 1e-12);
+    ASSERT_NEAR(length(d), 1.0, 1e-6);  // the angle's sine and cosine are single precision
     const double c = dot(d, n);
     ASSERT_GE(c, 0.0);
     m1 += c;

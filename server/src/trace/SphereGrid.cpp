@@ -67,6 +67,31 @@ SphereGrid::SphereGrid(const SphereBvh& bvh) : bvh_(bvh), bounds_(bvh.local_boun
   for (std::uint32_t k = 0; k < n; ++k) for_each_cell(k, [&](std::size_t cell) { items_[fill[cell]++] = k; });
 }
 
+void SphereGrid::neighbours(std::uint32_t self, float reach, std::vector<std::uint32_t>& out) const {
+  out.clear();
+  if (cell_start_.size() < 2 || items_.empty()) return;
+  const Vec3f c = bvh_.centre(self);
+  const float r = bvh_.radius(self);
+  const float inv = 1.f / cell_;
+  int lo[3], hi[3];
+  // Any neighbour within reach overlaps the box c +- (r + reach) (its bounds are in those cells).
+  for (int a = 0; a < 3; ++a) span(c[a] - r - reach, c[a] + r + reach, bounds_.lo[a], inv, dims_[a], lo[a], hi[a]);
+  for (int z = lo[2]; z <= hi[2]; ++z)
+    for (int y = lo[1]; y <= hi[1]; ++y)
+      for (int x = lo[0]; x <= hi[0]; ++x) {
+        const std::size_t cell = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x;
+        for (std::uint32_t i = cell_start_[cell]; i < cell_start_[cell + 1]; ++i) {
+          const std::uint32_t k = items_[i];
+          if (k == self) continue;
+          const Vec3f d = bvh_.centre(k) - c;
+          const float limit = r + bvh_.radius(k) + reach;
+          if (dot(d, d) < limit * limit) out.push_back(k);
+        }
+      }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
 bool SphereGrid::cell_of(const Vec3f& p, int c[3]) const {
   if (!bounds_.contains(p)) return false;
   for (int a = 0; a < 3; ++a) c[a] = std::clamp(static_cast<int>((p[a] - bounds_.lo[a]) / cell_), 0, dims_[a] - 1);
