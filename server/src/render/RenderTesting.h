@@ -48,6 +48,16 @@ inline Frame render_on(int threads, const Scene& scene, const CameraParams& came
   return frame;
 }
 
+// A pinhole camera from `eye` towards `at`.
+inline CameraParams looking(Vec3d eye, Vec3d at, double fov = 30, Vec3d up = {0, 1, 0}) {
+  CameraParams p;
+  p.eye = eye;
+  p.look_at = at;
+  p.up = up;
+  p.fov_deg = fov;
+  return p;
+}
+
 inline RenderSettings small_settings(int w, int h) {
   RenderSettings s;
   s.width = w;

@@ -16,16 +16,9 @@ using testing::Ball;
 using testing::hits;
 using testing::render_on;
 using testing::scene_of;
+using testing::looking;
 using testing::small_settings;
 
-CameraParams looking(Vec3d eye, Vec3d at, double fov = 30, Vec3d up = {0, 1, 0}) {
-  CameraParams p;
-  p.eye = eye;
-  p.look_at = at;
-  p.up = up;
-  p.fov_deg = fov;
-  return p;
-}
 
 // Pixels of an on-axis sphere inside / outside its analytic disc (one-pixel ring excepted).
 void expect_disc(const Frame& f, double disc_px) {

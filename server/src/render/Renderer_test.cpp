@@ -18,16 +18,9 @@ namespace {
 using testing::Ball;
 using testing::render_on;
 using testing::scene_of;
+using testing::looking;
 using testing::small_settings;
 
-CameraParams looking(Vec3d eye, Vec3d at, Vec3d up = {0, 1, 0}, double fov = 30) {
-  CameraParams p;
-  p.eye = eye;
-  p.look_at = at;
-  p.up = up;
-  p.fov_deg = fov;
-  return p;
-}
 
 // A sphere of radius r at distance d on the axis of a pinhole camera is a disc of radius
 // f tan(asin(r / d)) pixels, f = (H / 2) / tan(fov / 2) (shared/REFERENCE.md).
@@ -35,7 +28,7 @@ TEST(Renderer, SingleSphereCoversTheAnalyticDiscAndItsDepth) {
   const double r = 1.0, d = 10.0, fov = 30.0;
   const int size = 201;
   const Scene scene = scene_of({{0, 0, 0, r}});
-  const Frame f = render_on(2, scene, looking({0, 0, d}, {0, 0, 0}, {0, 1, 0}, fov), small_settings(size, size));
+  const Frame f = render_on(2, scene, looking({0, 0, d}, {0, 0, 0}, fov, {0, 1, 0}), small_settings(size, size));
   const double focal = 0.5 * size / std::tan(0.5 * fov * std::numbers::pi / 180);
   const double disc = focal * std::tan(std::asin(r / d));
   int checked = 0;
@@ -66,7 +59,7 @@ TEST(Renderer, ShadowFallsWhereGeometrySays) {
   const Vec3d b_centre{0, 0, 2.5};
   const double b_radius = 0.5;
   const Scene scene = scene_of({{0, 0, 0, 1.0, 0.f}, {b_centre.x, b_centre.y, b_centre.z, b_radius, 1.f}});
-  const CameraParams camera = looking({6, 0, 4}, {0, 0, 0.5}, {0, 0, 1}, 40);
+  const CameraParams camera = looking({6, 0, 4}, {0, 0, 0.5}, 40, {0, 0, 1});
   RenderSettings settings = small_settings(160, 120);
   settings.shading.light_direction = Vec3d(0, 0, 1);
   settings.shading.shadows = true;
@@ -104,7 +97,7 @@ TEST(Renderer, CropsRemoveExactlyTheExpectedParticles) {
   for (int j = 0; j < 5; ++j)
     for (int i = 0; i < 5; ++i) grid.push_back({3.0 * i, 3.0 * j, 0, 1.0, static_cast<float>(5 * j + i)});
   const Scene scene = scene_of(grid);
-  CameraParams camera = looking({6, 6, 20}, {6, 6, 0}, {0, 1, 0});
+  CameraParams camera = looking({6, 6, 20}, {6, 6, 0}, 30, {0, 1, 0});
   camera.ortho_height = 16;
   const auto seen = [&](const Crop& crop) {
     const Frame f = render_on(2, scene, camera, small_settings(128, 128), crop);

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "base/InputError.h"
+#include "base/TestTempDir.h"
 #include "math/Rng.h"
 
 namespace vicinity {
@@ -41,34 +42,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // A directory of its own per test, removed afterwards.
-class TempDir {
- public:
-  TempDir()
-      : path_(fs::temp_directory_path() /
-              ("vicinity-texfile-" + std::to_string(::getpid()) + "-" +
-               ::testing::UnitTest::GetInstance()->current_test_info()->name())) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
-  // Every entry's name, sorted: what a reader of the directory would see.
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(path_)) names.push_back(entry.path().filename());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-
- private:
-  fs::path path_;
+struct TempDir : testing::TempDir {
+  TempDir() : testing::TempDir("vicinity-texfile") {}
 };
 
 std::string read_all(const std::string& path) {
