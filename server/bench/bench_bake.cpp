@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "bake/Baker.h"
+#include "textures/TextureSet.h"
 #include "scene/Generators.h"
 #include "scene/SceneBuilder.h"
 #include "textures/UvMapping.h"
@@ -28,13 +29,14 @@ struct Run {
 };
 
 Run run_bake(EmbreeDevice& device, const Scene& scene, int samples, bool culling = true, BakeResult* details = nullptr,
-             bool verify = false) {
+             bool verify = false, int probe = 0) {
   Run run;
   const SphereBvh bvh(device, scene, select(scene, {}));
   BakeSettings s;
   s.samples = samples;
   s.neighbour_culling = culling;
   s.verify_culling = verify;
+  s.hidden_probe = probe;
   BakeProgress progress;
   const auto t0 = std::chrono::steady_clock::now();
   const BakeResult result = bake(bvh, s, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t>) {
@@ -66,9 +68,11 @@ double analytic_texel(int i, int j, int res, const Vec3d& occluder) {
 
 int main(int argc, char** argv) {
   using namespace vicinity;
-  std::uint64_t dense_n = 2000;
-  for (int i = 1; i + 1 < argc; i += 2)
+  std::uint64_t dense_n = 2000, leave_out_n = 20000;
+  for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--dense") == 0) dense_n = std::strtoull(argv[i + 1], nullptr, 10);
+    if (std::strcmp(argv[i], "--leave-out") == 0) leave_out_n = std::strtoull(argv[i + 1], nullptr, 10);
+  }
   EmbreeDevice device;
   tbb::task_arena arena;
   arena.execute([&] {
@@ -147,6 +151,64 @@ int main(int argc, char** argv) {
                   100.0 * static_cast<double>(culled_result.culled_rays) / static_cast<double>(culled_result.rays),
                   static_cast<unsigned long long>(verify_result.culling_disagreements), static_cast<double>(verify_result.culled_rays),
                   max_diff);
+      std::fflush(stdout);
+    }
+
+    // Leaving out hidden particles (a 4-ray probe per texel) against the full bake: time, rays,
+    // and the error it adds, over all texels and over the visible ones (particles kept).
+    std::printf("\n### Leave out hidden particles (4-ray probe) vs full bake, S = 49, 16x16, neighbour culling on\n\n");
+    std::printf("| scene | spheres | full s | full rays | probe s | probe rays | speedup | left out | RMSE all texels | RMSE visible |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const auto& [name, count] : {std::pair<const char*, std::uint64_t>{"fireball", leave_out_n}, {"cylinder lattice", leave_out_n}}) {
+      GeneratorParams q;
+      q.count = count;
+      const Scene scene = generate(name[0] == 'f' ? GeneratorKind::Fireball : GeneratorKind::Cylinder, q);
+      BakeResult full_result, probe_result;
+      const Run full = run_bake(device, scene, 49, true, &full_result);
+      const Run probed = run_bake(device, scene, 49, true, &probe_result, false, 4);
+      double all = 0, visible = 0;
+      std::size_t visible_texels = 0;
+      for (std::size_t k = 0; k < scene.size(); ++k) {
+        bool left_out = true;
+        for (std::size_t t = 0; t < 256; ++t) left_out = left_out && probed.ao[k * 256 + t] == 0.f;
+        for (std::size_t t = 0; t < 256; ++t) {
+          const double d = full.ao[k * 256 + t] - probed.ao[k * 256 + t];
+          all += d * d;
+          if (!left_out) visible += d * d, ++visible_texels;
+        }
+      }
+      std::printf("| %s | %zu | %.2f | %.3g | %.2f | %.3g | %.2fx | %llu | %.5f | %.5f |\n", name, scene.size(), full.seconds,
+                  static_cast<double>(full.rays), probed.seconds, static_cast<double>(probed.rays), full.seconds / probed.seconds,
+                  static_cast<unsigned long long>(probe_result.hidden_particles), std::sqrt(all / static_cast<double>(full.ao.size())),
+                  visible_texels ? std::sqrt(visible / static_cast<double>(visible_texels)) : 0.0);
+
+      // Adaptive resolution at load: textures whose 8-bit texels all lie within a tolerance of
+      // their mean are kept as one value. Memory against the 8-bit error it adds.
+      if (name[0] == 'f') {
+        std::printf("\n| constant-texture tolerance (8-bit steps) | memory | of full | particles kept as one value | RMS lookup error (of 255) |\n|---|---|---|---|---|\n");
+        TextureSet::Builder exact_builder(16, scene.size(), 2.f, full_result.ao_max, -1);
+        exact_builder.add_rows(full.ao);
+        const TextureSet exact = std::move(exact_builder).finish();
+        for (int tolerance : {0, 1, 2, 4, 8}) {
+          TextureSet::Builder tolerant(16, scene.size(), 2.f, full_result.ao_max, tolerance);
+          tolerant.add_rows(full.ao);
+          const TextureSet set = std::move(tolerant).finish();
+          std::size_t constant = 0;
+          double sq = 0;
+          for (std::size_t k = 0; k < set.size(); ++k) {
+            constant += set.resolution_of(k) == 1;
+            for (int j = 0; j < 16; ++j)
+              for (int i = 0; i < 16; ++i) {
+                const double d = 255.0 * (set.lookup(k, (i + 0.5f) / 16, (j + 0.5f) / 16) - exact.lookup(k, (i + 0.5f) / 16, (j + 0.5f) / 16));
+                sq += d * d;
+              }
+          }
+          std::printf("| %d | %.2f MB | %.1f%% | %zu of %zu | %.3f |\n", tolerance, static_cast<double>(set.memory_bytes()) / 1e6,
+                      100.0 * static_cast<double>(set.memory_bytes()) / static_cast<double>(exact.memory_bytes()), constant, set.size(),
+                      std::sqrt(sq / (256.0 * static_cast<double>(set.size()))));
+        }
+        std::printf("\n");
+      }
       std::fflush(stdout);
     }
   });

@@ -37,6 +37,8 @@ std::vector<OptionSpec> bake_options() {
       {"sky-bottom", true, "sky luminance straight down (default 0.2)"},
       {"max-distance", true, "rays stop after this many radii (default: unbounded)"},
       {"no-inside", false, "do not classify texels inside other particles (the 2004 method's behaviour)"},
+      {"hidden-probe", true, "leave out hidden particles: N probe rays per texel first (default 0: off)"},
+      {"no-culling", false, "trace every ray with Embree (no neighbour culling; for comparisons)"},
       {"quiet", false, "no progress bar"},
   };
   specs.insert(specs.end(), own.begin(), own.end());
@@ -61,6 +63,8 @@ BakeSettings settings_from(const Args& args) {
   if (const auto b = args.number("sky-bottom")) s.background.bottom = static_cast<float>(*b);
   if (const auto d = args.number("max-distance")) s.max_distance = static_cast<float>(*d);
   s.classify_inside = !args.flag("no-inside");
+  s.neighbour_culling = !args.flag("no-culling");
+  int_option("hidden-probe", s.hidden_probe);
   if (const std::string problem = s.validate(); !problem.empty()) throw UsageError(problem);
   return s;
 }
@@ -127,7 +131,8 @@ int run_bake(int argc, char** argv) {
         info.crop = describe(crop);
         info.extra = {{"source", scene.source()},
                       {"max_distance", settings.max_distance ? std::to_string(*settings.max_distance) : "none"},
-                      {"inside", settings.classify_inside ? "point query" : "off"}};
+                      {"inside", settings.classify_inside ? "exact (sphere grid)" : "off"},
+                      {"hidden_probe", std::to_string(settings.hidden_probe)}};
         TextureFileWriter writer(*out, info);
         result = bake(bvh, settings, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t> inside) {
           writer.append(ao, inside);
@@ -147,10 +152,13 @@ int run_bake(int argc, char** argv) {
   if (show_progress) std::fputc('\n', stderr);
   if (failure) std::rethrow_exception(failure);
   const double seconds = elapsed();
-  std::printf("baked %zu particles (%dx%d texels, %d samples): %.1f s, %llu rays (%.2f Mrays/s), %llu inside texels -> %s\n",
+  std::printf("baked %zu particles (%dx%d texels, %d samples): %.1f s, %llu rays (%.2f Mrays/s, %.1f%% answered by "
+              "neighbour culling), %llu inside texels, %llu hidden particles left out -> %s\n",
               particles, settings.resolution, settings.resolution, settings.samples, seconds,
               static_cast<unsigned long long>(result.rays), static_cast<double>(result.rays) / seconds / 1e6,
-              static_cast<unsigned long long>(result.inside_texels), out->c_str());
+              result.rays ? 100.0 * static_cast<double>(result.culled_rays) / static_cast<double>(result.rays) : 0.0,
+              static_cast<unsigned long long>(result.inside_texels), static_cast<unsigned long long>(result.hidden_particles),
+              out->c_str());
   return 0;
 }
 

@@ -19,6 +19,7 @@ std::string BakeSettings::validate() const {
   if (samples < 1 || samples > 65536) return "samples must be 1..65536 per texel, got " + std::to_string(samples);
   if (!(gamma > 0.f) || !std::isfinite(gamma)) return "gamma must be a positive number";
   if (max_distance && !(*max_distance > 0.f)) return "max distance must be a positive number of radii";
+  if (hidden_probe < 0 || hidden_probe > 64) return "hidden-particle probe must be 0..64 rays per texel";
   if (!background.sky && !(background.uniform >= 0.f && std::isfinite(background.uniform)))
     return "the background luminance must be a non-negative number";
   if (background.sky && (!(background.top >= 0.f) || !(background.bottom >= 0.f) || !std::isfinite(background.top) ||

@@ -36,6 +36,9 @@ struct BakeSettings {
   bool neighbour_culling = true;
   float neighbour_reach = 1.f;        // neighbours whose surface is within this many radii
   bool verify_culling = false;        // also trace culled rays with Embree and count disagreements
+  // Leave out hidden particles: first trace this many rays per outside texel (0: off); when not
+  // one escapes, the particle is hidden and all its texels get 0 instead of the full bake.
+  int hidden_probe = 0;
   std::string validate() const;       // empty when fine, else what is wrong (naming the field)
 };
 

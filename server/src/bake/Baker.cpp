@@ -53,7 +53,7 @@ struct ParticleBaker {
     strata = root * root == samples ? root : 0;
     tfar = std::numeric_limits<float>::infinity();
     sums.resize(static_cast<std::size_t>(res) * res);
-    permutation.resize(static_cast<std::size_t>(samples));
+    permutation.resize(static_cast<std::size_t>(std::max(samples, s.hidden_probe)));
     rtcInitIntersectContext(&context);
   }
 
@@ -152,16 +152,44 @@ struct ParticleBaker {
     b = (k / strata + rng.uniform_double()) / strata;
   }
 
-  // Bakes primitive `prim` into ao / inside (res*res each).
-  void bake(std::uint32_t prim, float* ao, std::uint8_t* inside, std::uint64_t& inside_count) {
+  // Traces `count` rays of texel (i, j): origins jittered over the texel, directions
+  // cosine-distributed, both from `rng`; escaping rays add to sums[texel] (in flush()).
+  void sample_texel(int i, int j, int count, Rng& rng, const Vec3d& c, double r, double offset) {
+    const int texel = j * res + i;
+    const int saved_strata = strata;
+    if (count != samples) {  // the probe: its own pattern
+      const int root = static_cast<int>(std::lround(std::sqrt(static_cast<double>(count))));
+      strata = root * root == count ? root : 0;
+    }
+    // Directions use their own jitter strata, shuffled against the positions' strata.
+    for (int k = 0; k < count; ++k) permutation[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(k);
+    for (int k = count - 1; k > 0; --k)
+      std::swap(permutation[static_cast<std::size_t>(k)], permutation[rng.uniform_below(static_cast<std::uint32_t>(k + 1))]);
+    for (int k = 0; k < count; ++k) {
+      double su, sv, r1, r2;
+      jittered(rng, k, su, sv);
+      jittered(rng, permutation[static_cast<std::size_t>(k)], r1, r2);
+      // Single-precision trigonometry: a float direction is exact to 6e-8 of the radius.
+      const Vec3d n(direction_of_uv(static_cast<float>((i + su) / res), static_cast<float>((j + sv) / res)));
+      Vec3d t, b;
+      orthonormal_basis(n, t, b);
+      add_ray(c + n * (r + offset), cosine_direction(n, t, b, r1, r2), texel);
+    }
+    strata = saved_strata;
+  }
+
+  // Bakes primitive `prim` into ao / inside (res*res each). Returns false when the particle was
+  // left out as hidden (every texel 0).
+  bool bake(std::uint32_t prim, float* ao, std::uint8_t* inside, std::uint64_t& inside_count) {
     const Vec3d c(bvh.centre(prim));
     const double r = bvh.radius(prim);
     const double offset = 1e-3 * r;
     if (settings.max_distance) tfar = static_cast<float>(*settings.max_distance * r);
-    Rng rng(settings.seed, bvh.scene().source_id(bvh.particle(prim)));
+    const std::uint64_t id = bvh.scene().source_id(bvh.particle(prim));
     std::fill(sums.begin(), sums.end(), 0.f);
     if (settings.neighbour_culling) gather_neighbours(prim);
     bool any_inside = false;
+    int outside = 0;
     for (int j = 0; j < res; ++j)
       for (int i = 0; i < res; ++i) {
         const int texel = j * res + i;
@@ -175,26 +203,33 @@ struct ParticleBaker {
             continue;
           }
         }
-        // Directions use their own jitter strata, shuffled against the positions' strata.
-        for (int k = 0; k < samples; ++k) permutation[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(k);
-        for (int k = samples - 1; k > 0; --k)
-          std::swap(permutation[static_cast<std::size_t>(k)], permutation[rng.uniform_below(static_cast<std::uint32_t>(k + 1))]);
-        for (int k = 0; k < samples; ++k) {
-          double su, sv, r1, r2;
-          jittered(rng, k, su, sv);
-          jittered(rng, permutation[static_cast<std::size_t>(k)], r1, r2);
-          // Single-precision trigonometry: a float direction is exact to 6e-8 of the radius.
-          const Vec3d n(direction_of_uv(static_cast<float>((i + su) / res), static_cast<float>((j + sv) / res)));
-          Vec3d t, b;
-          orthonormal_basis(n, t, b);
-          add_ray(c + n * (r + offset), cosine_direction(n, t, b, r1, r2), texel);
-        }
+        ++outside;
       }
+    const std::size_t texels = sums.size();
+    // Leave out hidden particles: a few rays per texel first, on a stream of their own so a bake
+    // with the probe gives the same textures as one without wherever the particle is visible.
+    if (settings.hidden_probe > 0 && outside > 0) {
+      Rng probe(settings.seed ^ 0x9e3779b97f4a7c15ull, id);
+      for (int j = 0; j < res; ++j)
+        for (int i = 0; i < res; ++i)
+          if (!inside[j * res + i]) sample_texel(i, j, settings.hidden_probe, probe, c, r, offset);
+      flush();
+      const bool hidden = std::all_of(sums.begin(), sums.end(), [](float v) { return v == 0.f; });
+      if (hidden) {
+        std::fill(ao, ao + texels, 0.f);
+        return false;
+      }
+      std::fill(sums.begin(), sums.end(), 0.f);
+    }
+    Rng rng(settings.seed, id);
+    for (int j = 0; j < res; ++j)
+      for (int i = 0; i < res; ++i)
+        if (!inside[j * res + i]) sample_texel(i, j, samples, rng, c, r, offset);
     flush();
     const float inv_samples = 1.f / static_cast<float>(samples);
-    for (std::size_t k = 0; k < sums.size(); ++k) ao[k] = inside[k] ? 0.f : sums[k] * inv_samples;
-    if (any_inside)
-      dilate_inside(res, std::span<float>(ao, sums.size()), std::span<const std::uint8_t>(inside, sums.size()), dilation);
+    for (std::size_t k = 0; k < texels; ++k) ao[k] = inside[k] ? 0.f : sums[k] * inv_samples;
+    if (any_inside) dilate_inside(res, std::span<float>(ao, texels), std::span<const std::uint8_t>(inside, texels), dilation);
+    return true;
   }
 };
 
@@ -217,7 +252,8 @@ BakeResult bake(const SphereBvh& bvh, const BakeSettings& settings, BakeProgress
         if (progress.cancel.load(std::memory_order_relaxed)) return;
         std::uint64_t inside_count = 0;
         const std::uint64_t rays_before = baker.rays, culled_before = baker.culled, disagreements_before = baker.disagreements;
-        baker.bake(static_cast<std::uint32_t>(first + k), ao.data() + k * texels, inside.data() + k * texels, inside_count);
+        if (!baker.bake(static_cast<std::uint32_t>(first + k), ao.data() + k * texels, inside.data() + k * texels, inside_count))
+          progress.hidden_particles.fetch_add(1, std::memory_order_relaxed);
         progress.rays.fetch_add(baker.rays - rays_before, std::memory_order_relaxed);
         progress.culled_rays.fetch_add(baker.culled - culled_before, std::memory_order_relaxed);
         progress.culling_disagreements.fetch_add(baker.disagreements - disagreements_before, std::memory_order_relaxed);
@@ -236,6 +272,7 @@ BakeResult bake(const SphereBvh& bvh, const BakeSettings& settings, BakeProgress
   result.inside_texels = progress.inside_texels.load();
   result.culled_rays = progress.culled_rays.load();
   result.culling_disagreements = progress.culling_disagreements.load();
+  result.hidden_particles = progress.hidden_particles.load();
   return result;
 }
 

@@ -31,11 +31,12 @@ struct BakeProgress {
   std::atomic<std::uint64_t> inside_texels{0};
   std::atomic<std::uint64_t> culled_rays{0};             // answered by the neighbour test alone
   std::atomic<std::uint64_t> culling_disagreements{0};   // with verify_culling: culled but Embree says free
+  std::atomic<std::uint64_t> hidden_particles{0};        // left out by the hidden-particle probe
   std::atomic<bool> cancel{false};  // set by anyone; the bake stops between particles
 };
 
 struct BakeResult {
-  std::uint64_t rays = 0, inside_texels = 0, culled_rays = 0, culling_disagreements = 0;
+  std::uint64_t rays = 0, inside_texels = 0, culled_rays = 0, culling_disagreements = 0, hidden_particles = 0;
   float ao_max = 0.f;
   bool cancelled = false;
 };

@@ -270,3 +270,48 @@ TEST(Baker, NeighbourCullingIsExactAndAnswersMostRaysOfADenseScene) {
 
 }  // namespace
 }  // namespace vicinity
+
+#include "scene/Generators.h"
+
+namespace vicinity {
+namespace {
+
+// Leaving out hidden particles is an approximation: a particle that lets a few rays escape can
+// look hidden to the probe. What it must do: leave every other particle bit-identical to the full
+// bake, save rays, and add little error over the set (RMSE below 0.02 here, S = 49 vs a 4-ray
+// probe; the benchmark reports it for real scenes).
+TEST(Baker, HiddenParticleProbeLeavesOutOnlyDarkParticles) {
+  GeneratorParams p;
+  p.count = 4000;
+  const Scene ball = generate(GeneratorKind::Fireball, p);  // overlapping jittered lattice: a closed ball
+  BakeSettings s;
+  s.samples = 49;
+  s.resolution = 8;
+  const Baked full = bake_all(ball, s);
+  s.hidden_probe = 4;
+  const Baked probed = bake_all(ball, s);
+  ASSERT_GT(probed.result.hidden_particles, 100u);
+  EXPECT_LT(probed.result.rays, full.result.rays);
+  const std::size_t texels = 64;
+  double squared = 0, left_out_mean = 0;
+  std::size_t hidden = 0;
+  for (std::size_t k = 0; k < ball.size(); ++k) {
+    const auto a = full.ao.begin() + static_cast<std::ptrdiff_t>(k * texels), b = probed.ao.begin() + static_cast<std::ptrdiff_t>(k * texels);
+    if (std::all_of(b, b + texels, [](float v) { return v == 0.f; })) {
+      ++hidden;
+      for (std::size_t t = 0; t < texels; ++t) {
+        const double v = a[static_cast<std::ptrdiff_t>(t)];
+        squared += v * v;
+        left_out_mean += v;
+      }
+    } else {
+      ASSERT_TRUE(std::equal(a, a + texels, b)) << "particle " << k;
+    }
+  }
+  EXPECT_GE(hidden, probed.result.hidden_particles);
+  EXPECT_LT(std::sqrt(squared / static_cast<double>(full.ao.size())), 0.02);
+  EXPECT_LT(left_out_mean / static_cast<double>(hidden * texels), 0.01);  // left-out particles are dark on average
+}
+
+}  // namespace
+}  // namespace vicinity
