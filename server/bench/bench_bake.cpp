@@ -68,13 +68,43 @@ double analytic_texel(int i, int j, int res, const Vec3d& occluder) {
 
 int main(int argc, char** argv) {
   using namespace vicinity;
-  std::uint64_t dense_n = 2000, leave_out_n = 20000;
+  std::uint64_t dense_n = 2000, leave_out_n = 20000, fireball_full = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--dense") == 0) dense_n = std::strtoull(argv[i + 1], nullptr, 10);
     if (std::strcmp(argv[i], "--leave-out") == 0) leave_out_n = std::strtoull(argv[i + 1], nullptr, 10);
+    if (std::strcmp(argv[i], "--fireball-full") == 0) fireball_full = std::strtoull(argv[i + 1], nullptr, 10);
   }
   EmbreeDevice device;
   tbb::task_arena arena;
+  if (fireball_full > 0) {  // the full-size bake, both ways (long: run on its own)
+    arena.execute([&] {
+      GeneratorParams q;
+      q.count = fireball_full;
+      const Scene scene = generate(GeneratorKind::Fireball, q);
+      BakeResult full_result, probe_result;
+      const Run probed = run_bake(device, scene, 49, true, &probe_result, false, 4);
+      const Run full = run_bake(device, scene, 49, true, &full_result);
+      double visible = 0, all = 0;
+      std::size_t visible_texels = 0;
+      for (std::size_t k = 0; k < scene.size(); ++k) {
+        bool left_out = true;
+        for (std::size_t t = 0; t < 256; ++t) left_out = left_out && probed.ao[k * 256 + t] == 0.f;
+        for (std::size_t t = 0; t < 256; ++t) {
+          const double d = full.ao[k * 256 + t] - probed.ao[k * 256 + t];
+          all += d * d;
+          if (!left_out) visible += d * d, ++visible_texels;
+        }
+      }
+      std::printf("| fireball | %zu | every sample traced (culling on) | %.1f s | %.3g rays | %.2f Mrays/s | %.1f%% culled |\n", scene.size(),
+                  full.seconds, static_cast<double>(full.rays), static_cast<double>(full.rays) / full.seconds / 1e6,
+                  100.0 * static_cast<double>(full_result.culled_rays) / static_cast<double>(full_result.rays));
+      std::printf("| fireball | %zu | + hidden-particle probe | %.1f s | %.3g rays | %llu left out | RMSE all %.5f, visible %.5f |\n",
+                  scene.size(), probed.seconds, static_cast<double>(probed.rays),
+                  static_cast<unsigned long long>(probe_result.hidden_particles), std::sqrt(all / static_cast<double>(full.ao.size())),
+                  visible_texels ? std::sqrt(visible / static_cast<double>(visible_texels)) : 0.0);
+    });
+    return 0;
+  }
   arena.execute([&] {
     const int samples[] = {1, 4, 9, 16, 25, 49, 100, 400};
 
