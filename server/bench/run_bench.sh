@@ -36,3 +36,10 @@ echo "## render: 1280x720 frames, 1 and 2 threads, with the raw Embree rate for 
 
 echo "## bake: error against run time for samples per texel (two-sphere analytic; dense lattice vs S=400)"
 "$bin/bench_bake" --dense 2000
+
+# The issue's full-size bake (955k fireball, every sample, then with the hidden-particle probe)
+# takes about 21 minutes on 2 cores: only with VICINITY_BENCH_FULL=1.
+if [ "${VICINITY_BENCH_FULL:-0}" = 1 ]; then
+  echo "## bake: the 955k fireball, 16x16, S=49, full and with leave-outs"
+  "$bin/bench_bake" --fireball-full 955464
+fi

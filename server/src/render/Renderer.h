@@ -1,11 +1,12 @@
 // Renderer: ray traces a SphereBvh into a Frame.
 //
 // Two passes over 16x16-sample tiles in parallel (TBB, the caller's arena):
-//   1. trace: primary rays in packets of 16 (4x4 samples) into a G-buffer of (t, primitive,
-//      normal). Each ray is first clipped to the BVH's bounds in double precision and re-based to
-//      start where it enters them, so a far camera costs no float precision; rays that miss the
-//      bounds are never traced. Embree finds the sphere; the hit distance and normal are
-//      recomputed with the robust double-precision test (trace/SphereIntersect.h).
+//   1. trace: primary rays (render/PrimaryRays.h) in packets of 16 (4x4 samples) into a G-buffer
+//      of (t, primitive, normal). For a far camera each ray is clipped to the BVH's bounds in
+//      double precision and re-based to start where it enters them, so distance costs no float
+//      precision and rays that miss the bounds are never traced. Embree finds the sphere; the hit
+//      distance and normal are recomputed with the robust double-precision test
+//      (trace/SphereIntersect.h).
 //   2. shade: colour from the attribute's colour map, Lambert plus optional Phong from one
 //      directional light, optional hard shadows (packets of 16 occlusion rays), the ambient
 //      term, then the k x k samples of a pixel are averaged and encoded to sRGB.
