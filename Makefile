@@ -23,12 +23,21 @@ build: deps
 	@cmake -S server -B $(RELEASE) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 	@cmake --build $(RELEASE) -j $(JOBS)
 
-# The most complete thing the project does so far: generate the demo scene and describe it.
-# (Once the server lands, this starts it on the demo scene and prints the URL.)
+# The most complete thing the project does so far: generate the demo scene, bake vicinity
+# shading for a cut-away of it (once; under a minute on 2 cores) and render that with shadows,
+# edges and the baked textures. (Once the server lands, this starts it on the demo scene and
+# prints the URL.)
+DEMO_CROP     := --crop-box -1,-1,-1,1,1,0.1
+DEMO_TEXTURES := $(BUILD)/demo/fireball-cut-ao.exr
+DEMO_IMAGE    := $(BUILD)/demo/fireball-cut.png
 run: build
 	@mkdir -p $(dir $(DEMO))
 	@[ -f $(DEMO) ] || $(VICINITY) gen fireball -n 200000 -o $(DEMO)
 	@$(VICINITY) info $(DEMO)
+	@[ -f $(DEMO_TEXTURES) ] || $(VICINITY) bake $(DEMO) $(DEMO_CROP) -o $(DEMO_TEXTURES) --hidden-probe 4
+	@$(VICINITY) render $(DEMO) $(DEMO_CROP) --textures $(DEMO_TEXTURES) -o $(DEMO_IMAGE) --attribute temperature \
+	  --colormap coolwarm --log --ambient 0.5 --shadows --edges --edge-threshold 4 --supersample 2 --size 1280x720
+	@echo "demo image: $(abspath $(DEMO_IMAGE))"
 
 test: test-unit test-asan test-integration
 	@echo "make test: all suites passed"
