@@ -48,6 +48,27 @@ Run run_bake(EmbreeDevice& device, const Scene& scene, int samples, bool culling
   return run;
 }
 
+// The error leaving out hidden particles adds: RMSE over all texels, and over the texels of the
+// particles the probe kept (which must match the full bake).
+struct LeaveOutError {
+  double all = 0, visible = 0;
+};
+LeaveOutError leave_out_error(const Run& full, const Run& probed, std::size_t particles) {
+  double all = 0, visible = 0;
+  std::size_t visible_texels = 0;
+  for (std::size_t k = 0; k < particles; ++k) {
+    bool left_out = true;
+    for (std::size_t t = 0; t < 256; ++t) left_out = left_out && probed.ao[k * 256 + t] == 0.f;
+    for (std::size_t t = 0; t < 256; ++t) {
+      const double d = full.ao[k * 256 + t] - probed.ao[k * 256 + t];
+      all += d * d;
+      if (!left_out) visible += d * d, ++visible_texels;
+    }
+  }
+  return {std::sqrt(all / static_cast<double>(full.ao.size())),
+          visible_texels ? std::sqrt(visible / static_cast<double>(visible_texels)) : 0.0};
+}
+
 double analytic_texel(int i, int j, int res, const Vec3d& occluder) {
   double sum = 0;
   const int g = 12;
@@ -84,24 +105,13 @@ int main(int argc, char** argv) {
       BakeResult full_result, probe_result;
       const Run probed = run_bake(device, scene, 49, true, &probe_result, false, 4);
       const Run full = run_bake(device, scene, 49, true, &full_result);
-      double visible = 0, all = 0;
-      std::size_t visible_texels = 0;
-      for (std::size_t k = 0; k < scene.size(); ++k) {
-        bool left_out = true;
-        for (std::size_t t = 0; t < 256; ++t) left_out = left_out && probed.ao[k * 256 + t] == 0.f;
-        for (std::size_t t = 0; t < 256; ++t) {
-          const double d = full.ao[k * 256 + t] - probed.ao[k * 256 + t];
-          all += d * d;
-          if (!left_out) visible += d * d, ++visible_texels;
-        }
-      }
+      const LeaveOutError error = leave_out_error(full, probed, scene.size());
       std::printf("| fireball | %zu | every sample traced (culling on) | %.1f s | %.3g rays | %.2f Mrays/s | %.1f%% culled |\n", scene.size(),
                   full.seconds, static_cast<double>(full.rays), static_cast<double>(full.rays) / full.seconds / 1e6,
                   100.0 * static_cast<double>(full_result.culled_rays) / static_cast<double>(full_result.rays));
       std::printf("| fireball | %zu | + hidden-particle probe | %.1f s | %.3g rays | %llu left out | RMSE all %.5f, visible %.5f |\n",
                   scene.size(), probed.seconds, static_cast<double>(probed.rays),
-                  static_cast<unsigned long long>(probe_result.hidden_particles), std::sqrt(all / static_cast<double>(full.ao.size())),
-                  visible_texels ? std::sqrt(visible / static_cast<double>(visible_texels)) : 0.0);
+                  static_cast<unsigned long long>(probe_result.hidden_particles), error.all, error.visible);
     });
     return 0;
   }
@@ -196,21 +206,10 @@ int main(int argc, char** argv) {
       BakeResult full_result, probe_result;
       const Run full = run_bake(device, scene, 49, true, &full_result);
       const Run probed = run_bake(device, scene, 49, true, &probe_result, false, 4);
-      double all = 0, visible = 0;
-      std::size_t visible_texels = 0;
-      for (std::size_t k = 0; k < scene.size(); ++k) {
-        bool left_out = true;
-        for (std::size_t t = 0; t < 256; ++t) left_out = left_out && probed.ao[k * 256 + t] == 0.f;
-        for (std::size_t t = 0; t < 256; ++t) {
-          const double d = full.ao[k * 256 + t] - probed.ao[k * 256 + t];
-          all += d * d;
-          if (!left_out) visible += d * d, ++visible_texels;
-        }
-      }
+      const LeaveOutError error = leave_out_error(full, probed, scene.size());
       std::printf("| %s | %zu | %.2f | %.3g | %.2f | %.3g | %.2fx | %llu | %.5f | %.5f |\n", name, scene.size(), full.seconds,
                   static_cast<double>(full.rays), probed.seconds, static_cast<double>(probed.rays), full.seconds / probed.seconds,
-                  static_cast<unsigned long long>(probe_result.hidden_particles), std::sqrt(all / static_cast<double>(full.ao.size())),
-                  visible_texels ? std::sqrt(visible / static_cast<double>(visible_texels)) : 0.0);
+                  static_cast<unsigned long long>(probe_result.hidden_particles), error.all, error.visible);
 
       // Adaptive resolution at load: textures whose 8-bit texels all lie within a tolerance of
       // their mean are kept as one value. Memory against the 8-bit error it adds.

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "base/InputError.h"
-#include "base/TestTempDir.h"
+#include "base/TestFiles.h"
 
 namespace vicinity {
 namespace {
@@ -40,17 +40,8 @@ struct TempDir : testing::TempDir {
   TempDir() : testing::TempDir("vicinity-imageio") {}
 };
 
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_all(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out << bytes;
-}
+using testing::read_all;
+using testing::write_all;
 
 // The message of the InputError that f throws; a failure if it throws anything else or nothing.
 template <class F>

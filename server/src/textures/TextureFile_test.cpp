@@ -33,7 +33,7 @@
 #include <vector>
 
 #include "base/InputError.h"
-#include "base/TestTempDir.h"
+#include "base/TestFiles.h"
 #include "math/Rng.h"
 
 namespace vicinity {
@@ -46,17 +46,8 @@ struct TempDir : testing::TempDir {
   TempDir() : testing::TempDir("vicinity-texfile") {}
 };
 
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_all(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out << bytes;
-}
+using testing::read_all;
+using testing::write_all;
 
 // Runs f, expects an InputError and that its message contains every one of `parts`.
 void expect_input_error(const std::function<void()>& f, std::initializer_list<std::string> parts) {

@@ -1,4 +1,5 @@
-// TempDir for tests: a directory of its own per test (named after the test), removed afterwards.
+// Test helpers for files: TempDir, a directory of its own per test (named after the test),
+// removed afterwards, and whole-file reads and writes.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -6,6 +7,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -40,5 +43,16 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+inline std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+inline void write_all(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
 
 }  // namespace vicinity::testing

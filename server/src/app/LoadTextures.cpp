@@ -1,4 +1,4 @@
-#include "app/TextureArgs.h"
+#include "app/LoadTextures.h"
 
 #include "scene/SceneHash.h"
 #include "textures/TextureFile.h"
