@@ -29,7 +29,7 @@ struct Run {
 };
 
 Run run_bake(EmbreeDevice& device, const Scene& scene, int samples, bool culling = true, BakeResult* details = nullptr,
-             bool verify = false, int probe = 0) {
+             bool verify = false, int probe = 0, float adaptive = 0.f) {
   Run run;
   const SphereBvh bvh(device, scene, select(scene, {}));
   BakeSettings s;
@@ -37,6 +37,7 @@ Run run_bake(EmbreeDevice& device, const Scene& scene, int samples, bool culling
   s.neighbour_culling = culling;
   s.verify_culling = verify;
   s.hidden_probe = probe;
+  s.adaptive_tolerance = adaptive;
   BakeProgress progress;
   const auto t0 = std::chrono::steady_clock::now();
   const BakeResult result = bake(bvh, s, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t>) {
@@ -139,6 +140,15 @@ int main(int argc, char** argv) {
                   static_cast<double>(r.rays) / r.seconds / 1e6, std::sqrt(sq / n));
       std::fflush(stdout);
     }
+    for (float tolerance : {0.05f, 0.02f, 0.01f}) {  // adaptive: 16 to 400 rays per texel
+      const Run r = run_bake(device, pair, 400, true, nullptr, false, 0, tolerance);
+      double sq = 0;
+      int n = 0;
+      for (std::size_t k = 0; k < 256; ++k)
+        if (expected[k] >= 0) sq += (r.ao[k] - expected[k]) * (r.ao[k] - expected[k]), ++n;
+      std::printf("| adaptive, standard error < %.2f (16..400) | %.4f | %llu | %.2f | %.5f |\n", tolerance, r.seconds,
+                  static_cast<unsigned long long>(r.rays), static_cast<double>(r.rays) / r.seconds / 1e6, std::sqrt(sq / n));
+    }
 
     GeneratorParams p;
     p.count = dense_n;
@@ -158,6 +168,15 @@ int main(int argc, char** argv) {
       for (std::size_t k = 0; k < r.ao.size(); ++k) sq += (r.ao[k] - reference.ao[k]) * (r.ao[k] - reference.ao[k]);
       std::printf("| %d | %.3f | %llu | %.2f | %.5f |\n", s, r.seconds, static_cast<unsigned long long>(r.rays),
                   static_cast<double>(r.rays) / r.seconds / 1e6, std::sqrt(sq / static_cast<double>(r.ao.size())));
+      std::fflush(stdout);
+    }
+    for (float tolerance : {0.05f, 0.02f, 0.01f}) {
+      const Run r = run_bake(device, dense, 400, true, nullptr, false, 0, tolerance);
+      double sq = 0;
+      for (std::size_t k = 0; k < r.ao.size(); ++k) sq += (r.ao[k] - reference.ao[k]) * (r.ao[k] - reference.ao[k]);
+      std::printf("| adaptive, standard error < %.2f (16..400) | %.3f | %llu | %.2f | %.5f |\n", tolerance, r.seconds,
+                  static_cast<unsigned long long>(r.rays), static_cast<double>(r.rays) / r.seconds / 1e6,
+                  std::sqrt(sq / static_cast<double>(r.ao.size())));
       std::fflush(stdout);
     }
 

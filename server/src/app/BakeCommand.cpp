@@ -38,6 +38,8 @@ std::vector<OptionSpec> bake_options() {
       {"max-distance", true, "rays stop after this many radii (default: unbounded)"},
       {"no-inside", false, "do not classify texels inside other particles (the 2004 method's behaviour)"},
       {"hidden-probe", true, "leave out hidden particles: N probe rays per texel first (default 0: off)"},
+      {"adaptive", true, "adaptive sampling: stop a texel once its standard error is below this (default 0: off)"},
+      {"adaptive-min", true, "adaptive sampling: rays per texel before the first check (default 16)"},
       {"no-culling", false, "trace every ray with Embree (no neighbour culling; for comparisons)"},
       {"quiet", false, "no progress bar"},
   };
@@ -65,6 +67,8 @@ BakeSettings settings_from(const Args& args) {
   s.classify_inside = !args.flag("no-inside");
   s.neighbour_culling = !args.flag("no-culling");
   int_option("hidden-probe", s.hidden_probe);
+  if (const auto a = args.number("adaptive")) s.adaptive_tolerance = static_cast<float>(*a);
+  int_option("adaptive-min", s.adaptive_min);
   if (const std::string problem = s.validate(); !problem.empty()) throw UsageError(problem);
   return s;
 }

@@ -20,6 +20,9 @@ std::string BakeSettings::validate() const {
   if (!(gamma > 0.f) || !std::isfinite(gamma)) return "gamma must be a positive number";
   if (max_distance && !(*max_distance > 0.f)) return "max distance must be a positive number of radii";
   if (hidden_probe < 0 || hidden_probe > 64) return "hidden-particle probe must be 0..64 rays per texel";
+  if (!(adaptive_tolerance >= 0.f) || !std::isfinite(adaptive_tolerance)) return "adaptive tolerance must be a non-negative number";
+  if (adaptive_tolerance > 0.f && (adaptive_min < 2 || adaptive_min > samples))
+    return "adaptive minimum must be between 2 and the samples per texel";
   if (!background.sky && !(background.uniform >= 0.f && std::isfinite(background.uniform)))
     return "the background luminance must be a non-negative number";
   if (background.sky && (!(background.top >= 0.f) || !(background.bottom >= 0.f) || !std::isfinite(background.top) ||

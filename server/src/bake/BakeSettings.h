@@ -39,6 +39,10 @@ struct BakeSettings {
   // Leave out hidden particles: first trace this many rays per outside texel (0: off); when not
   // one escapes, the particle is hidden and all its texels get 0 instead of the full bake.
   int hidden_probe = 0;
+  // Adaptive sampling (0: off): trace a texel in batches of 16 after `adaptive_min` rays and stop
+  // once the standard error of its mean is below this, up to `samples` rays.
+  float adaptive_tolerance = 0.f;
+  int adaptive_min = 16;
   std::string validate() const;       // empty when fine, else what is wrong (naming the field)
 };
 

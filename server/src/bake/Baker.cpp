@@ -31,8 +31,9 @@ struct ParticleBaker {
   Background background;
   int res, samples, strata;  // strata: side of the jitter pattern (0 when samples is not a square)
   float tfar;
-  std::vector<float> sums;
-  std::vector<std::uint16_t> permutation;
+  std::vector<float> sums, squares;  // per texel: sum and sum of squares of the ray contributions
+  std::vector<int> counts;           // per texel: rays traced (fewer than `samples` when adaptive)
+  std::vector<std::uint16_t> permutation, order;
   DilationScratch dilation;
   RTCIntersectContext context;
   alignas(64) RTCRay16 packet;
@@ -53,7 +54,10 @@ struct ParticleBaker {
     strata = root * root == samples ? root : 0;
     tfar = std::numeric_limits<float>::infinity();
     sums.resize(static_cast<std::size_t>(res) * res);
+    squares.resize(sums.size());
+    counts.resize(sums.size());
     permutation.resize(static_cast<std::size_t>(std::max(samples, s.hidden_probe)));
+    order.resize(permutation.size());
     rtcInitIntersectContext(&context);
   }
 
@@ -63,8 +67,13 @@ struct ParticleBaker {
     rtcOccluded16(valid, bvh.handle(), &context, &packet);
     for (int l = 0; l < lanes; ++l) {
       const bool escaped = packet.tfar[l] >= 0.f;
-      if (culled_lane[l]) disagreements += escaped;  // verify mode: the neighbour test said blocked
-      else if (escaped) sums[static_cast<std::size_t>(texel_of_lane[l])] += luminance_of_lane[l];
+      if (culled_lane[l]) {
+        disagreements += escaped;  // verify mode: the neighbour test said blocked
+      } else if (escaped) {
+        const float v = luminance_of_lane[l];
+        sums[static_cast<std::size_t>(texel_of_lane[l])] += v;
+        squares[static_cast<std::size_t>(texel_of_lane[l])] += v * v;
+      }
     }
     lanes = 0;
   }
@@ -165,16 +174,31 @@ struct ParticleBaker {
     for (int k = 0; k < count; ++k) permutation[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(k);
     for (int k = count - 1; k > 0; --k)
       std::swap(permutation[static_cast<std::size_t>(k)], permutation[rng.uniform_below(static_cast<std::uint32_t>(k + 1))]);
+    const bool adaptive = settings.adaptive_tolerance > 0.f && count == samples;
+    if (adaptive) {  // an early stop must not favour part of the texel: visit position strata randomly too
+      for (int k = 0; k < count; ++k) order[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(k);
+      for (int k = count - 1; k > 0; --k)
+        std::swap(order[static_cast<std::size_t>(k)], order[rng.uniform_below(static_cast<std::uint32_t>(k + 1))]);
+    }
+    int traced = 0;
     for (int k = 0; k < count; ++k) {
       double su, sv, r1, r2;
-      jittered(rng, k, su, sv);
+      jittered(rng, adaptive ? order[static_cast<std::size_t>(k)] : k, su, sv);
       jittered(rng, permutation[static_cast<std::size_t>(k)], r1, r2);
       // Single-precision trigonometry: a float direction is exact to 6e-8 of the radius.
       const Vec3d n(direction_of_uv(static_cast<float>((i + su) / res), static_cast<float>((j + sv) / res)));
       Vec3d t, b;
       orthonormal_basis(n, t, b);
       add_ray(c + n * (r + offset), cosine_direction(n, t, b, r1, r2), texel);
+      ++traced;
+      if (adaptive && traced >= settings.adaptive_min && (traced - settings.adaptive_min) % kLanes == 0 && traced < count) {
+        flush();
+        const double mean = sums[static_cast<std::size_t>(texel)] / traced;
+        const double variance = std::max(0.0, squares[static_cast<std::size_t>(texel)] / traced - mean * mean) * traced / (traced - 1);
+        if (std::sqrt(variance / traced) < settings.adaptive_tolerance) break;
+      }
     }
+    counts[static_cast<std::size_t>(texel)] = traced;
     strata = saved_strata;
   }
 
@@ -187,6 +211,7 @@ struct ParticleBaker {
     if (settings.max_distance) tfar = static_cast<float>(*settings.max_distance * r);
     const std::uint64_t id = bvh.scene().source_id(bvh.particle(prim));
     std::fill(sums.begin(), sums.end(), 0.f);
+    std::fill(squares.begin(), squares.end(), 0.f);
     if (settings.neighbour_culling) gather_neighbours(prim);
     bool any_inside = false;
     int outside = 0;
@@ -220,14 +245,14 @@ struct ParticleBaker {
         return false;
       }
       std::fill(sums.begin(), sums.end(), 0.f);
+      std::fill(squares.begin(), squares.end(), 0.f);
     }
     Rng rng(settings.seed, id);
     for (int j = 0; j < res; ++j)
       for (int i = 0; i < res; ++i)
         if (!inside[j * res + i]) sample_texel(i, j, samples, rng, c, r, offset);
     flush();
-    const float inv_samples = 1.f / static_cast<float>(samples);
-    for (std::size_t k = 0; k < texels; ++k) ao[k] = inside[k] ? 0.f : sums[k] * inv_samples;
+    for (std::size_t k = 0; k < texels; ++k) ao[k] = inside[k] ? 0.f : sums[k] / static_cast<float>(counts[k]);
     if (any_inside) dilate_inside(res, std::span<float>(ao, texels), std::span<const std::uint8_t>(inside, texels), dilation);
     return true;
   }

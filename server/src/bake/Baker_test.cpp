@@ -315,3 +315,37 @@ TEST(Baker, HiddenParticleProbeLeavesOutOnlyDarkParticles) {
 
 }  // namespace
 }  // namespace vicinity
+
+namespace vicinity {
+namespace {
+
+TEST(Baker, AdaptiveSamplingStopsAtTheToleranceAndSavesRays) {
+  BakeSettings s;
+  s.samples = 400;
+  s.adaptive_tolerance = 0.01f;
+  // Nothing occludes an isolated sphere: zero variance, every texel stops at the minimum.
+  const Baked isolated = bake_all(scene_of({{0, 0, 0, 1}}), s);
+  EXPECT_EQ(isolated.result.rays, 256u * 16);
+  for (float v : isolated.ao) EXPECT_EQ(v, 1.f);
+  // The analytic pair: fewer rays than 400 per texel at a bounded error. Not the tolerance itself:
+  // texels near V = 0.75 would need ~1900 rays for a standard error of 0.01 and stop at the 400
+  // cap, and a texel near V = 1 whose first 16 rays all escape stops at 1 (the known bias of
+  // stopping on an estimated error). The benchmark reports the trade-off.
+  const Vec3d occluder{0, 0, 3};
+  const Baked adaptive = bake_all(scene_of({{0, 0, 0, 1}, {occluder.x, occluder.y, occluder.z, 1}}), s);
+  EXPECT_LT(adaptive.result.rays, 2u * 256 * 400 / 2);
+  double squared = 0;
+  int checked = 0;
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 16; ++i) {
+      const double expected = expected_texel(i, j, 16, occluder, 1.0);
+      if (expected < 0) continue;
+      const double d = adaptive.ao[static_cast<std::size_t>(j * 16 + i)] - expected;
+      squared += d * d;
+      ++checked;
+    }
+  EXPECT_LT(std::sqrt(squared / checked), 0.04);  // S = 1 gives 0.18, S = 16 gives 0.031
+}
+
+}  // namespace
+}  // namespace vicinity
