@@ -43,6 +43,7 @@ struct ParticleBaker {
   bool culled_lane[kLanes];
   int lanes = 0;
   std::uint64_t rays = 0, culled = 0, disagreements = 0;
+  std::uint64_t escaped_rays = 0;  // the hidden-particle probe asks whether any escaped
   // The current particle's near neighbours, structure of arrays for the culling loop.
   std::vector<std::uint32_t> neighbour_ids;
   std::vector<float> nx, ny, nz, nr2;
@@ -70,6 +71,7 @@ struct ParticleBaker {
       if (culled_lane[l]) {
         disagreements += escaped;  // verify mode: the neighbour test said blocked
       } else if (escaped) {
+        ++escaped_rays;
         const float v = luminance_of_lane[l];
         sums[static_cast<std::size_t>(texel_of_lane[l])] += v;
         squares[static_cast<std::size_t>(texel_of_lane[l])] += v * v;
@@ -235,12 +237,13 @@ struct ParticleBaker {
     // with the probe gives the same textures as one without wherever the particle is visible.
     if (settings.hidden_probe > 0 && outside > 0) {
       Rng probe(settings.seed ^ 0x9e3779b97f4a7c15ull, id);
+      const std::uint64_t escaped_before = escaped_rays;
       for (int j = 0; j < res; ++j)
         for (int i = 0; i < res; ++i)
           if (!inside[j * res + i]) sample_texel(i, j, settings.hidden_probe, probe, c, r, offset);
       flush();
-      const bool hidden = std::all_of(sums.begin(), sums.end(), [](float v) { return v == 0.f; });
-      if (hidden) {
+      // Whether any ray escaped, not whether any light came back: a dark sky bottom is not cover.
+      if (escaped_rays == escaped_before) {
         std::fill(ao, ao + texels, 0.f);
         return false;
       }

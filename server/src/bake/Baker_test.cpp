@@ -349,3 +349,21 @@ TEST(Baker, AdaptiveSamplingStopsAtTheToleranceAndSavesRays) {
 
 }  // namespace
 }  // namespace vicinity
+
+namespace vicinity {
+namespace {
+
+// The probe asks whether rays escape, not whether light comes back: under a black background an
+// isolated sphere is not hidden (its texels are 0 because the sky is, and it is still baked).
+TEST(Baker, ProbeDoesNotMistakeADarkBackgroundForCover) {
+  BakeSettings s;
+  s.samples = 4;
+  s.hidden_probe = 4;
+  s.background.uniform = 0.f;
+  const Baked b = bake_all(scene_of({{0, 0, 0, 1}}), s);
+  EXPECT_EQ(b.result.hidden_particles, 0u);
+  EXPECT_EQ(b.result.rays, 256u * (4 + 4));
+}
+
+}  // namespace
+}  // namespace vicinity
