@@ -35,7 +35,10 @@ echo "## render: 1280x720 frames, 1 and 2 threads, with the raw Embree rate for 
 "$bin/bench_render" --repeat 3
 
 echo "## bake: error against run time for samples per texel (two-sphere analytic; dense lattice vs S=400)"
-"$bin/bench_bake" --dense 2000
+"$bin/bench_bake" --dense 2000 | tee "$data/bench_bake.md"
+# The plot in docs/BENCHMARKS.md: Debian's python3 (with python3-matplotlib from deps/).
+/usr/bin/python3 "$(dirname "$0")/plot_bake.py" "$data/bench_bake.md" "$data/bake-error-vs-time.png"
+echo "plot: $data/bake-error-vs-time.png (copy to docs/ to update the one docs/BENCHMARKS.md shows)"
 
 # The issue's full-size bake (955k fireball, every sample, then with the hidden-particle probe)
 # takes about 21 minutes on 2 cores: only with VICINITY_BENCH_FULL=1.
