@@ -18,6 +18,7 @@
 #include "render/PrimaryRays.h"
 #include "render/Renderer.h"
 #include "scene/Generators.h"
+#include "trace/RayPacket.h"
 
 namespace vicinity {
 namespace {
@@ -58,12 +59,7 @@ double raw_primary(const SphereBvh& bvh, const Camera& camera, int sw, int sh, i
             double start;
             if (!rays.ray(sx, sy, o, d, start)) continue;
             index[lane] = static_cast<std::size_t>(sy) * sw + sx;
-            packet.ray.org_x[lane] = static_cast<float>(o.x), packet.ray.org_y[lane] = static_cast<float>(o.y);
-            packet.ray.org_z[lane] = static_cast<float>(o.z);
-            packet.ray.dir_x[lane] = static_cast<float>(d.x), packet.ray.dir_y[lane] = static_cast<float>(d.y);
-            packet.ray.dir_z[lane] = static_cast<float>(d.z);
-            packet.ray.tnear[lane] = 0.f, packet.ray.tfar[lane] = kInf, packet.ray.time[lane] = 0.f;
-            packet.ray.mask[lane] = ~0u, packet.ray.id[lane] = 0, packet.ray.flags[lane] = 0;
+            set_ray(packet.ray, lane, Vec3f(o), Vec3f(d), kInf);
             packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
             valid[lane] = -1;
             any = true;
@@ -106,10 +102,7 @@ double raw_shadows(const SphereBvh& bvh, const std::vector<RawHit>& hits, Vec3f 
       const Vec3f n3 = normalize(h.origin + h.direction * h.t - c);
       if (dot(n3, light) <= 0.f) continue;
       const Vec3f o = c + n3 * (r * 1.001f);
-      ray.org_x[lanes] = o.x, ray.org_y[lanes] = o.y, ray.org_z[lanes] = o.z;
-      ray.dir_x[lanes] = light.x, ray.dir_y[lanes] = light.y, ray.dir_z[lanes] = light.z;
-      ray.tnear[lanes] = 0.f, ray.tfar[lanes] = kInf, ray.time[lanes] = 0.f, ray.mask[lanes] = ~0u;
-      ray.id[lanes] = 0, ray.flags[lanes] = 0;
+      set_ray(ray, lanes, o, light, kInf);
       valid[lanes] = -1;
       if (++lanes == 16) flush();
     }

@@ -14,6 +14,7 @@
 #include "base/InputError.h"
 #include "math/Rng.h"
 #include "textures/UvMapping.h"
+#include "trace/RayPacket.h"
 #include "trace/SphereGrid.h"
 
 namespace vicinity {
@@ -133,18 +134,7 @@ struct ParticleBaker {
       culled_here = true;
     }
     culled_lane[lanes] = culled_here;
-    packet.org_x[lanes] = static_cast<float>(origin.x);
-    packet.org_y[lanes] = static_cast<float>(origin.y);
-    packet.org_z[lanes] = static_cast<float>(origin.z);
-    packet.dir_x[lanes] = static_cast<float>(direction.x);
-    packet.dir_y[lanes] = static_cast<float>(direction.y);
-    packet.dir_z[lanes] = static_cast<float>(direction.z);
-    packet.tnear[lanes] = 0.f;
-    packet.tfar[lanes] = tfar;
-    packet.time[lanes] = 0.f;
-    packet.mask[lanes] = 0xFFFFFFFFu;
-    packet.id[lanes] = static_cast<unsigned>(lanes);
-    packet.flags[lanes] = 0;
+    set_ray(packet, lanes, Vec3f(origin), Vec3f(direction), tfar);
     valid[lanes] = -1;
     texel_of_lane[lanes] = texel;
     luminance_of_lane[lanes] = background.luminance(direction);

@@ -13,6 +13,7 @@
 #include "render/PrimaryRays.h"
 #include "render/Srgb8.h"
 #include "textures/UvMapping.h"
+#include "trace/RayPacket.h"
 #include "trace/SphereIntersect.h"
 
 namespace vicinity {
@@ -110,19 +111,7 @@ void Renderer::trace(const SphereBvh& bvh, const Camera& camera) {
             gbuffer_[i] = {kInf, kNoParticle, 0, 0, 0, false};
             sample_depth_[i] = kInf;
             if (!rays.ray(sx, sy, origin[lane], direction[lane], start[lane])) continue;  // nothing there to hit
-            const Vec3d& d = direction[lane];
-            packet.ray.org_x[lane] = static_cast<float>(origin[lane].x);
-            packet.ray.org_y[lane] = static_cast<float>(origin[lane].y);
-            packet.ray.org_z[lane] = static_cast<float>(origin[lane].z);
-            packet.ray.dir_x[lane] = static_cast<float>(d.x);
-            packet.ray.dir_y[lane] = static_cast<float>(d.y);
-            packet.ray.dir_z[lane] = static_cast<float>(d.z);
-            packet.ray.tnear[lane] = 0.f;
-            packet.ray.tfar[lane] = kInf;
-            packet.ray.time[lane] = 0.f;
-            packet.ray.mask[lane] = 0xFFFFFFFFu;
-            packet.ray.id[lane] = static_cast<unsigned>(lane);
-            packet.ray.flags[lane] = 0;
+            set_ray(packet.ray, lane, Vec3f(origin[lane]), Vec3f(direction[lane]), kInf);
             packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
             valid[lane] = -1;
             any = true;
@@ -252,18 +241,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
               const Vec3d p = c + Vec3d(n) * r;
               const double eps = 1e-3 * r + 4.0 * ulp_of(std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}));
               const Vec3d o = p + Vec3d(n) * eps;
-              shadow.org_x[lanes] = static_cast<float>(o.x);
-              shadow.org_y[lanes] = static_cast<float>(o.y);
-              shadow.org_z[lanes] = static_cast<float>(o.z);
-              shadow.dir_x[lanes] = L.x;
-              shadow.dir_y[lanes] = L.y;
-              shadow.dir_z[lanes] = L.z;
-              shadow.tnear[lanes] = 0.f;
-              shadow.tfar[lanes] = kInf;
-              shadow.time[lanes] = 0.f;
-              shadow.mask[lanes] = 0xFFFFFFFFu;
-              shadow.id[lanes] = static_cast<unsigned>(lanes);
-              shadow.flags[lanes] = 0;
+              set_ray(shadow, lanes, Vec3f(o), L, kInf);
               valid[lanes] = -1;
               slot_of_lane[lanes] = static_cast<int>(slot(x, y, s));
               if (++lanes == kLanes) flush();
