@@ -10,6 +10,8 @@ RELEASE  := $(BUILD)/release
 ASAN     := $(BUILD)/asan
 VICINITY := $(RELEASE)/bin/vicinity
 DEMO     := $(BUILD)/demo/fireball.ply
+# Debian's interpreter, which has the python3-* packages of deps/ (not whatever python3 is first on PATH).
+PYTHON   := /usr/bin/python3
 # Built with AddressSanitizer + UBSan: the suites that parse untrusted input (loaders, image
 # readers) and the edge filter's hand-vectorised loops.
 ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_tests src/edges/edges_tests
@@ -55,7 +57,7 @@ test-asan: deps
 	done
 
 test-integration: build
-	@VICINITY_BIN=$(abspath $(VICINITY)) python3 -m pytest -q tests/integration
+	@VICINITY_BIN=$(abspath $(VICINITY)) $(PYTHON) -m pytest -q tests/integration
 
 bench: build
 	@server/bench/run_bench.sh $(RELEASE) $(BUILD)/bench
