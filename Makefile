@@ -14,7 +14,7 @@ DEMO     := $(BUILD)/demo/fireball.ply
 PYTHON   := /usr/bin/python3
 # Built with AddressSanitizer + UBSan: the suites that parse untrusted input (loaders, image
 # readers) and the edge filter's hand-vectorised loops.
-ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_tests src/edges/edges_tests
+ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_tests src/edges/edges_tests src/codec/codec_tests
 
 .PHONY: deps build run test test-unit test-asan test-integration bench clean
 

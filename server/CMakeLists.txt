@@ -22,7 +22,9 @@ target_compile_options(vicinity_flags INTERFACE
   -Wall -Wextra -Wpedantic -Werror -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual
   -Wcast-align -Wnull-dereference -Wimplicit-fallthrough
   # GCC 12 reports false -Wrestrict positives inside std::string at -O3 (GCC bug 105329).
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
+  # Nothing reads errno after a math call; without this GCC cannot vectorise loops with sqrt.
+  -fno-math-errno)
 if(VICINITY_SANITIZE)
   target_compile_options(vicinity_flags INTERFACE -fsanitize=${VICINITY_SANITIZE} -fno-omit-frame-pointer
                                                   -fno-sanitize-recover=all)
@@ -57,6 +59,7 @@ add_subdirectory(src/scene)
 add_subdirectory(src/trace)
 add_subdirectory(src/textures)
 add_subdirectory(src/edges)
+add_subdirectory(src/codec)
 add_subdirectory(src/render)
 add_subdirectory(src/bake)
 add_subdirectory(src/imageio)

@@ -10,3 +10,9 @@ set_target_properties(bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT
 add_executable(bench_bake bench_bake.cpp)
 target_link_libraries(bench_bake PRIVATE vicinity_bake vicinity_flags)
 set_target_properties(bench_bake PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# PNG (libpng in memory) is bench_codec's reference for lossless frames.
+find_package(PNG REQUIRED)
+add_executable(bench_codec bench_codec.cpp)
+target_link_libraries(bench_codec PRIVATE vicinity_codec vicinity_render PNG::PNG vicinity_flags)
+set_target_properties(bench_codec PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -4,9 +4,13 @@
 //   2. A dense MPM-like block (touching spheres on a cubic lattice): RMSE against a S = 400
 //      reference bake of the same scene.
 // For S in {1, 4, 9, 16, 25, 49, 100, 400}: bake seconds, rays, Mrays/s and RMSE, as Markdown.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <atomic>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -14,10 +18,13 @@
 #include <vector>
 
 #include "bake/Baker.h"
+#include "bake/TexelRays.h"
 #include "textures/TextureSet.h"
+#include "TextureLevels.h"
 #include "scene/Generators.h"
 #include "scene/SceneBuilder.h"
 #include "textures/UvMapping.h"
+#include "trace/RayPacket.h"
 
 namespace vicinity {
 namespace {
@@ -25,8 +32,69 @@ namespace {
 struct Run {
   std::vector<float> ao;
   double seconds = 0;
+  double cpu_seconds = 0;  // all threads: on a shared machine, less noisy than wall time
   std::uint64_t rays = 0;
 };
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// The raw Embree rate on the bake's own rays: TexelRays with the bake's random streams, for
+// every outside-or-not texel of every `stride`-th particle, stored first, then traced with
+// nothing but rtcOccluded16 in packets of 16, in parallel. Only the tracing is timed.
+struct RawRate {
+  double mrays_per_s = 0, cpu_mrays_per_s = 0, blocked = 0;
+  std::uint64_t rays = 0;
+};
+RawRate raw_occluded_rate(const SphereBvh& bvh, int samples, std::size_t target_rays = 4'000'000) {
+  const int res = 16;
+  const std::size_t per_particle = static_cast<std::size_t>(res * res * samples);
+  const std::size_t stride = std::max<std::size_t>(1, bvh.size() * per_particle / target_rays);
+  std::vector<float> o[3], d[3];
+  TexelRays rays(samples);
+  const Background background;
+  for (std::size_t prim = 0; prim < bvh.size(); prim += stride) {
+    rays.set_sphere(bvh.centre(static_cast<std::uint32_t>(prim)), bvh.radius(static_cast<std::uint32_t>(prim)));
+    Rng rng(0, bvh.scene().source_id(bvh.particle(static_cast<std::uint32_t>(prim))));
+    for (int j = 0; j < res; ++j)
+      for (int i = 0; i < res; ++i) {
+        rays.generate(i, j, res, samples, rng, background, false);
+        for (int k = 0; k < samples; ++k) {
+          const Vec3f a = rays.origin(k), b = rays.direction(k);
+          o[0].push_back(a.x), o[1].push_back(a.y), o[2].push_back(a.z);
+          d[0].push_back(b.x), d[1].push_back(b.y), d[2].push_back(b.z);
+        }
+      }
+  }
+  const std::size_t n = o[0].size(), packets = (n + 15) / 16;
+  std::atomic<std::uint64_t> blocked{0};
+  const double cpu0 = process_cpu_seconds();
+  const auto t0 = std::chrono::steady_clock::now();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, packets, 64), [&](const tbb::blocked_range<std::size_t>& range) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    alignas(64) RTCRay16 packet;
+    int valid[16];
+    std::uint64_t local = 0;
+    for (std::size_t p = range.begin(); p != range.end(); ++p) {
+      for (int l = 0; l < 16; ++l) {
+        const std::size_t k = p * 16 + static_cast<std::size_t>(l);
+        valid[l] = k < n ? -1 : 0;
+        if (k < n) set_ray(packet, l, {o[0][k], o[1][k], o[2][k]}, {d[0][k], d[1][k], d[2][k]}, std::numeric_limits<float>::infinity());
+      }
+      rtcOccluded16(valid, bvh.handle(), &context, &packet);
+      for (int l = 0; l < 16; ++l) local += valid[l] && packet.tfar[l] < 0.f;
+    }
+    blocked += local;
+  });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = process_cpu_seconds() - cpu0;
+  return {static_cast<double>(n) / seconds / 1e6, static_cast<double>(n) / cpu / 1e6,
+          static_cast<double>(blocked.load()) / static_cast<double>(n), n};
+}
 
 Run run_bake(EmbreeDevice& device, const Scene& scene, int samples, bool culling = true, BakeResult* details = nullptr,
              bool verify = false, int probe = 0, float adaptive = 0.f) {
@@ -39,11 +107,13 @@ Run run_bake(EmbreeDevice& device, const Scene& scene, int samples, bool culling
   s.hidden_probe = probe;
   s.adaptive_tolerance = adaptive;
   BakeProgress progress;
+  const double cpu0 = process_cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   const BakeResult result = bake(bvh, s, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t>) {
     run.ao.insert(run.ao.end(), ao.begin(), ao.end());
   });
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.cpu_seconds = process_cpu_seconds() - cpu0;
   run.rays = result.rays;
   if (details) *details = result;
   return run;
@@ -91,6 +161,8 @@ double analytic_texel(int i, int j, int res, const Vec3d& occluder) {
 int main(int argc, char** argv) {
   using namespace vicinity;
   std::uint64_t dense_n = 2000, leave_out_n = 20000, fireball_full = 0;
+  bool culling_only = false;  // --culling-only: just the culling table (for profiling the ray loop)
+  for (int i = 1; i < argc; ++i) culling_only = culling_only || std::strcmp(argv[i], "--culling-only") == 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--dense") == 0) dense_n = std::strtoull(argv[i + 1], nullptr, 10);
     if (std::strcmp(argv[i], "--leave-out") == 0) leave_out_n = std::strtoull(argv[i + 1], nullptr, 10);
@@ -118,6 +190,7 @@ int main(int argc, char** argv) {
   }
   arena.execute([&] {
     const int samples[] = {1, 4, 9, 16, 25, 49, 100, 400};
+    if (!culling_only) {
 
     ColumnLayout layout;
     layout.has_radius = true;
@@ -180,11 +253,15 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
 
+    }  // !culling_only
+
     // Exact neighbour culling against Embree alone, on the same rays (the same bake with the
     // neighbour test off), and how often the two answers differ (a verification run).
-    std::printf("\n### Neighbour culling vs Embree alone, S = 49, 16x16 texels\n\n");
-    std::printf("| scene | spheres | Embree alone s | Mrays/s | with culling s | Mrays/s | speedup | rays culled | answers differing | max texel difference |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("\n### Neighbour culling vs Embree alone and the raw Embree rate, S = 49, 16x16 texels\n\n");
+    std::printf("Raw: the bake's own rays of a subset of particles (about 4M), stored, then nothing but rtcOccluded16. "
+                "Rates are rays resolved per second of wall time (per second of CPU time, all threads, in brackets).\n\n");
+    std::printf("| scene | spheres | raw rtcOccluded Mrays/s | blocked | Embree alone s | Mrays/s | with culling s | Mrays/s | vs raw | vs Embree alone | rays culled | answers differing | max texel difference |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     GeneratorParams fp;
     fp.count = 20000;
     const Scene fireball = generate(GeneratorKind::Fireball, fp);
@@ -198,21 +275,30 @@ int main(int argc, char** argv) {
     for (const auto& [name, scene] : {std::pair<const char*, const Scene*>{"cylinder lattice (touching)", &cylinder},
                                       {"fireball (jittered, overlapping)", &fireball},
                                       {"random, r = 0.02", &random}}) {
+      RawRate raw;
+      {
+        const SphereBvh bvh(device, *scene, select(*scene, {}));
+        raw = raw_occluded_rate(bvh, 49);
+      }
       BakeResult plain_result, culled_result, verify_result;
       const Run plain = run_bake(device, *scene, 49, false, &plain_result);
       const Run culled = run_bake(device, *scene, 49, true, &culled_result);
       run_bake(device, *scene, 49, true, &verify_result, true);
       double max_diff = 0;
       for (std::size_t k = 0; k < plain.ao.size(); ++k) max_diff = std::max(max_diff, static_cast<double>(std::abs(plain.ao[k] - culled.ao[k])));
-      std::printf("| %s | %zu | %.2f | %.2f | %.2f | %.2f | %.2fx | %.1f%% | %llu in %.2e | %.4f |\n", name, scene->size(), plain.seconds,
-                  static_cast<double>(plain.rays) / plain.seconds / 1e6, culled.seconds,
-                  static_cast<double>(culled.rays) / culled.seconds / 1e6, plain.seconds / culled.seconds,
+      const auto rate = [](const Run& r) { return static_cast<double>(r.rays) / r.seconds / 1e6; };
+      const auto cpu_rate = [](const Run& r) { return static_cast<double>(r.rays) / r.cpu_seconds / 1e6; };
+      std::printf("| %s | %zu | %.2f (%.2f) | %.1f%% | %.2f | %.2f (%.2f) | %.2f | %.2f (%.2f) | %.2fx (%.2fx) | %.2fx | %.1f%% | %llu in %.2e | %.4f |\n",
+                  name, scene->size(), raw.mrays_per_s, raw.cpu_mrays_per_s, 100.0 * raw.blocked, plain.seconds, rate(plain),
+                  cpu_rate(plain), culled.seconds, rate(culled), cpu_rate(culled), rate(culled) / raw.mrays_per_s,
+                  cpu_rate(culled) / raw.cpu_mrays_per_s, plain.seconds / culled.seconds,
                   100.0 * static_cast<double>(culled_result.culled_rays) / static_cast<double>(culled_result.rays),
                   static_cast<unsigned long long>(verify_result.culling_disagreements), static_cast<double>(verify_result.culled_rays),
                   max_diff);
       std::fflush(stdout);
     }
 
+    if (culling_only) return;
     // Leaving out hidden particles (a 4-ray probe per texel) against the full bake: time, rays,
     // and the error it adds, over all texels and over the visible ones (particles kept).
     std::printf("\n### Leave out hidden particles (4-ray probe) vs full bake, S = 49, 16x16, neighbour culling on\n\n");
@@ -230,33 +316,9 @@ int main(int argc, char** argv) {
                   static_cast<double>(full.rays), probed.seconds, static_cast<double>(probed.rays), full.seconds / probed.seconds,
                   static_cast<unsigned long long>(probe_result.hidden_particles), error.all, error.visible);
 
-      // Adaptive resolution at load: textures whose 8-bit texels all lie within a tolerance of
-      // their mean are kept as one value. Memory against the 8-bit error it adds.
-      if (name[0] == 'f') {
-        std::printf("\n| constant-texture tolerance (8-bit steps) | memory | of full | particles kept as one value | RMS lookup error (of 255) |\n|---|---|---|---|---|\n");
-        TextureSet::Builder exact_builder(16, scene.size(), 2.f, full_result.ao_max, -1);
-        exact_builder.add_rows(full.ao);
-        const TextureSet exact = std::move(exact_builder).finish();
-        for (int tolerance : {0, 1, 2, 4, 8}) {
-          TextureSet::Builder tolerant(16, scene.size(), 2.f, full_result.ao_max, tolerance);
-          tolerant.add_rows(full.ao);
-          const TextureSet set = std::move(tolerant).finish();
-          std::size_t constant = 0;
-          double sq = 0;
-          for (std::size_t k = 0; k < set.size(); ++k) {
-            constant += set.resolution_of(k) == 1;
-            for (int j = 0; j < 16; ++j)
-              for (int i = 0; i < 16; ++i) {
-                const double d = 255.0 * (set.lookup(k, (i + 0.5f) / 16, (j + 0.5f) / 16) - exact.lookup(k, (i + 0.5f) / 16, (j + 0.5f) / 16));
-                sq += d * d;
-              }
-          }
-          std::printf("| %d | %.2f MB | %.1f%% | %zu of %zu | %.3f |\n", tolerance, static_cast<double>(set.memory_bytes()) / 1e6,
-                      100.0 * static_cast<double>(set.memory_bytes()) / static_cast<double>(exact.memory_bytes()), constant, set.size(),
-                      std::sqrt(sq / (256.0 * static_cast<double>(set.size()))));
-        }
-        std::printf("\n");
-      }
+      // Adaptive resolution at load (one value, 4x4 or 16x16 per particle, by a tolerance in 8-bit
+      // steps): memory against the lookup error it adds (TextureLevels.h).
+      if (name[0] == 'f') print_texture_levels(full.ao, scene.size(), 16, 2.f, full_result.ao_max);
       std::fflush(stdout);
     }
   });

@@ -34,6 +34,9 @@ done
 echo "## render: 1280x720 frames, 1 and 2 threads, with the raw Embree rate for the same rays (best of 3)"
 "$bin/bench_render" --repeat 3
 
+echo "## codec: 1280x720 frames of the demo and 1M random scenes on the wire (one thread, best of 7)"
+"$bin/bench_codec" --repeat 7
+
 echo "## bake: error against run time for samples per texel (two-sphere analytic; dense lattice vs S=400)"
 "$bin/bench_bake" --dense 2000 | tee "$data/bench_bake.md"
 # The plot in docs/BENCHMARKS.md: Debian's python3 (with python3-matplotlib from deps/).

@@ -36,7 +36,9 @@ std::vector<OptionSpec> bake_options() {
       {"sky-top", true, "sky luminance straight up (default 1)"},
       {"sky-bottom", true, "sky luminance straight down (default 0.2)"},
       {"max-distance", true, "rays stop after this many radii (default: unbounded)"},
-      {"no-inside", false, "do not classify texels inside other particles (the 2004 method's behaviour)"},
+      {"inside", true, "how texels inside other particles are found: exact (default: point test), back-faces (the 2004 "
+                       "method: enough rays hit a back face), off"},
+      {"back-face-fraction", true, "--inside back-faces: inside when at least this fraction of rays hit one (default 0.5)"},
       {"hidden-probe", true, "leave out hidden particles: N probe rays per texel first (default 0: off)"},
       {"adaptive", true, "adaptive sampling: stop a texel once its standard error is below this (default 0: off)"},
       {"adaptive-min", true, "adaptive sampling: rays per texel before the first check (default 16)"},
@@ -64,7 +66,13 @@ BakeSettings settings_from(const Args& args) {
   if (const auto t = args.number("sky-top")) s.background.top = static_cast<float>(*t);
   if (const auto b = args.number("sky-bottom")) s.background.bottom = static_cast<float>(*b);
   if (const auto d = args.number("max-distance")) s.max_distance = static_cast<float>(*d);
-  s.classify_inside = !args.flag("no-inside");
+  if (const auto mode = args.value("inside")) {
+    if (*mode == "exact") s.inside_test = InsideTest::exact;
+    else if (*mode == "back-faces") s.inside_test = InsideTest::back_faces;
+    else if (*mode == "off") s.inside_test = InsideTest::off;
+    else throw UsageError("--inside must be exact, back-faces or off, got '" + *mode + "'");
+  }
+  if (const auto f = args.number("back-face-fraction")) s.back_face_fraction = static_cast<float>(*f);
   s.neighbour_culling = !args.flag("no-culling");
   int_option("hidden-probe", s.hidden_probe);
   if (const auto a = args.number("adaptive")) s.adaptive_tolerance = static_cast<float>(*a);
@@ -135,7 +143,9 @@ int run_bake(int argc, char** argv) {
         info.crop = describe(crop);
         info.extra = {{"source", scene.source()},
                       {"max_distance", settings.max_distance ? std::to_string(*settings.max_distance) : "none"},
-                      {"inside", settings.classify_inside ? "exact (sphere grid)" : "off"},
+                      {"inside", settings.inside_test == InsideTest::exact        ? "exact (sphere grid)"
+                                 : settings.inside_test == InsideTest::back_faces ? "back faces >= " + std::to_string(settings.back_face_fraction)
+                                                                                  : "off"},
                       {"hidden_probe", std::to_string(settings.hidden_probe)}};
         TextureFileWriter writer(*out, info);
         result = bake(bvh, settings, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t> inside) {

@@ -1,5 +1,6 @@
 // Loading baked textures for rendering: checks they belong to the scene and crop, then builds the
-// 8-bit TextureSet (gamma, quantisation by the set's maximum) streaming the file's rows.
+// 8-bit TextureSet (gamma, quantisation by the set's maximum) streaming the file's rows. `tolerance`
+// (8-bit steps) is TextureSet::Builder's: each particle is kept at 1 x 1, 4 x 4 or full resolution.
 #pragma once
 
 #include <string>
@@ -10,6 +11,10 @@
 
 namespace vicinity {
 
-TextureSet load_textures_for(const std::string& path, const Scene& scene, const Crop& crop, std::size_t particles);
+// The default tolerance of `vicinity render --texture-tolerance`: one 8-bit step (see docs/BAKING.md).
+inline constexpr int kDefaultTextureTolerance = 1;
+
+TextureSet load_textures_for(const std::string& path, const Scene& scene, const Crop& crop, std::size_t particles,
+                             int tolerance = kDefaultTextureTolerance);
 
 }  // namespace vicinity

@@ -28,6 +28,7 @@ std::vector<OptionSpec> render_options() {
   specs.insert(specs.end(), crop_option_specs().begin(), crop_option_specs().end());
   const std::vector<OptionSpec> own = {
       {"textures", true, "baked vicinity shading (.exr from vicinity bake) for the ambient term"},
+      {"texture-tolerance", true, "STEPS: keep a texture at 1x1 or 4x4 when its lookups stay within this many 8-bit steps (default 1; 0 exact, -1 off)"},
       {"o", true, "output image, .png or .exr (required)"},
       {"size", true, "WxH in pixels (default 1280x720)"},
       {"eye", true, "camera position X,Y,Z (default: a view of the whole scene)"},
@@ -168,6 +169,8 @@ int run_render(int argc, char** argv) {
   const Crop crop = crop_from(args);
   const int threads = static_cast<int>(args.integer("threads").value_or(tbb::task_arena::automatic));
   if (threads != tbb::task_arena::automatic && (threads < 1 || threads > 4096)) throw UsageError("--threads must be 1..4096");
+  const std::int64_t texture_tolerance = args.integer("texture-tolerance").value_or(kDefaultTextureTolerance);
+  if (texture_tolerance < -1 || texture_tolerance > 255) throw UsageError("--texture-tolerance must be -1..255 (8-bit steps)");
 
   const auto t0 = std::chrono::steady_clock::now();
   const Scene scene = load_scene(args.positionals()[0], load_options_from(args));
@@ -184,7 +187,7 @@ int run_render(int argc, char** argv) {
     build_ms = bvh.stats().build_ms;
     selected = bvh.size();
     if (const auto path = args.value("textures")) {
-      textures = load_textures_for(*path, scene, crop, bvh.size());
+      textures = load_textures_for(*path, scene, crop, bvh.size(), static_cast<int>(texture_tolerance));
       settings.shading.textures = &textures;
     }
     Renderer renderer;

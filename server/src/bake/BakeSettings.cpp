@@ -23,6 +23,10 @@ std::string BakeSettings::validate() const {
   if (!(adaptive_tolerance >= 0.f) || !std::isfinite(adaptive_tolerance)) return "adaptive tolerance must be a non-negative number";
   if (adaptive_tolerance > 0.f && (adaptive_min < 2 || adaptive_min > samples))
     return "adaptive minimum must be between 2 and the samples per texel";
+  if (inside_test == InsideTest::back_faces && !(back_face_fraction > 0.f && back_face_fraction <= 1.f))
+    return "the back-face fraction must be in (0, 1]";
+  if (inside_test == InsideTest::back_faces && adaptive_tolerance > 0.f)
+    return "adaptive sampling needs the exact inside test (the back-face test counts every ray of a texel)";
   if (!background.sky && !(background.uniform >= 0.f && std::isfinite(background.uniform)))
     return "the background luminance must be a non-negative number";
   if (background.sky && (!(background.top >= 0.f) || !(background.bottom >= 0.f) || !std::isfinite(background.top) ||

@@ -23,6 +23,14 @@ struct Background {
   std::string describe() const;  // stored in the texture file
 };
 
+// How texels inside other particles are found (they trace nothing that counts, and are dilated).
+enum class InsideTest {
+  exact,       // the texel's centre is inside another sphere (point query on a grid)
+  back_faces,  // the 2004 method: enough of the texel's rays hit a back face (closest-hit rays,
+               // no neighbour culling; slower, and wrong where a ray leaves through a third sphere)
+  off,         // none: texels inside other particles bake dark
+};
+
 struct BakeSettings {
   int resolution = 16;      // texels per side
   int samples = 49;         // rays per texel: a 7x7 jittered pattern when a square, random otherwise
@@ -30,11 +38,12 @@ struct BakeSettings {
   Background background;
   float gamma = 2.f;        // stored with the textures, applied when they are loaded for rendering
   std::optional<float> max_distance;  // rays stop after this many radii (speed/quality knob)
-  bool classify_inside = true;        // exact point-in-sphere test of each texel's centre
+  InsideTest inside_test = InsideTest::exact;
+  float back_face_fraction = 0.5f;    // back_faces: inside when at least this fraction of rays hit one
   // Test each ray against the particle's near neighbours first and trace only those that pass
   // them; exact for any-hit occlusion up to float rounding at grazing rays.
   bool neighbour_culling = true;
-  float neighbour_reach = 1.f;        // neighbours whose surface is within this many radii
+  float neighbour_reach = 2.f;        // neighbours whose surface is within this many radii (2: fastest measured)
   bool verify_culling = false;        // also trace culled rays with Embree and count disagreements
   // Leave out hidden particles: first trace this many rays per outside texel (0: off); when not
   // one escapes, the particle is hidden and all its texels get 0 instead of the full bake.

@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include "bake/Dilation.h"
-#include "bake/Sampling.h"
+#include "bake/NeighbourCulling.h"
+#include "bake/TexelRays.h"
 #include "base/InputError.h"
 #include "math/Rng.h"
 #include "textures/UvMapping.h"
@@ -30,11 +32,18 @@ struct ParticleBaker {
   const SphereGrid& grid;
   const BakeSettings& settings;
   Background background;
-  int res, samples, strata;  // strata: side of the jitter pattern (0 when samples is not a square)
+  int res, samples;
   float tfar;
   std::vector<float> sums, squares;  // per texel: sum and sum of squares of the ray contributions
   std::vector<int> counts;           // per texel: rays traced (fewer than `samples` when adaptive)
-  std::vector<std::uint16_t> permutation, order;
+  TexelRays texel_rays;
+  std::vector<std::int32_t> blocked;  // per ray of the texel: stopped by a near neighbour
+  NearNeighbours neighbours;
+  struct Cone {
+    Vec3f axis;
+    float cos_half_angle, sin_half_angle;
+  };
+  std::vector<Cone> texel_cones;  // per texel: the cone of its normals (the same for every particle)
   DilationScratch dilation;
   RTCIntersectContext context;
   alignas(64) RTCRay16 packet;
@@ -45,21 +54,29 @@ struct ParticleBaker {
   int lanes = 0;
   std::uint64_t rays = 0, culled = 0, disagreements = 0;
   std::uint64_t escaped_rays = 0;  // the hidden-particle probe asks whether any escaped
-  // The current particle's near neighbours, structure of arrays for the culling loop.
-  std::vector<std::uint32_t> neighbour_ids;
-  std::vector<float> nx, ny, nz, nr2;
 
   ParticleBaker(const SphereBvh& b, const SphereGrid& g, const BakeSettings& s)
-      : bvh(b), grid(g), settings(s), background(s.background), res(s.resolution), samples(s.samples) {
+      : bvh(b), grid(g), settings(s), background(s.background), res(s.resolution), samples(s.samples),
+        texel_rays(std::max(s.samples, s.hidden_probe)) {
     background.up = normalize(background.up);
-    const int root = static_cast<int>(std::lround(std::sqrt(static_cast<double>(samples))));
-    strata = root * root == samples ? root : 0;
     tfar = std::numeric_limits<float>::infinity();
     sums.resize(static_cast<std::size_t>(res) * res);
     squares.resize(sums.size());
     counts.resize(sums.size());
-    permutation.resize(static_cast<std::size_t>(std::max(samples, s.hidden_probe)));
-    order.resize(permutation.size());
+    blocked.resize(static_cast<std::size_t>(texel_rays.capacity()));
+    for (int j = 0; j < res; ++j)
+      for (int i = 0; i < res; ++i) {
+        // The farthest normal from the centre's is at a corner: along a parallel or a meridian
+        // the angle grows monotonically away from the texel's centre.
+        const Vec3d axis = direction_of_uv((i + 0.5) / res, (j + 0.5) / res);
+        double half_angle = 0;
+        for (int corner = 0; corner < 4; ++corner) {
+          const Vec3d d = direction_of_uv(static_cast<double>(i + corner % 2) / res, static_cast<double>(j + corner / 2) / res);
+          half_angle = std::max(half_angle, std::acos(std::clamp(dot(axis, d), -1.0, 1.0)));
+        }
+        half_angle = std::min(std::numbers::pi, half_angle * 1.001 + 1e-6);
+        texel_cones.push_back({Vec3f(axis), static_cast<float>(std::cos(half_angle)), static_cast<float>(std::sin(half_angle))});
+      }
     rtcInitIntersectContext(&context);
   }
 
@@ -81,117 +98,89 @@ struct ParticleBaker {
     lanes = 0;
   }
 
-  void gather_neighbours(std::uint32_t prim) {
-    grid.neighbours(prim, settings.neighbour_reach * bvh.radius(prim), neighbour_ids);
-    nx.clear(), ny.clear(), nz.clear(), nr2.clear();
-    for (std::uint32_t k : neighbour_ids) {
-      const Vec3f c = bvh.centre(k);
-      const float r = bvh.radius(k);
-      nx.push_back(c.x), ny.push_back(c.y), nz.push_back(c.z), nr2.push_back(r * r);
-    }
-  }
-
-  // True when the ray meets one of the near neighbours before tfar (any hit occludes). The same
-  // test as trace/SphereIntersect.h (discriminant from the perpendicular, not b^2 - c), in float
-  // and branch-free over the neighbours so it vectorises; unbounded rays need no square root.
-  bool blocked_by_neighbour(const Vec3f& o, const Vec3f& d) const {
-    const std::size_t n = nx.size();
-    const float* __restrict cx = nx.data();
-    const float* __restrict cy = ny.data();
-    const float* __restrict cz = nz.data();
-    const float* __restrict r2 = nr2.data();
-    int blocked = 0;
-    if (!settings.max_distance) {
-      for (std::size_t k = 0; k < n; ++k) {
-        const float fx = o.x - cx[k], fy = o.y - cy[k], fz = o.z - cz[k];
-        const float b = fx * d.x + fy * d.y + fz * d.z;  // < 0: the centre is ahead
-        const float px = fx - b * d.x, py = fy - b * d.y, pz = fz - b * d.z;
-        const float perp2 = px * px + py * py + pz * pz;
-        const float inside = fx * fx + fy * fy + fz * fz - r2[k];
-        blocked |= static_cast<int>(inside < 0.f) | (static_cast<int>(b < 0.f) & static_cast<int>(perp2 < r2[k]));
+  // Resolves rays [first, last) of the texel's batch: the near neighbours answer the rays they
+  // stop; the rest go to Embree in packets of 16 (which may mix texels), adding to sums[texel].
+  void resolve(int first, int last, int texel) {
+    rays += static_cast<std::uint64_t>(last - first);
+    const bool culling = settings.neighbour_culling && neighbours.selected() > 0;
+    if (culling) neighbours.mark_blocked(texel_rays, first, last, settings.max_distance ? std::optional<float>(tfar) : std::nullopt, blocked.data());
+    for (int k = first; k < last; ++k) {
+      const bool culled_here = culling && blocked[static_cast<std::size_t>(k)] != 0;
+      if (culled_here) {
+        ++culled;
+        if (!settings.verify_culling) continue;  // occluded: adds nothing
       }
-      return blocked != 0;
+      culled_lane[lanes] = culled_here;
+      set_ray(packet, lanes, texel_rays.origin(k), texel_rays.direction(k), tfar);
+      valid[lanes] = -1;
+      texel_of_lane[lanes] = texel;
+      luminance_of_lane[lanes] = texel_rays.luminance[static_cast<std::size_t>(k)];
+      if (++lanes == kLanes) flush();
     }
-    for (std::size_t k = 0; k < n; ++k) {
-      const float fx = o.x - cx[k], fy = o.y - cy[k], fz = o.z - cz[k];
-      const float b = fx * d.x + fy * d.y + fz * d.z;
-      const float px = fx - b * d.x, py = fy - b * d.y, pz = fz - b * d.z;
-      const float perp2 = px * px + py * py + pz * pz;
-      const float inside = fx * fx + fy * fy + fz * fz - r2[k];
-      const float t_near = -b - std::sqrt(std::max(0.f, r2[k] - perp2));
-      blocked |= static_cast<int>(inside < 0.f) |
-                 (static_cast<int>(b < 0.f) & static_cast<int>(perp2 < r2[k]) & static_cast<int>(t_near <= tfar));
-    }
-    return blocked != 0;
   }
 
-  void add_ray(const Vec3d& origin, const Vec3d& direction, int texel) {
-    ++rays;
-    bool culled_here = false;
-    if (settings.neighbour_culling && blocked_by_neighbour(Vec3f(origin), Vec3f(direction))) {
-      ++culled;
-      if (!settings.verify_culling) return;  // occluded: adds nothing
-      culled_here = true;
+  // Traces `count` rays of texel (i, j) from `rng`; escaping rays add to sums[texel]. Adaptive
+  // sampling resolves `adaptive_min` rays, then batches of 16 until the standard error of the
+  // mean is below the tolerance.
+  void sample_texel(int i, int j, int count, Rng& rng) {
+    const int texel = j * res + i;
+    const bool adaptive = settings.adaptive_tolerance > 0.f && count == samples;
+    texel_rays.generate(i, j, res, count, rng, background, adaptive);
+    if (settings.neighbour_culling) {
+      const Cone& cone = texel_cones[static_cast<std::size_t>(texel)];
+      neighbours.select_for_texel(cone.axis, cone.cos_half_angle, cone.sin_half_angle, texel_rays.lift());
     }
-    culled_lane[lanes] = culled_here;
-    set_ray(packet, lanes, Vec3f(origin), Vec3f(direction), tfar);
-    valid[lanes] = -1;
-    texel_of_lane[lanes] = texel;
-    luminance_of_lane[lanes] = background.luminance(direction);
-    if (++lanes == kLanes) flush();
-  }
-
-  // The sample's two jittered numbers in [0, 1): stratum k of a strata x strata pattern, or
-  // plain random numbers when `samples` is not a square.
-  void jittered(Rng& rng, int k, double& a, double& b) const {
-    if (strata == 0) {
-      a = rng.uniform_double();
-      b = rng.uniform_double();
+    if (!adaptive) {
+      resolve(0, count, texel);
+      counts[static_cast<std::size_t>(texel)] = count;
       return;
     }
-    a = (k % strata + rng.uniform_double()) / strata;
-    b = (k / strata + rng.uniform_double()) / strata;
-  }
-
-  // Traces `count` rays of texel (i, j): origins jittered over the texel, directions
-  // cosine-distributed, both from `rng`; escaping rays add to sums[texel] (in flush()).
-  void sample_texel(int i, int j, int count, Rng& rng, const Vec3d& c, double r, double offset) {
-    const int texel = j * res + i;
-    const int saved_strata = strata;
-    if (count != samples) {  // the probe: its own pattern
-      const int root = static_cast<int>(std::lround(std::sqrt(static_cast<double>(count))));
-      strata = root * root == count ? root : 0;
-    }
-    // Directions use their own jitter strata, shuffled against the positions' strata.
-    for (int k = 0; k < count; ++k) permutation[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(k);
-    for (int k = count - 1; k > 0; --k)
-      std::swap(permutation[static_cast<std::size_t>(k)], permutation[rng.uniform_below(static_cast<std::uint32_t>(k + 1))]);
-    const bool adaptive = settings.adaptive_tolerance > 0.f && count == samples;
-    if (adaptive) {  // an early stop must not favour part of the texel: visit position strata randomly too
-      for (int k = 0; k < count; ++k) order[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(k);
-      for (int k = count - 1; k > 0; --k)
-        std::swap(order[static_cast<std::size_t>(k)], order[rng.uniform_below(static_cast<std::uint32_t>(k + 1))]);
-    }
-    int traced = 0;
-    for (int k = 0; k < count; ++k) {
-      double su, sv, r1, r2;
-      jittered(rng, adaptive ? order[static_cast<std::size_t>(k)] : k, su, sv);
-      jittered(rng, permutation[static_cast<std::size_t>(k)], r1, r2);
-      // Single-precision trigonometry: a float direction is exact to 6e-8 of the radius.
-      const Vec3d n(direction_of_uv(static_cast<float>((i + su) / res), static_cast<float>((j + sv) / res)));
-      Vec3d t, b;
-      orthonormal_basis(n, t, b);
-      add_ray(c + n * (r + offset), cosine_direction(n, t, b, r1, r2), texel);
-      ++traced;
-      if (adaptive && traced >= settings.adaptive_min && (traced - settings.adaptive_min) % kLanes == 0 && traced < count) {
-        flush();
-        const double mean = sums[static_cast<std::size_t>(texel)] / traced;
-        const double variance = std::max(0.0, squares[static_cast<std::size_t>(texel)] / traced - mean * mean) * traced / (traced - 1);
-        if (std::sqrt(variance / traced) < settings.adaptive_tolerance) break;
-      }
+    int traced = std::min(count, settings.adaptive_min);
+    resolve(0, traced, texel);
+    while (traced < count) {
+      flush();
+      const double mean = sums[static_cast<std::size_t>(texel)] / traced;
+      const double variance = std::max(0.0, squares[static_cast<std::size_t>(texel)] / traced - mean * mean) * traced / (traced - 1);
+      if (std::sqrt(variance / traced) < settings.adaptive_tolerance) break;
+      const int next = std::min(count, traced + kLanes);
+      resolve(traced, next, texel);
+      traced = next;
     }
     counts[static_cast<std::size_t>(texel)] = traced;
-    strata = saved_strata;
+  }
+
+  // The 2004 method's inside test: traces the texel's `count` rays to their closest hit, sums the
+  // escaping ones and returns whether at least back_face_fraction of them hit a back face (their
+  // origin lies inside the sphere they hit).
+  bool sample_texel_back_faces(int i, int j, int count, Rng& rng) {
+    const int texel = j * res + i;
+    texel_rays.generate(i, j, res, count, rng, background, false);
+    int back_faces = 0;
+    alignas(64) RTCRayHit16 hits;
+    for (int first = 0; first < count; first += kLanes) {
+      const int n = std::min(kLanes, count - first);
+      for (int l = 0; l < kLanes; ++l) {
+        valid[l] = l < n ? -1 : 0;
+        if (l >= n) continue;
+        set_ray(hits.ray, l, texel_rays.origin(first + l), texel_rays.direction(first + l), tfar);
+        hits.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, bvh.handle(), &context, &hits);
+      for (int l = 0; l < n; ++l) {
+        if (hits.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID) {
+          ++escaped_rays;
+          const float v = texel_rays.luminance[static_cast<std::size_t>(first + l)];
+          sums[static_cast<std::size_t>(texel)] += v;
+          squares[static_cast<std::size_t>(texel)] += v * v;
+          continue;
+        }
+        const Vec3f d = texel_rays.direction(first + l);
+        back_faces += hits.hit.Ng_x[l] * d.x + hits.hit.Ng_y[l] * d.y + hits.hit.Ng_z[l] * d.z > 0.f;
+      }
+    }
+    rays += static_cast<std::uint64_t>(count);
+    counts[static_cast<std::size_t>(texel)] = count;
+    return static_cast<float>(back_faces) >= settings.back_face_fraction * static_cast<float>(count);
   }
 
   // Bakes primitive `prim` into ao / inside (res*res each). Returns false when the particle was
@@ -199,19 +188,19 @@ struct ParticleBaker {
   bool bake(std::uint32_t prim, float* ao, std::uint8_t* inside, std::uint64_t& inside_count) {
     const Vec3d c(bvh.centre(prim));
     const double r = bvh.radius(prim);
-    const double offset = 1e-3 * r;
+    texel_rays.set_sphere(bvh.centre(prim), bvh.radius(prim));
     if (settings.max_distance) tfar = static_cast<float>(*settings.max_distance * r);
     const std::uint64_t id = bvh.scene().source_id(bvh.particle(prim));
     std::fill(sums.begin(), sums.end(), 0.f);
     std::fill(squares.begin(), squares.end(), 0.f);
-    if (settings.neighbour_culling) gather_neighbours(prim);
+    if (settings.neighbour_culling) neighbours.gather(grid, bvh, prim, settings.neighbour_reach * bvh.radius(prim));
     bool any_inside = false;
     int outside = 0;
     for (int j = 0; j < res; ++j)
       for (int i = 0; i < res; ++i) {
         const int texel = j * res + i;
         inside[texel] = 0;
-        if (settings.classify_inside) {
+        if (settings.inside_test == InsideTest::exact) {
           const Vec3d d = direction_of_uv((i + 0.5) / res, (j + 0.5) / res);
           if (grid.inside_another(Vec3f(c + d * r), prim)) {
             inside[texel] = 1;
@@ -230,7 +219,7 @@ struct ParticleBaker {
       const std::uint64_t escaped_before = escaped_rays;
       for (int j = 0; j < res; ++j)
         for (int i = 0; i < res; ++i)
-          if (!inside[j * res + i]) sample_texel(i, j, settings.hidden_probe, probe, c, r, offset);
+          if (!inside[j * res + i]) sample_texel(i, j, settings.hidden_probe, probe);
       flush();
       // Whether any ray escaped, not whether any light came back: a dark sky bottom is not cover.
       if (escaped_rays == escaped_before) {
@@ -242,8 +231,17 @@ struct ParticleBaker {
     }
     Rng rng(settings.seed, id);
     for (int j = 0; j < res; ++j)
-      for (int i = 0; i < res; ++i)
-        if (!inside[j * res + i]) sample_texel(i, j, samples, rng, c, r, offset);
+      for (int i = 0; i < res; ++i) {
+        std::uint8_t& flag = inside[j * res + i];
+        if (flag) continue;
+        if (settings.inside_test != InsideTest::back_faces) {
+          sample_texel(i, j, samples, rng);
+        } else if (sample_texel_back_faces(i, j, samples, rng)) {
+          flag = 1;
+          any_inside = true;
+          ++inside_count;
+        }
+      }
     flush();
     for (std::size_t k = 0; k < texels; ++k) ao[k] = inside[k] ? 0.f : sums[k] / static_cast<float>(counts[k]);
     if (any_inside) dilate_inside(res, std::span<float>(ao, texels), std::span<const std::uint8_t>(inside, texels), dilation);

@@ -140,6 +140,41 @@ TEST(Baker, OverlappingSpheresClassifyAndDilateInsideTexels) {
   EXPECT_EQ(b.result.inside_texels, static_cast<std::uint64_t>(2 * inside));  // symmetric
 }
 
+// The 2004 method's back-face test finds the same inside texels except along the intersection
+// circle, where a texel is partly inside: it then decides by the fraction of its rays.
+TEST(Baker, BackFaceInsideTestAgreesWithTheExactOneAwayFromTheIntersectionCircle) {
+  const double distance = 1.2;
+  const Scene scene = scene_of({{0, 0, 0, 1}, {distance, 0, 0, 1}});
+  BakeSettings s;
+  s.samples = 49;
+  s.inside_test = InsideTest::back_faces;
+  const Baked b = bake_all(scene, s);
+  int inside = 0, checked = 0;
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 16; ++i) {
+      // Fully inside or fully outside: all four corners of the texel on the same side.
+      int corners_inside = 0;
+      for (int c = 0; c < 4; ++c)
+        corners_inside += length(direction_of_uv(static_cast<double>(i + c % 2) / 16, static_cast<double>(j + c / 2) / 16) -
+                                 Vec3d(distance, 0, 0)) < 1.0;
+      if (corners_inside % 4 != 0) continue;
+      ++checked;
+      const std::size_t k = static_cast<std::size_t>(j * 16 + i);
+      EXPECT_EQ(b.inside[k], corners_inside == 4 ? 1 : 0) << i << "," << j;
+      inside += corners_inside == 4;
+    }
+  EXPECT_GT(inside, 4);
+  EXPECT_GT(checked, 200);
+  for (std::size_t k = 0; k < 256; ++k) {
+    EXPECT_TRUE(std::isfinite(b.ao[k]));
+    if (b.inside[k]) {
+      EXPECT_GT(b.ao[k], 0.1f) << k;  // dilated
+    }
+  }
+  // Far from the other sphere (its antipode, u = 0.5 on the equator) nothing is occluded.
+  EXPECT_NEAR(b.ao[8 * 16 + 8], 1.f, 1e-6f);
+}
+
 TEST(Baker, SameResultOnOneAndTwoThreadsAndForAnyChunking) {
   std::vector<std::array<double, 4>> balls;
   Rng rng(3, 0);

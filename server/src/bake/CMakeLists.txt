@@ -1,7 +1,11 @@
 # bake: vicinity shading: per-particle ambient-occlusion textures (sampling, inside texels,
 # dilation), streamed to a sink in particle order.
-add_library(vicinity_bake STATIC BakeSettings.cpp Baker.cpp Dilation.cpp)
+add_library(vicinity_bake STATIC BakeSettings.cpp Baker.cpp Dilation.cpp NeighbourCulling.cpp TexelRays.cpp)
 target_link_libraries(vicinity_bake PUBLIC vicinity_trace vicinity_textures TBB::tbb)
+# The ray loops are compiled twice (target_clones: AVX2 and baseline x86-64, chosen at load
+# time). Without contraction into FMA both clones round identically, so a bake is the same bit
+# for bit on every x86-64 machine.
+target_compile_options(vicinity_bake PRIVATE -ffp-contract=off)
 
 if(VICINITY_TESTS)
   vicinity_add_test(bake_tests SOURCES Sampling_test.cpp Dilation_test.cpp Baker_test.cpp LIBS vicinity_bake)

@@ -8,66 +8,227 @@
 
 namespace vicinity {
 
-float TextureSet::lookup(std::size_t index, float u, float v) const {
-  const std::uint8_t* t = texels_.data() + offsets_[index];
-  const int res = resolution_of_[index];
-  if (res == 1) return t[0] * (1.f / 255.f);
-  // Texel centres at (i + 0.5) / res: x, y are positions in texel units from the first centre.
-  const float x = u * res - 0.5f, y = v * res - 0.5f;
-  const float fx0 = std::floor(x), fy0 = std::floor(y);
-  const float fx = x - fx0, fy = y - fy0;
-  int i0 = static_cast<int>(fx0) % res;
-  if (i0 < 0) i0 += res;
-  const int i1 = i0 + 1 == res ? 0 : i0 + 1;                     // wraps in longitude
-  const int j0 = std::clamp(static_cast<int>(fy0), 0, res - 1);  // clamps in latitude
-  const int j1 = std::clamp(static_cast<int>(fy0) + 1, 0, res - 1);
-  const float a = t[j0 * res + i0], b = t[j0 * res + i1], c = t[j1 * res + i0], d = t[j1 * res + i1];
+namespace {
+
+// The one bilinear blend, shared by lookup() and the builder's error check so that the error a
+// level is chosen by is the error lookup() will show (the same float operations, in 8-bit units).
+inline float blend(float a, float b, float c, float d, float fx, float fy) {
   const float top = a + (b - a) * fx, bottom = c + (d - c) * fx;
-  return (top + (bottom - top) * fy) * (1.f / 255.f);
+  return top + (bottom - top) * fy;
 }
 
-TextureSet::Builder::Builder(int resolution, std::size_t count, float gamma, float ao_max, int constant_tolerance)
-    : resolution_(resolution), count_(count), tolerance_(constant_tolerance), building_(std::make_unique<TextureSet>()) {
+// Where a coordinate (u or v) lands in an r-texel axis: the two texels and the weight of the
+// second. Wraps (u) or clamps (v) like lookup().
+struct Tap {
+  int i0, i1;
+  float w;
+};
+inline Tap tap_wrapped(float u, int r) {
+  const float x = u * r - 0.5f, fx0 = std::floor(x);
+  int i0 = static_cast<int>(fx0) % r;
+  if (i0 < 0) i0 += r;
+  return {i0, i0 + 1 == r ? 0 : i0 + 1, x - fx0};
+}
+inline Tap tap_clamped(float v, int r) {
+  const float y = v * r - 0.5f, fy0 = std::floor(y);
+  return {std::clamp(static_cast<int>(fy0), 0, r - 1), std::clamp(static_cast<int>(fy0) + 1, 0, r - 1), y - fy0};
+}
+
+// Inverts the n x n matrix `a` (row-major) in place; `a` is well conditioned here (a Gram matrix
+// of bilinear hat functions), so Gauss-Jordan with partial pivoting is enough.
+void invert(std::vector<double>& a, int n) {
+  std::vector<double> inv(static_cast<std::size_t>(n * n), 0.0);
+  for (int i = 0; i < n; ++i) inv[static_cast<std::size_t>(i * n + i)] = 1.0;
+  auto at = [n](std::vector<double>& m, int r, int c) -> double& { return m[static_cast<std::size_t>(r * n + c)]; };
+  for (int c = 0; c < n; ++c) {
+    int p = c;
+    for (int r = c + 1; r < n; ++r)
+      if (std::abs(at(a, r, c)) > std::abs(at(a, p, c))) p = r;
+    VICINITY_CHECK(std::abs(at(a, p, c)) > 1e-12);
+    for (int k = 0; k < n; ++k) std::swap(at(a, c, k), at(a, p, k)), std::swap(at(inv, c, k), at(inv, p, k));
+    const double s = 1.0 / at(a, c, c);
+    for (int k = 0; k < n; ++k) at(a, c, k) *= s, at(inv, c, k) *= s;
+    for (int r = 0; r < n; ++r) {
+      if (r == c) continue;
+      const double f = at(a, r, c);
+      if (f == 0.0) continue;
+      for (int k = 0; k < n; ++k) at(a, r, k) -= f * at(a, c, k), at(inv, r, k) -= f * at(inv, c, k);
+    }
+  }
+  a = std::move(inv);
+}
+
+}  // namespace
+
+float TextureSet::lookup(std::size_t index, float u, float v) const {
+  const std::uint8_t* t = texels_.data() + block_base_[index >> block_shift_] + relative_[index];
+  const int res = resolution_of_[index];
+  if (res == 1) return t[0] * (1.f / 255.f);
+  // Texel centres at (i + 0.5) / res: positions in texel units from the first centre.
+  const Tap x = tap_wrapped(u, res), y = tap_clamped(v, res);
+  const std::uint8_t* r0 = t + y.i0 * res;
+  const std::uint8_t* r1 = t + y.i1 * res;
+  return blend(r0[x.i0], r0[x.i1], r1[x.i0], r1[x.i1], x.w, y.w) * (1.f / 255.f);
+}
+
+// The reduced level of an R x R texture: its m x m candidates and their error at the R x R texel
+// centres. Everything that depends only on (R, m) is precomputed: the taps of every full-resolution
+// centre into the m x m level, and the least-squares operators. The bilinear lookup of an m x m
+// level at the R x R centres is the separable linear map F = Av C Au^T (Au: R x m, wrapped; Av:
+// R x m, clamped), so the least-squares C for texels F is Pv F Pu^T with P = (A^T A)^-1 A^T.
+struct TextureSet::Builder::Reducer {
+  int full, m;
+  std::vector<Tap> tu, tv;       // per full-resolution column / row
+  std::vector<float> pu, pv;     // m x full, row-major
+  std::vector<float> g;          // full x m scratch
+  std::vector<std::uint8_t> box, fit;
+
+  Reducer(int full_res, int reduced) : full(full_res), m(reduced) {
+    for (int i = 0; i < full; ++i) {
+      const float c = (static_cast<float>(i) + 0.5f) / static_cast<float>(full);
+      tu.push_back(tap_wrapped(c, m));
+      tv.push_back(tap_clamped(c, m));
+    }
+    pu = pseudo_inverse(tu);
+    pv = pseudo_inverse(tv);
+    g.resize(static_cast<std::size_t>(full * m));
+    box.resize(static_cast<std::size_t>(m * m));
+    fit.resize(box.size());
+  }
+
+  std::vector<float> pseudo_inverse(const std::vector<Tap>& taps) const {
+    std::vector<double> a(static_cast<std::size_t>(full * m), 0.0);  // full x m
+    for (int i = 0; i < full; ++i) {
+      a[static_cast<std::size_t>(i * m + taps[static_cast<std::size_t>(i)].i0)] += 1.0 - taps[static_cast<std::size_t>(i)].w;
+      a[static_cast<std::size_t>(i * m + taps[static_cast<std::size_t>(i)].i1)] += taps[static_cast<std::size_t>(i)].w;
+    }
+    std::vector<double> ata(static_cast<std::size_t>(m * m), 0.0);
+    for (int r = 0; r < m; ++r)
+      for (int c = 0; c < m; ++c)
+        for (int i = 0; i < full; ++i) ata[static_cast<std::size_t>(r * m + c)] += a[static_cast<std::size_t>(i * m + r)] * a[static_cast<std::size_t>(i * m + c)];
+    invert(ata, m);
+    std::vector<float> p(static_cast<std::size_t>(m * full));
+    for (int r = 0; r < m; ++r)
+      for (int i = 0; i < full; ++i) {
+        double s = 0;
+        for (int c = 0; c < m; ++c) s += ata[static_cast<std::size_t>(r * m + c)] * a[static_cast<std::size_t>(i * m + c)];
+        p[static_cast<std::size_t>(r * full + i)] = static_cast<float>(s);
+      }
+    return p;
+  }
+
+  // Max abs difference, in 8-bit steps, between lookups of the m x m `level` and the texels.
+  float max_error(const std::uint8_t* level, const std::uint8_t* texels) const {
+    float worst = 0;
+    for (int j = 0; j < full; ++j) {
+      const Tap y = tv[static_cast<std::size_t>(j)];
+      const std::uint8_t* r0 = level + y.i0 * m;
+      const std::uint8_t* r1 = level + y.i1 * m;
+      for (int i = 0; i < full; ++i) {
+        const Tap x = tu[static_cast<std::size_t>(i)];
+        const float value = blend(r0[x.i0], r0[x.i1], r1[x.i0], r1[x.i1], x.w, y.w);
+        worst = std::max(worst, std::abs(value - static_cast<float>(texels[j * full + i])));
+      }
+    }
+    return worst;
+  }
+
+  // Writes the better candidate into `out` (m * m bytes) and returns its max error.
+  float reduce(const std::uint8_t* texels, std::uint8_t* out) {
+    const int s = full / m;
+    for (int b = 0; b < m; ++b)
+      for (int a = 0; a < m; ++a) {
+        int sum = 0;
+        for (int j = b * s; j < (b + 1) * s; ++j)
+          for (int i = a * s; i < (a + 1) * s; ++i) sum += texels[j * full + i];
+        box[static_cast<std::size_t>(b * m + a)] = static_cast<std::uint8_t>((sum + s * s / 2) / (s * s));
+      }
+    for (int j = 0; j < full; ++j)
+      for (int a = 0; a < m; ++a) {
+        float sum = 0;
+        for (int i = 0; i < full; ++i) sum += static_cast<float>(texels[j * full + i]) * pu[static_cast<std::size_t>(a * full + i)];
+        g[static_cast<std::size_t>(j * m + a)] = sum;
+      }
+    for (int b = 0; b < m; ++b)
+      for (int a = 0; a < m; ++a) {
+        float sum = 0;
+        for (int j = 0; j < full; ++j) sum += pv[static_cast<std::size_t>(b * full + j)] * g[static_cast<std::size_t>(j * m + a)];
+        fit[static_cast<std::size_t>(b * m + a)] = static_cast<std::uint8_t>(std::clamp(std::round(sum), 0.f, 255.f));
+      }
+    const float box_error = max_error(box.data(), texels), fit_error = max_error(fit.data(), texels);
+    const bool use_fit = fit_error < box_error;
+    std::copy_n(use_fit ? fit.data() : box.data(), m * m, out);
+    return use_fit ? fit_error : box_error;
+  }
+};
+
+TextureSet::Builder::Builder(int resolution, std::size_t count, float gamma, float ao_max, int tolerance)
+    : resolution_(resolution), count_(count), tolerance_(tolerance), building_(std::make_unique<TextureSet>()) {
   VICINITY_CHECK(resolution >= 1 && resolution <= 255);
   inv_gamma_ = gamma > 0.f ? 1.f / gamma : 1.f;
   // Quantise by the set's maximum after gamma; an all-zero set stays all zero.
   const float max_after_gamma = ao_max > 0.f ? std::pow(ao_max, inv_gamma_) : 0.f;
   scale_ = max_after_gamma > 0.f ? 255.f / max_after_gamma : 0.f;
-  building_->resolution_ = resolution;
-  building_->resolution_of_.reserve(count);
-  building_->offsets_.reserve(count);
-  row_.resize(static_cast<std::size_t>(resolution) * resolution);
+  TextureSet& set = *building_;
+  set.resolution_ = resolution;
+  set.reduced_resolution_ = resolution % 4 == 0 && resolution >= 16 ? resolution / 4 : 0;
+  // The largest block (at most 256 particles) whose offsets within it fit 16 bits.
+  const std::size_t texels = static_cast<std::size_t>(resolution) * static_cast<std::size_t>(resolution);
+  set.block_shift_ = 0;
+  while (set.block_shift_ < 8 && ((std::size_t{2} << set.block_shift_) - 1) * texels <= 65535u) ++set.block_shift_;
+  set.resolution_of_.reserve(count);
+  set.relative_.reserve(count);
+  set.block_base_.reserve((count >> set.block_shift_) + 1);
+  row_.resize(texels);
+  if (set.reduced_resolution_ > 0 && tolerance > 0) {
+    reducer_ = std::make_unique<Reducer>(resolution, set.reduced_resolution_);
+    reduced_.resize(static_cast<std::size_t>(set.reduced_resolution_ * set.reduced_resolution_));
+  }
+}
+
+TextureSet::Builder::~Builder() = default;
+TextureSet::Builder::Builder(Builder&&) noexcept = default;
+
+void TextureSet::Builder::push(const std::uint8_t* texels, int res) {
+  TextureSet& set = *building_;
+  const std::size_t k = set.resolution_of_.size();
+  if ((k & ((std::size_t{1} << set.block_shift_) - 1)) == 0) set.block_base_.push_back(set.texels_.size());
+  set.relative_.push_back(static_cast<std::uint16_t>(set.texels_.size() - set.block_base_.back()));
+  set.resolution_of_.push_back(static_cast<std::uint8_t>(res));
+  set.texels_.insert(set.texels_.end(), texels, texels + res * res);
+  if (res == 1) ++set.counts_.one;
+  else if (res == resolution_) ++set.counts_.full;
+  else ++set.counts_.reduced;
 }
 
 void TextureSet::Builder::add_rows(std::span<const float> ao) {
   const std::size_t texels = row_.size();
   VICINITY_CHECK_EQ(ao.size() % texels, 0u);
-  TextureSet& set = *building_;
   for (std::size_t r = 0; r < ao.size() / texels; ++r) {
-    int sum = 0;
+    int lo = 255, hi = 0;
     for (std::size_t k = 0; k < texels; ++k) {
       const float value = std::max(0.f, ao[r * texels + k]);  // NaN -> 0
       const float q = std::min(255.f, std::pow(value, inv_gamma_) * scale_ + 0.5f);
       row_[k] = static_cast<std::uint8_t>(q);
-      sum += row_[k];
+      lo = std::min(lo, static_cast<int>(row_[k]));
+      hi = std::max(hi, static_cast<int>(row_[k]));
     }
-    const int mean = static_cast<int>((sum + static_cast<int>(texels / 2)) / static_cast<int>(texels));
-    const bool constant = tolerance_ >= 0 && std::all_of(row_.begin(), row_.end(), [&](std::uint8_t q) {
-                            return std::abs(static_cast<int>(q) - mean) <= tolerance_;
-                          });
-    set.offsets_.push_back(set.texels_.size());
-    if (constant) {
-      set.resolution_of_.push_back(1);
-      set.texels_.push_back(static_cast<std::uint8_t>(mean));
+    // One value: the midrange, the least max error (ceil((hi - lo) / 2)) a constant can have.
+    const int mid = (lo + hi + 1) / 2;
+    if (tolerance_ >= 0 && std::max(hi - mid, mid - lo) <= tolerance_) {
+      const std::uint8_t one = static_cast<std::uint8_t>(mid);
+      push(&one, 1);
+    } else if (reducer_ && reducer_->reduce(row_.data(), reduced_.data()) <= static_cast<float>(tolerance_)) {
+      push(reduced_.data(), reducer_->m);
     } else {
-      set.resolution_of_.push_back(static_cast<std::uint8_t>(resolution_));
-      set.texels_.insert(set.texels_.end(), row_.begin(), row_.end());
+      push(row_.data(), resolution_);
     }
   }
 }
 
 TextureSet TextureSet::Builder::finish() && {
   VICINITY_CHECK_EQ(building_->resolution_of_.size(), count_);
+  if (building_->block_base_.empty()) building_->block_base_.push_back(0);  // lookup() of an empty set is never called
   building_->texels_.shrink_to_fit();
   return std::move(*building_);
 }

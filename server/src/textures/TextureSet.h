@@ -1,9 +1,20 @@
 // TextureSet: baked vicinity shading in memory, for rendering: per particle (in the order of the
 // BVH's primitives, i.e. of the crop's particles) an 8-bit texture, and a resolution table. The
 // texels are linear ambient-occlusion values after the set's gamma correction, quantised by the
-// set's maximum (so the brightest texel of the set is 255); a particle whose texture is nearly
-// constant is kept as one texel (adaptive resolution). lookup() is bilinear, wrapped in u and
-// clamped in v, with texel centres at ((i + 0.5) / res, (j + 0.5) / res).
+// set's maximum (so the brightest texel of the set is 255). lookup() is bilinear, wrapped in u and
+// clamped in v, with texel centres at ((i + 0.5) / r, (j + 0.5) / r) for a particle stored at r x r.
+//
+// Adaptive resolution: each particle is stored at one of three levels, 1 x 1, a reduced level
+// (resolution / 4, i.e. 4 x 4 for 16 x 16; only when the resolution is a multiple of 4 and at least
+// 16) or full resolution: the smallest level whose lookup at every full-resolution texel centre is
+// within `tolerance` 8-bit steps of the full-resolution texel (see Builder).
+//
+// Layout: texels_ holds every particle's texels back to back (r * r bytes, texel (i, j) at j * r + i);
+// resolution_of_ is 1 byte per particle; a particle's first texel is block_base_[k >> block_shift_]
+// + relative_[k], a 64-bit base per block of 2^block_shift_ particles and a 16-bit offset within the
+// block (block_shift_ is 8 for 16 x 16, smaller for larger textures, so the offset always fits).
+// Bytes per particle at 16 x 16: 1 + 3 at one value, 16 + 3 at 4 x 4, 256 + 3 at full resolution,
+// plus 8 bytes per 256 particles.
 #pragma once
 
 #include <cstdint>
@@ -18,38 +29,67 @@ class TextureSet {
   TextureSet() = default;
   std::size_t size() const { return resolution_of_.size(); }
   int resolution() const { return resolution_; }
+  // The intermediate level's resolution (4 for 16 x 16), or 0 when this resolution has none.
+  int reduced_resolution() const { return reduced_resolution_; }
   bool empty() const { return resolution_of_.empty(); }
-  // Ambient factor in [0, 1] of particle `index` at (u, v).
+  // Ambient factor in [0, 1] of particle `index` at (u, v). Any thread; no allocation.
   float lookup(std::size_t index, float u, float v) const;
+  // 1, reduced_resolution() or resolution().
   int resolution_of(std::size_t index) const { return resolution_of_[index]; }
-  std::size_t memory_bytes() const {
-    return texels_.size() + resolution_of_.size() + offsets_.size() * sizeof(std::uint64_t);
+
+  // How many particles are stored at each level.
+  struct LevelCounts {
+    std::size_t one = 0, reduced = 0, full = 0;
+  };
+  const LevelCounts& level_counts() const { return counts_; }
+  // Texels, resolution table and offsets.
+  std::size_t memory_bytes() const { return texels_.size() + tables_bytes(); }
+  // What memory_bytes() would be with every particle at full resolution (the same tables), so
+  // full_resolution_bytes() - memory_bytes() is what adaptive resolution saves.
+  std::size_t full_resolution_bytes() const {
+    return resolution_of_.size() * static_cast<std::size_t>(resolution_) * static_cast<std::size_t>(resolution_) + tables_bytes();
   }
-  std::size_t full_resolution_bytes() const { return resolution_of_.size() * static_cast<std::size_t>(resolution_) * resolution_; }
 
   // Builds a set from linear AO rows (res * res floats each, the file's layout) streamed in order.
   class Builder {
    public:
-    // `constant_tolerance`: a texture whose 8-bit texels all lie within this many steps of their
-    // mean is stored as that one value (0 keeps only exactly constant ones; < 0 disables it).
-    Builder(int resolution, std::size_t count, float gamma, float ao_max, int constant_tolerance = 0);
+    // `tolerance`, in 8-bit steps (max abs over the full-resolution texel centres), chooses each
+    // particle's level: < 0 keeps every particle at full resolution; 0 keeps only exactly
+    // constant textures as one value (every lookup is then identical to full resolution); T > 0
+    // stores a particle as one value (the midrange of its texels) when that is within T of every
+    // texel, else at the reduced level when its bilinear lookup at every full-resolution texel
+    // centre is within T, else at full resolution. The reduced level is the better, in max error,
+    // of the box filter (mean of the covered texels) and the least-squares fit of the bilinear
+    // lookup to the texels (both rounded to 8 bits).
+    Builder(int resolution, std::size_t count, float gamma, float ao_max, int tolerance = 0);
+    ~Builder();
+    Builder(Builder&&) noexcept;
     void add_rows(std::span<const float> ao);  // whole rows
     TextureSet finish() &&;  // CHECKs that `count` rows were added
 
    private:
+    struct Reducer;
+    void push(const std::uint8_t* texels, int res);
     int resolution_;
     std::size_t count_;
     float inv_gamma_, scale_;
     int tolerance_;
-    std::vector<std::uint8_t> row_;
+    std::vector<std::uint8_t> row_, reduced_;
+    std::unique_ptr<Reducer> reducer_;  // null when there is no reduced level or tolerance <= 0
     std::unique_ptr<TextureSet> building_;
   };
 
  private:
-  int resolution_ = 0;
+  std::size_t tables_bytes() const {
+    return resolution_of_.size() + relative_.size() * sizeof(std::uint16_t) + block_base_.size() * sizeof(std::uint64_t);
+  }
+  int resolution_ = 0, reduced_resolution_ = 0;
+  int block_shift_ = 8;
+  LevelCounts counts_;
   std::vector<std::uint8_t> texels_;
-  std::vector<std::uint8_t> resolution_of_;  // per particle: resolution_, or 1 when constant
-  std::vector<std::uint64_t> offsets_;       // per particle: first texel in texels_
+  std::vector<std::uint8_t> resolution_of_;  // per particle: 1, reduced_resolution_ or resolution_
+  std::vector<std::uint16_t> relative_;      // per particle: first texel - its block's base
+  std::vector<std::uint64_t> block_base_;    // per block of 2^block_shift_ particles: first texel
 };
 
 }  // namespace vicinity

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <numbers>
 #include <vector>
 
 namespace vicinity {
@@ -59,6 +62,150 @@ TEST(TextureSet, ConstantTexturesAreStoredAsOneTexel) {
   EXPECT_EQ(set.resolution_of(2), 1);
   EXPECT_NEAR(set.lookup(2, 0.9f, 0.1f), 0.5f / 0.9f, 0.5f / 255);
   EXPECT_LT(set.memory_bytes(), set.full_resolution_bytes());
+}
+
+// Textures given as 8-bit values: ao = q / 255 with ao_max 1 and gamma 1 quantise back to q exactly.
+using Texel8 = std::function<int(int i, int j)>;
+TextureSet build8(int res, const std::vector<Texel8>& particles, int tolerance) {
+  std::vector<float> ao;
+  for (const Texel8& q : particles)
+    for (int j = 0; j < res; ++j)
+      for (int i = 0; i < res; ++i) ao.push_back(static_cast<float>(q(i, j)) / 255.f);
+  TextureSet::Builder builder(res, particles.size(), 1.f, 1.f, tolerance);
+  builder.add_rows(ao);
+  return std::move(builder).finish();
+}
+
+// Max abs difference, in 8-bit steps, between lookups of particle k and its texels q at the
+// res x res texel centres.
+double max_error_at_centres(const TextureSet& set, std::size_t k, int res, const Texel8& q) {
+  double worst = 0;
+  for (int j = 0; j < res; ++j)
+    for (int i = 0; i < res; ++i)
+      worst = std::max(worst, std::abs(255.0 * set.lookup(k, (i + 0.5f) / static_cast<float>(res), (j + 0.5f) / static_cast<float>(res)) - q(i, j)));
+  return worst;
+}
+
+// lookup() returns value * (1/255) in float: compared in steps, it may be off by float rounding.
+constexpr double kStepRounding = 1e-3;
+
+const Texel8 ramp_in_v = [](int, int j) { return 180 + 2 * j; };  // 180..210 over v: smooth
+const Texel8 cosine_in_u = [](int i, int) {                        // periodic in u, across the seam
+  return static_cast<int>(std::lround(200.0 + 12.0 * std::cos(2.0 * std::numbers::pi * (i + 0.5) / 16.0)));
+};
+const Texel8 step_in_u = [](int i, int) { return i < 8 ? 40 : 240; };  // sharp
+const Texel8 constant_150 = [](int, int) { return 150; };
+
+TEST(TextureSet, SmoothTexturesAreStoredAt4x4WithinTheTolerance) {
+  // The ramp's 4x4 lookup is clamped above the first and below the last 4x4 centre, so it cannot
+  // follow the ramp's ends exactly: the box filter is 3 steps off at j = 0 (mean of 180..186 is
+  // 183), the least-squares level 2 steps.
+  const TextureSet tight = build8(16, {ramp_in_v, cosine_in_u}, 1);
+  EXPECT_EQ(tight.reduced_resolution(), 4);
+  EXPECT_EQ(tight.resolution_of(0), 16);  // 2 > 1: full resolution
+  const TextureSet set = build8(16, {ramp_in_v, cosine_in_u}, 2);
+  ASSERT_EQ(set.resolution_of(0), 4);
+  ASSERT_EQ(set.resolution_of(1), 4);
+  const double ramp_error = max_error_at_centres(set, 0, 16, ramp_in_v);
+  EXPECT_NEAR(ramp_error, 2.0, kStepRounding);
+  EXPECT_LE(max_error_at_centres(set, 1, 16, cosine_in_u), 2 + kStepRounding);
+  EXPECT_EQ(set.level_counts().reduced, 2u);
+  EXPECT_EQ(set.level_counts().one + set.level_counts().full, 0u);
+}
+
+TEST(TextureSet, SharpTexturesStayAtFullResolution) {
+  const TextureSet set = build8(16, {step_in_u}, 8);
+  EXPECT_EQ(set.resolution_of(0), 16);
+  EXPECT_LE(max_error_at_centres(set, 0, 16, step_in_u), kStepRounding);
+  EXPECT_EQ(set.level_counts().full, 1u);
+}
+
+TEST(TextureSet, NearlyConstantTexturesAreStoredAsTheirMidrange) {
+  const Texel8 wobble = [](int i, int j) { return 100 + (i + j) % 5; };  // 100..104: midrange 102, 2 off
+  const TextureSet set = build8(16, {constant_150, wobble}, 2);
+  EXPECT_EQ(set.resolution_of(0), 1);
+  EXPECT_EQ(set.resolution_of(1), 1);
+  EXPECT_NEAR(255.0 * set.lookup(0, 0.3f, 0.8f), 150.0, kStepRounding);
+  EXPECT_NEAR(255.0 * set.lookup(1, 0.7f, 0.1f), 102.0, kStepRounding);
+  EXPECT_LE(max_error_at_centres(set, 1, 16, wobble), 2 + kStepRounding);
+  // One step less and the wobble no longer fits one value (2 > 1): it goes to 4x4 or full.
+  EXPECT_NE(build8(16, {wobble}, 1).resolution_of(0), 1);
+}
+
+TEST(TextureSet, ToleranceZeroLooksUpExactlyLikeFullResolution) {
+  const std::vector<Texel8> particles = {ramp_in_v, cosine_in_u, step_in_u, constant_150,
+                                         [](int i, int j) { return (i * 37 + j * 11) % 256; }};
+  const TextureSet exact = build8(16, particles, 0), full = build8(16, particles, -1);
+  EXPECT_EQ(exact.level_counts().one, 1u);   // only the constant
+  EXPECT_EQ(exact.level_counts().full, 4u);  // smooth ones too: 0 steps allows no 4x4 level
+  EXPECT_EQ(full.level_counts().one, 0u);
+  for (std::size_t k = 0; k < particles.size(); ++k)
+    for (int s = 0; s <= 40; ++s)
+      for (int t = 0; t <= 40; ++t) {
+        const float u = static_cast<float>(s) / 40.f, v = static_cast<float>(t) / 40.f;
+        EXPECT_EQ(exact.lookup(k, u, v), full.lookup(k, u, v)) << k << " at " << u << "," << v;
+      }
+}
+
+TEST(TextureSet, WrapsInUAndClampsInVAtEveryLevel) {
+  // cosine_in_u stored at 4x4 (tolerance 3), at full resolution (-1) and at one value (40).
+  for (int tolerance : {3, -1, 40}) {
+    const TextureSet set = build8(16, {cosine_in_u}, tolerance);
+    const int r = set.resolution_of(0);
+    EXPECT_EQ(r, tolerance == 3 ? 4 : tolerance < 0 ? 16 : 1);
+    for (int b = 0; b < r; ++b) {
+      const float v = (static_cast<float>(b) + 0.5f) / static_cast<float>(r);
+      // Texel values at this level, read back at their centres.
+      const float first = set.lookup(0, 0.5f / static_cast<float>(r), v);
+      const float last = set.lookup(0, 1.f - 0.5f / static_cast<float>(r), v);
+      // The seam (u = 0 and u = 1) is half way between the last column and the first.
+      EXPECT_NEAR(set.lookup(0, 0.f, v), 0.5f * (first + last), 1e-6f) << r;
+      EXPECT_NEAR(set.lookup(0, 1.f, v), 0.5f * (first + last), 1e-6f) << r;
+      EXPECT_NEAR(set.lookup(0, 0.25f / static_cast<float>(r), v), 0.75f * first + 0.25f * last, 1e-6f) << r;
+    }
+    if (r > 1) {  // it does vary in u
+      EXPECT_GT(std::abs(set.lookup(0, 0.f, 0.5f) - set.lookup(0, 0.5f, 0.5f)), 20.f / 255);
+    }
+    // Clamped in v: above the first row's centres and below the last row's, lookups are constant.
+    for (float u : {0.f, 0.1f, 0.55f, 0.99f}) {
+      const float top = set.lookup(0, u, 0.5f / static_cast<float>(r)), bottom = set.lookup(0, u, 1.f - 0.5f / static_cast<float>(r));
+      EXPECT_EQ(set.lookup(0, u, 0.f), top) << r;
+      EXPECT_EQ(set.lookup(0, u, 0.25f / static_cast<float>(r)), top) << r;
+      EXPECT_EQ(set.lookup(0, u, 1.f), bottom) << r;
+    }
+  }
+}
+
+TEST(TextureSet, MemoryAccountingMatchesTheLayout) {
+  // 300 particles, two blocks of 256: constant, smooth and sharp in turn.
+  std::vector<Texel8> particles;
+  for (int k = 0; k < 300; ++k) particles.push_back(k % 3 == 0 ? constant_150 : k % 3 == 1 ? cosine_in_u : step_in_u);
+  const TextureSet set = build8(16, particles, 3);
+  EXPECT_EQ(set.level_counts().one, 100u);
+  EXPECT_EQ(set.level_counts().reduced, 100u);
+  EXPECT_EQ(set.level_counts().full, 100u);
+  // Texels 100 x 1 + 100 x 16 + 100 x 256, then per particle 1 byte of resolution and 2 of offset,
+  // and 8 bytes per block of 256 particles.
+  EXPECT_EQ(set.memory_bytes(), 100u * 1 + 100u * 16 + 100u * 256 + 300u * 3 + 2u * 8);
+  EXPECT_EQ(set.full_resolution_bytes(), 300u * 256 + 300u * 3 + 2u * 8);
+  // Offsets across the block boundary: every particle looks up its own texture.
+  for (std::size_t k = 0; k < particles.size(); ++k)
+    EXPECT_LE(max_error_at_centres(set, k, 16, particles[k]), 3 + kStepRounding) << k;
+  EXPECT_EQ(build8(16, particles, -1).memory_bytes(), set.full_resolution_bytes());
+
+  // 32x32: the reduced level is 8x8 and a block holds 64 particles (63 x 1024 bytes fit 16 bits).
+  const Texel8 wide = [](int i, int) { return static_cast<int>(std::lround(200.0 + 12.0 * std::cos(2.0 * std::numbers::pi * (i + 0.5) / 32.0))); };
+  const TextureSet big = build8(32, std::vector<Texel8>(70, wide), 3);
+  EXPECT_EQ(big.reduced_resolution(), 8);
+  EXPECT_EQ(big.level_counts().reduced, 70u);
+  EXPECT_EQ(big.memory_bytes(), 70u * 64 + 70u * 3 + 2u * 8);
+  EXPECT_LE(max_error_at_centres(big, 69, 32, wide), 3 + kStepRounding);
+}
+
+TEST(TextureSet, NoReducedLevelBelow16x16) {
+  const TextureSet set = build8(8, {[](int i, int) { return 100 + 2 * i; }}, 6);  // midrange 7 off
+  EXPECT_EQ(set.reduced_resolution(), 0);
+  EXPECT_EQ(set.resolution_of(0), 8);
 }
 
 }  // namespace

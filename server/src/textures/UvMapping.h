@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "math/FastTrig.h"
 #include "math/Vec3.h"
 
 namespace vicinity {
@@ -36,6 +37,16 @@ Vec3<T> direction_of_uv(T u, T v) {
   const T phi = T(2) * std::numbers::pi_v<T> * u, theta = std::numbers::pi_v<T> * v;
   const T s = std::sin(theta);
   return {s * std::cos(phi), s * std::sin(phi), std::cos(theta)};
+}
+
+// The same as direction_of_uv<float>, without calls or branches (math/FastTrig.h), so the bake's
+// loop over a texel's samples vectorises; within 1e-6 of it (tested).
+inline Vec3f direction_of_uv_fast(float u, float v) {
+  constexpr float pi = std::numbers::pi_v<float>;
+  float sp, cp, st, ct;
+  sincos_pi(2.f * pi * u - pi, sp, cp);  // phi - pi: sin(phi) = -sp, cos(phi) = -cp
+  sincos_pi(pi * v - 0.5f * pi, st, ct);  // theta - pi/2: sin(theta) = ct, cos(theta) = -st
+  return {-ct * cp, -ct * sp, -st};
 }
 
 // Texel indices (i, j) containing (u, v) in a res x res texture.

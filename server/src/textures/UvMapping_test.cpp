@@ -49,6 +49,27 @@ TEST(UvMapping, FloatAndDoubleAgree) {
   }
 }
 
+TEST(UvMapping, TheVectorisableDirectionIsTheSameMapping) {
+  double worst = 0;
+  for (int j = 0; j <= 256; ++j)
+    for (int i = 0; i < 256; ++i) {
+      const float u = static_cast<float>(i) / 256, v = static_cast<float>(j) / 256;
+      const Vec3d exact = direction_of_uv(static_cast<double>(u), static_cast<double>(v));
+      const Vec3f fast = direction_of_uv_fast(u, v);
+      worst = std::max(worst, length(Vec3d(fast) - exact));
+      // It maps back to (u, v), except at the poles (acos is ill-conditioned there, and u is not
+      // unique) and the seam.
+      if (j > 0 && j < 256) {
+        const auto back = uv_of_direction(Vec3d(fast));
+        EXPECT_NEAR(back.v, v, 1e-5) << i << " " << j;
+        if (i > 0) {
+          EXPECT_NEAR(back.u, u, 1e-5) << i << " " << j;
+        }
+      }
+    }
+  EXPECT_LT(worst, 1e-6);
+}
+
 TEST(UvMapping, TexelIndicesClampAtTheEnds) {
   int i, j;
   texel_of_uv(Uv<double>{0.999999, 1.0}, 16, i, j);

@@ -1,0 +1,85 @@
+#include "bake/NeighbourCulling.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vicinity {
+
+void NearNeighbours::gather(const SphereGrid& grid, const SphereBvh& bvh, std::uint32_t prim, float reach) {
+  grid.neighbours(prim, reach, ids_);
+  // Those that cover the most sky first (largest angular radius seen from the centre), so the
+  // test of a texel whose rays are all blocked stops early.
+  const Vec3f centre = bvh.centre(prim);
+  std::sort(ids_.begin(), ids_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const float sa = bvh.radius(a) / std::max(length(bvh.centre(a) - centre), 1e-30f);
+    const float sb = bvh.radius(b) / std::max(length(bvh.centre(b) - centre), 1e-30f);
+    return sa != sb ? sa > sb : a < b;
+  });
+  offsets_.clear(), centres_.clear(), radii_.clear();
+  for (std::uint32_t k : ids_) {
+    centres_.push_back(bvh.centre(k));
+    offsets_.push_back(bvh.centre(k) - bvh.centre(prim));
+    radii_.push_back(bvh.radius(k));
+  }
+}
+
+void NearNeighbours::select_for_texel(const Vec3f& axis, float cos_half_angle, float sin_half_angle, float lift) {
+  x_.clear(), y_.clear(), z_.clear(), r2_.clear();
+  for (std::size_t k = 0; k < offsets_.size(); ++k) {
+    // The highest the neighbour's centre D rises above a tangent plane: max over normals n in the
+    // cone of D.n - lift, with D.n at most |D| cos(max(0, gamma - half angle)).
+    const Vec3f& d = offsets_[k];
+    const float distance = length(d);
+    const float cos_gamma = distance > 0.f ? dot(d, axis) / distance : 1.f;
+    const float sin_gamma = std::sqrt(std::max(0.f, 1.f - cos_gamma * cos_gamma));
+    const float highest = cos_gamma >= cos_half_angle ? distance : distance * (cos_gamma * cos_half_angle + sin_gamma * sin_half_angle);
+    // Keep it unless it lies below every tangent plane by more than float rounding.
+    if (highest - lift + radii_[k] < -1e-4f * lift) continue;
+    const Vec3f& c = centres_[k];
+    x_.push_back(c.x), y_.push_back(c.y), z_.push_back(c.z), r2_.push_back(radii_[k] * radii_[k]);
+  }
+}
+
+namespace {
+
+// One neighbour against rays [first, last); a template so the unbounded loop has no square root
+// and neither has a branch.
+template <bool kBounded>
+[[gnu::always_inline]] inline void mark_blocked_by(float cx, float cy, float cz, float r2, const TexelRays& rays, int first, int last, float t_max,
+                     std::int32_t* __restrict blocked) {
+  const float* __restrict ox = rays.ox.data();
+  const float* __restrict oy = rays.oy.data();
+  const float* __restrict oz = rays.oz.data();
+  const float* __restrict dx = rays.dx.data();
+  const float* __restrict dy = rays.dy.data();
+  const float* __restrict dz = rays.dz.data();
+  for (int k = first; k < last; ++k) {
+    const float fx = ox[k] - cx, fy = oy[k] - cy, fz = oz[k] - cz;
+    const float b = fx * dx[k] + fy * dy[k] + fz * dz[k];  // < 0: the centre is ahead
+    const float px = fx - b * dx[k], py = fy - b * dy[k], pz = fz - b * dz[k];
+    const float perp2 = px * px + py * py + pz * pz;
+    const float inside = fx * fx + fy * fy + fz * fz - r2;
+    std::int32_t hit = static_cast<std::int32_t>(b < 0.f) & static_cast<std::int32_t>(perp2 < r2);
+    if constexpr (kBounded) hit &= static_cast<std::int32_t>(-b - std::sqrt(std::max(0.f, r2 - perp2)) <= t_max);
+    blocked[k] |= static_cast<std::int32_t>(inside < 0.f) | hit;
+  }
+}
+
+}  // namespace
+
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void NearNeighbours::mark_blocked(const TexelRays& rays, int first, int last, std::optional<float> tfar,
+                                  std::int32_t* blocked) const {
+  for (int k = first; k < last; ++k) blocked[k] = 0;
+  constexpr std::size_t kGroup = 4;  // neighbours between checks for "every ray blocked"
+  for (std::size_t group = 0; group < x_.size(); group += kGroup) {
+    for (std::size_t n = group; n < std::min(x_.size(), group + kGroup); ++n) {
+      if (tfar) mark_blocked_by<true>(x_[n], y_[n], z_[n], r2_[n], rays, first, last, *tfar, blocked);
+      else mark_blocked_by<false>(x_[n], y_[n], z_[n], r2_[n], rays, first, last, 0.f, blocked);
+    }
+    std::int32_t all = 1;
+    for (int k = first; k < last; ++k) all &= static_cast<std::int32_t>(blocked[k] != 0);
+    if (all) return;
+  }
+}
+
+}  // namespace vicinity

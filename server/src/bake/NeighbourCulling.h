@@ -1,0 +1,45 @@
+// NearNeighbours: exact culling of bake rays by the particle's near neighbours. Occlusion is
+// any-hit, so a ray that meets any sphere is answered without asking which one is first; in
+// dense scenes most rays are stopped by a sphere touching the one they leave. Testing those few
+// spheres first, for a whole texel's rays at once, answers most rays without the BVH.
+//
+// The test is trace/SphereIntersect.h's (the discriminant from the perpendicular distance, not
+// b^2 - c), in float, branch-free and vectorised over the rays (one neighbour at a time, so it
+// vectorises for any neighbour count). Unbounded rays need no square root.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "bake/TexelRays.h"
+#include "trace/SphereBvh.h"
+#include "trace/SphereGrid.h"
+
+namespace vicinity {
+
+class NearNeighbours {
+ public:
+  // The spheres other than `prim` whose surface comes within `reach` (scene units) of its surface.
+  void gather(const SphereGrid& grid, const SphereBvh& bvh, std::uint32_t prim, float reach);
+  std::size_t size() const { return ids_.size(); }
+
+  // Keeps, for one texel, the neighbours its rays can meet. The texel's normals lie within the
+  // cone (axis, cos/sin of its half-angle) and its rays leave points `lift` from the centre into
+  // the hemisphere of their normal; a neighbour entirely below the tangent plane of every such
+  // point cannot be met (on a lattice, about a third of them for a 16x16 texture).
+  void select_for_texel(const Vec3f& axis, float cos_half_angle, float sin_half_angle, float lift);
+  std::size_t selected() const { return x_.size(); }
+
+  // blocked[k] != 0 for each ray k in [first, last) of `rays` whose origin is inside a selected
+  // neighbour or that meets one within `tfar` (none: unbounded); 0 otherwise.
+  void mark_blocked(const TexelRays& rays, int first, int last, std::optional<float> tfar, std::int32_t* blocked) const;
+
+ private:
+  std::vector<std::uint32_t> ids_;
+  std::vector<Vec3f> offsets_, centres_;  // gathered: relative to the particle's centre, and absolute
+  std::vector<float> radii_;
+  std::vector<float> x_, y_, z_, r2_;      // selected for the texel (BVH frame)
+};
+
+}  // namespace vicinity
