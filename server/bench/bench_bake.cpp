@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <numbers>
 #include <vector>
 
@@ -49,11 +50,17 @@ struct RawRate {
   double mrays_per_s = 0, cpu_mrays_per_s = 0, blocked = 0;
   std::uint64_t rays = 0;
 };
-RawRate raw_occluded_rate(const SphereBvh& bvh, int samples, std::size_t target_rays = 4'000'000) {
+// The bake's own rays (TexelRays with the bake's random streams) for every texel of every
+// `stride`-th particle, about `target_rays` of them, stored so that tracing can be timed alone.
+struct StoredRays {
+  std::vector<float> o[3], d[3];
+  std::size_t size() const { return o[0].size(); }
+};
+StoredRays bake_rays(const SphereBvh& bvh, int samples, std::size_t target_rays = 4'000'000) {
   const int res = 16;
   const std::size_t per_particle = static_cast<std::size_t>(res * res * samples);
   const std::size_t stride = std::max<std::size_t>(1, bvh.size() * per_particle / target_rays);
-  std::vector<float> o[3], d[3];
+  StoredRays out;
   TexelRays rays(samples);
   const Background background;
   for (std::size_t prim = 0; prim < bvh.size(); prim += stride) {
@@ -64,12 +71,17 @@ RawRate raw_occluded_rate(const SphereBvh& bvh, int samples, std::size_t target_
         rays.generate(i, j, res, samples, rng, background, false);
         for (int k = 0; k < samples; ++k) {
           const Vec3f a = rays.origin(k), b = rays.direction(k);
-          o[0].push_back(a.x), o[1].push_back(a.y), o[2].push_back(a.z);
-          d[0].push_back(b.x), d[1].push_back(b.y), d[2].push_back(b.z);
+          out.o[0].push_back(a.x), out.o[1].push_back(a.y), out.o[2].push_back(a.z);
+          out.d[0].push_back(b.x), out.d[1].push_back(b.y), out.d[2].push_back(b.z);
         }
       }
   }
-  const std::size_t n = o[0].size(), packets = (n + 15) / 16;
+  return out;
+}
+
+// The raw Embree rate: nothing but rtcOccluded16 on the stored rays, in parallel.
+RawRate raw_occluded_rate(RTCScene scene, const StoredRays& rays) {
+  const std::size_t n = rays.size(), packets = (n + 15) / 16;
   std::atomic<std::uint64_t> blocked{0};
   const double cpu0 = process_cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
@@ -83,9 +95,11 @@ RawRate raw_occluded_rate(const SphereBvh& bvh, int samples, std::size_t target_
       for (int l = 0; l < 16; ++l) {
         const std::size_t k = p * 16 + static_cast<std::size_t>(l);
         valid[l] = k < n ? -1 : 0;
-        if (k < n) set_ray(packet, l, {o[0][k], o[1][k], o[2][k]}, {d[0][k], d[1][k], d[2][k]}, std::numeric_limits<float>::infinity());
+        if (k < n)
+          set_ray(packet, l, {rays.o[0][k], rays.o[1][k], rays.o[2][k]}, {rays.d[0][k], rays.d[1][k], rays.d[2][k]},
+                  std::numeric_limits<float>::infinity());
       }
-      rtcOccluded16(valid, bvh.handle(), &context, &packet);
+      rtcOccluded16(valid, scene, &context, &packet);
       for (int l = 0; l < 16; ++l) local += valid[l] && packet.tfar[l] < 0.f;
     }
     blocked += local;
@@ -96,8 +110,65 @@ RawRate raw_occluded_rate(const SphereBvh& bvh, int samples, std::size_t target_
           static_cast<double>(blocked.load()) / static_cast<double>(n), n};
 }
 
+// The same spheres as Embree user geometry with our own any-hit sphere test (the issue asks how
+// it compares with the built-in sphere points, which Embree traces through its curve path).
+class UserSpheres {
+ public:
+  UserSpheres(const EmbreeDevice& device, const SphereBvh& bvh) : bvh_(bvh), scene_(rtcNewScene(device.handle())) {
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
+    RTCGeometry geometry = rtcNewGeometry(device.handle(), RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(geometry, static_cast<unsigned>(bvh.size()));
+    rtcSetGeometryUserData(geometry, this);
+    rtcSetGeometryBoundsFunction(geometry, &UserSpheres::bounds, this);
+    rtcSetGeometryOccludedFunction(geometry, &UserSpheres::occluded);
+    rtcCommitGeometry(geometry);
+    rtcAttachGeometry(scene_, geometry);
+    rtcReleaseGeometry(geometry);
+    const auto t0 = std::chrono::steady_clock::now();
+    rtcCommitScene(scene_);
+    build_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
+  ~UserSpheres() { rtcReleaseScene(scene_); }
+  UserSpheres(const UserSpheres&) = delete;
+  UserSpheres& operator=(const UserSpheres&) = delete;
+  RTCScene handle() const { return scene_; }
+  double build_ms() const { return build_ms_; }
+
+ private:
+  static void bounds(const RTCBoundsFunctionArguments* args) {
+    const auto* self = static_cast<const UserSpheres*>(args->geometryUserPtr);
+    const Vec3f c = self->bvh_.centre(args->primID);
+    const float r = self->bvh_.radius(args->primID);
+    *args->bounds_o = {c.x - r, c.y - r, c.z - r, 0.f, c.x + r, c.y + r, c.z + r, 0.f};
+  }
+  static void occluded(const RTCOccludedFunctionNArguments* args) {
+    const auto* self = static_cast<const UserSpheres*>(args->geometryUserPtr);
+    const Vec3f c = self->bvh_.centre(args->primID);
+    const float r = self->bvh_.radius(args->primID), r2 = r * r;
+    for (unsigned i = 0; i < args->N; ++i) {
+      if (args->valid[i] != -1) continue;
+      RTCRayN* ray = args->ray;
+      const Vec3f o{RTCRayN_org_x(ray, args->N, i), RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i)};
+      const Vec3f d{RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i), RTCRayN_dir_z(ray, args->N, i)};
+      const Vec3f f = o - c;
+      const float b = dot(f, d), dd = dot(d, d);
+      const Vec3f perp = f - d * (b / dd);
+      const float disc = r2 - dot(perp, perp);
+      if (disc < 0.f) continue;
+      const float root = std::sqrt(disc * dd);
+      const float t0 = (-b - root) / dd, t1 = (-b + root) / dd;
+      const float tnear = RTCRayN_tnear(ray, args->N, i), tfar = RTCRayN_tfar(ray, args->N, i);
+      if ((t0 >= tnear && t0 <= tfar) || (t1 >= tnear && t1 <= tfar)) RTCRayN_tfar(ray, args->N, i) = -std::numeric_limits<float>::infinity();
+    }
+  }
+
+  const SphereBvh& bvh_;
+  RTCScene scene_;
+  double build_ms_ = 0;
+};
+
 Run run_bake(EmbreeDevice& device, const Scene& scene, int samples, bool culling = true, BakeResult* details = nullptr,
-             bool verify = false, int probe = 0, float adaptive = 0.f) {
+             bool verify = false, int probe = 0, float adaptive = 0.f, std::optional<BakedLight> light = std::nullopt) {
   Run run;
   const SphereBvh bvh(device, scene, select(scene, {}));
   BakeSettings s;
@@ -106,10 +177,11 @@ Run run_bake(EmbreeDevice& device, const Scene& scene, int samples, bool culling
   s.verify_culling = verify;
   s.hidden_probe = probe;
   s.adaptive_tolerance = adaptive;
+  s.light = light;
   BakeProgress progress;
   const double cpu0 = process_cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
-  const BakeResult result = bake(bvh, s, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t>) {
+  const BakeResult result = bake(bvh, s, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t>, std::span<const float>) {
     run.ao.insert(run.ao.end(), ao.begin(), ao.end());
   });
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -170,6 +242,37 @@ int main(int argc, char** argv) {
   }
   EmbreeDevice device;
   tbb::task_arena arena;
+  // --light N: only the baked-direct-light table (bake with and without light, N-particle fireball).
+  std::uint64_t light_n = 0;
+  for (int i = 1; i + 1 < argc; i += 2)
+    if (std::strcmp(argv[i], "--light") == 0) light_n = std::strtoull(argv[i + 1], nullptr, 10);
+  if (light_n > 0) {
+    arena.execute([&] {
+      GeneratorParams q;
+      q.count = light_n;
+      const Scene scene = generate(GeneratorKind::Fireball, q);
+      std::printf("### Baked direct light (fireball %zu, 16x16, S=49, best of 3)\n\n| bake | s | AO rays | light rays | light rays culled | "
+                  "Mrays/s (all rays) |\n|---|---|---|---|---|---|\n",
+                  scene.size());
+      for (const bool with_light : {false, true}) {
+        Run best;
+        BakeResult details;
+        best.seconds = 1e30;
+        for (int r = 0; r < 3; ++r) {
+          BakeResult result;
+          Run run = run_bake(device, scene, 49, true, &result, false, 0, 0.f,
+                             with_light ? std::optional<BakedLight>(BakedLight{{0.3, -0.5, 0.8}, 1.f}) : std::nullopt);
+          if (run.seconds < best.seconds) best = std::move(run), details = result;
+        }
+        const double all = static_cast<double>(details.rays + details.light_rays);
+        std::printf("| %s | %.2f | %.4g | %.4g | %.1f%% | %.2f |\n", with_light ? "AO + light (--light 0.3,-0.5,0.8)" : "AO only", best.seconds,
+                    static_cast<double>(details.rays), static_cast<double>(details.light_rays),
+                    details.light_rays ? 100.0 * static_cast<double>(details.light_culled_rays) / static_cast<double>(details.light_rays) : 0.0,
+                    all / best.seconds / 1e6);
+      }
+    });
+    return 0;
+  }
   if (fireball_full > 0) {  // the issue's full-size bake, both ways (long: run on its own)
     arena.execute([&] {
       GeneratorParams q;
@@ -179,11 +282,11 @@ int main(int argc, char** argv) {
       const Run probed = run_bake(device, scene, 49, true, &probe_result, false, 4);
       const Run full = run_bake(device, scene, 49, true, &full_result);
       const LeaveOutError error = leave_out_error(full, probed, scene.size());
-      std::printf("| fireball | %zu | every sample traced (culling on) | %.1f s | %.3g rays | %.2f Mrays/s | %.1f%% culled |\n", scene.size(),
-                  full.seconds, static_cast<double>(full.rays), static_cast<double>(full.rays) / full.seconds / 1e6,
+      std::printf("| fireball | %zu | every sample traced (culling on) | %.1f s (CPU %.1f s) | %.3g rays | %.2f Mrays/s | %.1f%% culled |\n",
+                  scene.size(), full.seconds, full.cpu_seconds, static_cast<double>(full.rays), static_cast<double>(full.rays) / full.seconds / 1e6,
                   100.0 * static_cast<double>(full_result.culled_rays) / static_cast<double>(full_result.rays));
-      std::printf("| fireball | %zu | + hidden-particle probe | %.1f s | %.3g rays | %llu left out | RMSE all %.5f, visible %.5f |\n",
-                  scene.size(), probed.seconds, static_cast<double>(probed.rays),
+      std::printf("| fireball | %zu | + hidden-particle probe | %.1f s (CPU %.1f s) | %.3g rays | %llu left out | RMSE all %.5f, visible %.5f |\n",
+                  scene.size(), probed.seconds, probed.cpu_seconds, static_cast<double>(probed.rays),
                   static_cast<unsigned long long>(probe_result.hidden_particles), error.all, error.visible);
     });
     return 0;
@@ -272,13 +375,23 @@ int main(int argc, char** argv) {
     rp.count = 20000;
     rp.radius = 0.02;
     const Scene random = generate(GeneratorKind::Random, rp);
+    struct UserRow {
+      const char* name;
+      RawRate builtin, user;
+      double builtin_build_ms, user_build_ms;
+    };
+    std::vector<UserRow> user_rows;
     for (const auto& [name, scene] : {std::pair<const char*, const Scene*>{"cylinder lattice (touching)", &cylinder},
                                       {"fireball (jittered, overlapping)", &fireball},
                                       {"random, r = 0.02", &random}}) {
-      RawRate raw;
+      RawRate raw, user;
       {
         const SphereBvh bvh(device, *scene, select(*scene, {}));
-        raw = raw_occluded_rate(bvh, 49);
+        const StoredRays rays = bake_rays(bvh, 49);
+        raw = raw_occluded_rate(bvh.handle(), rays);
+        const UserSpheres user_spheres(device, bvh);
+        user = raw_occluded_rate(user_spheres.handle(), rays);
+        user_rows.push_back({name, raw, user, bvh.stats().build_ms, user_spheres.build_ms()});
       }
       BakeResult plain_result, culled_result, verify_result;
       const Run plain = run_bake(device, *scene, 49, false, &plain_result);
@@ -297,6 +410,14 @@ int main(int argc, char** argv) {
                   max_diff);
       std::fflush(stdout);
     }
+
+    std::printf("\n### Embree built-in sphere points vs user geometry with our own sphere test, the same stored rays\n\n");
+    std::printf("| scene | built-in Mrays/s (CPU) | user geometry Mrays/s (CPU) | user / built-in | blocked (both) | BVH build ms built-in / user |\n|---|---|---|---|---|---|\n");
+    for (const UserRow& r : user_rows)
+      std::printf("| %s | %.2f (%.2f) | %.2f (%.2f) | %.2fx | %.1f%% / %.1f%% | %.1f / %.1f |\n", r.name, r.builtin.mrays_per_s,
+                  r.builtin.cpu_mrays_per_s, r.user.mrays_per_s, r.user.cpu_mrays_per_s, r.user.mrays_per_s / r.builtin.mrays_per_s,
+                  100.0 * r.builtin.blocked, 100.0 * r.user.blocked, r.builtin_build_ms, r.user_build_ms);
+    std::fflush(stdout);
 
     if (culling_only) return;
     // Leaving out hidden particles (a 4-ray probe per texel) against the full bake: time, rays,

@@ -179,17 +179,63 @@ void bench_scene(const char* label, const Scene& scene, int width, int height, i
   }
 }
 
+// Render-time shadows against baked direct light (bench_render --baked-light N): the N-particle
+// fireball at width x height on 2 threads, ambient from textures both times. The textures are
+// synthetic (constant AO and light planes at 16x16): what a frame costs does not depend on the
+// values looked up, and this binary does not link the baker (bench_bake times the bake itself).
+void bench_baked_light(std::uint64_t n, int width, int height, int repeat) {
+  GeneratorParams q;
+  q.count = n;
+  const Scene scene = generate(GeneratorKind::Fireball, q);
+  EmbreeDevice device;
+  tbb::task_arena arena(2);
+  arena.execute([&] {
+    const SphereBvh bvh(device, scene, select(scene, {}));
+    const std::size_t texels = 256;
+    std::vector<float> ao(bvh.size() * texels, 0.6f), light(bvh.size() * texels);
+    for (std::size_t k = 0; k < light.size(); ++k) light[k] = static_cast<float>(k % texels) / texels;  // not constant
+    TextureSet::Builder builder(16, bvh.size(), 2.f, 1.f, 1);
+    builder.enable_light(1.f);
+    builder.add_rows(ao, light);
+    const TextureSet textures = std::move(builder).finish();
+    const CameraParams params = CameraParams::framing(scene.bounds(), static_cast<double>(width) / height);
+    std::printf("| fireball %zu, %dx%d, 2 threads | total ms (best of %d) | shade ms | shadow rays |\n|---|---|---|---|\n", bvh.size(),
+                width, height, repeat);
+    for (const bool baked : {false, true}) {
+      RenderSettings s;
+      s.width = width, s.height = height;
+      s.shading.textures = &textures;
+      s.shading.shadows = true;
+      s.shading.baked_light = baked;
+      Renderer renderer;
+      Frame frame = renderer.render(bvh, params, s);  // warm-up
+      FrameTimings best{1e30, 1e30, 1e30, 1e30};
+      for (int r = 0; r < repeat; ++r) {
+        frame = renderer.render(bvh, params, s);
+        if (frame.timings.total_ms < best.total_ms) best = frame.timings;
+      }
+      std::printf("| %s | %.1f | %.1f | %llu |\n", baked ? "baked light (--baked-light)" : "render-time shadows (--shadows)", best.total_ms,
+                  best.shade_ms, static_cast<unsigned long long>(frame.shadow_rays));
+    }
+  });
+}
+
 }  // namespace
 }  // namespace vicinity
 
 int main(int argc, char** argv) {
   using namespace vicinity;
   int width = 1280, height = 720, repeat = 3;
-  std::uint64_t random_n = 1000000, fireball_n = 955464;
+  std::uint64_t random_n = 1000000, fireball_n = 955464, baked_light_n = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--repeat") == 0) repeat = std::max(1, std::atoi(argv[i + 1]));
     if (std::strcmp(argv[i], "--random") == 0) random_n = std::strtoull(argv[i + 1], nullptr, 10);
     if (std::strcmp(argv[i], "--fireball") == 0) fireball_n = std::strtoull(argv[i + 1], nullptr, 10);
+    if (std::strcmp(argv[i], "--baked-light") == 0) baked_light_n = std::strtoull(argv[i + 1], nullptr, 10);
+  }
+  if (baked_light_n > 0) {
+    bench_baked_light(baked_light_n, width, height, repeat);
+    return 0;
   }
   GeneratorParams random;
   random.count = random_n;

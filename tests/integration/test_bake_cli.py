@@ -59,3 +59,60 @@ def test_bake_bad_parameters_name_the_field(run, tmp_path, pair, args, message):
     assert result.returncode == 2
     assert message in result.stderr
     assert not out.exists()
+
+
+def test_bake_with_light_then_render_with_baked_light(run, tmp_path):
+    from test_render_cli import pixel, read_png
+    sphere = tmp_path / "sphere.ply"
+    assert run("gen", "sphere", "-o", sphere).returncode == 0
+    out = tmp_path / "lit.exr"
+    result = run("bake", sphere, "-o", out, "--samples", "16", "--resolution", "16", "--light", "1,0,0",
+                 "--light-intensity", "1")
+    assert result.returncode == 0, result.stderr
+    assert "baked direct light:" in result.stdout
+    exrheader = shutil.which("exrheader")
+    if exrheader is None:
+        pytest.fail("exrheader (Debian package openexr) is missing: make deps installs it")
+    header = subprocess.run([exrheader, str(out)], capture_output=True, text=True, timeout=30).stdout
+    assert "light, 32-bit floating-point" in header
+    assert "ao, 32-bit floating-point" in header
+    assert "vicinity.light_direction" in header and "vicinity.light_intensity" in header
+
+    # Camera on +z looking at the sphere, +x to the right: the light comes from the right.
+    view = ["--size", "64x48", "--eye", "0,0,6", "--look-at", "0,0,0", "--up", "0,1,0", "--colour", "1,1,1",
+            "--ambient", "0", "--background", "0,0,1"]
+    baked_png, lambert_png = tmp_path / "baked.png", tmp_path / "lambert.png"
+    ok = run("render", sphere, "-o", baked_png, "--textures", out, "--baked-light", "--light", "1,0,0", *view)
+    assert ok.returncode == 0, ok.stderr
+    assert run("render", sphere, "-o", lambert_png, "--light", "1,0,0", "--shadows", *view).returncode == 0
+    _, _, baked = read_png(baked_png)
+    _, _, lambert = read_png(lambert_png)
+    y = 24
+    on_sphere = [x for x in range(64) if pixel(lambert, x, y) != (0, 0, 255)]
+    assert len(on_sphere) >= 8
+    lit = [pixel(baked, x, y)[0] for x in on_sphere if x >= 34]
+    unlit = [pixel(baked, x, y)[0] for x in on_sphere if x <= 29]
+    assert lit and unlit
+    assert min(lit) > 60, lit           # the right (lit) half is bright
+    assert max(unlit) == 0, unlit       # the left half faces away: no direct light, no ambient
+    for x in on_sphere:                 # and matches render-time Lambert within a few sRGB steps
+        if x >= 34 and x < on_sphere[-1]:
+            assert abs(pixel(baked, x, y)[0] - pixel(lambert, x, y)[0]) <= 12, (x, pixel(baked, x, y), pixel(lambert, x, y))
+
+    plain = tmp_path / "plain.exr"
+    assert run("bake", sphere, "-o", plain, "--samples", "4", "--resolution", "4").returncode == 0
+    refused = run("render", sphere, "-o", tmp_path / "x.png", "--textures", plain, "--baked-light")
+    assert refused.returncode == 1 and "light channel" in refused.stderr
+    usage = run("render", sphere, "-o", tmp_path / "y.png", "--baked-light")
+    assert usage.returncode == 2 and "--textures" in usage.stderr
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--light", "0,0,0"], "light direction"),
+    (["--light", "0,0,1", "--light-intensity", "-1"], "light intensity"),
+    (["--light-intensity", "2"], "--light-intensity needs --light"),
+])
+def test_bake_bad_light_parameters_name_the_field(run, tmp_path, pair, args, message):
+    result = run("bake", pair, "-o", tmp_path / "ao.exr", *args)
+    assert result.returncode == 2
+    assert message in result.stderr

@@ -42,6 +42,9 @@ std::vector<OptionSpec> bake_options() {
       {"hidden-probe", true, "leave out hidden particles: N probe rays per texel first (default 0: off)"},
       {"adaptive", true, "adaptive sampling: stop a texel once its standard error is below this (default 0: off)"},
       {"adaptive-min", true, "adaptive sampling: rays per texel before the first check (default 16)"},
+      {"light", true, "X,Y,Z: also bake direct light with shadows from this direction (towards the light, world frame), "
+                      "kept apart from the ambient term in a `light` channel (render --baked-light)"},
+      {"light-intensity", true, "--light: intensity of the baked light (default 1)"},
       {"no-culling", false, "trace every ray with Embree (no neighbour culling; for comparisons)"},
       {"quiet", false, "no progress bar"},
   };
@@ -77,6 +80,13 @@ BakeSettings settings_from(const Args& args) {
   int_option("hidden-probe", s.hidden_probe);
   if (const auto a = args.number("adaptive")) s.adaptive_tolerance = static_cast<float>(*a);
   int_option("adaptive-min", s.adaptive_min);
+  if (const auto l = args.vector("light")) {
+    s.light = BakedLight{};
+    s.light->direction = *l;
+    if (const auto i = args.number("light-intensity")) s.light->intensity = static_cast<float>(*i);
+  } else if (args.value("light-intensity")) {
+    throw UsageError("--light-intensity needs --light X,Y,Z");
+  }
   if (const std::string problem = s.validate(); !problem.empty()) throw UsageError(problem);
   return s;
 }
@@ -141,6 +151,13 @@ int run_bake(int argc, char** argv) {
         info.background = settings.background.describe();
         info.scene_hash = geometry_hash(scene);
         info.crop = describe(crop);
+        if (settings.light) {
+          TextureFileInfo::Light light;
+          const Vec3d d = normalize(settings.light->direction);
+          light.direction = {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)};
+          light.intensity = settings.light->intensity;
+          info.light = light;
+        }
         info.extra = {{"source", scene.source()},
                       {"max_distance", settings.max_distance ? std::to_string(*settings.max_distance) : "none"},
                       {"inside", settings.inside_test == InsideTest::exact        ? "exact (sphere grid)"
@@ -148,9 +165,9 @@ int run_bake(int argc, char** argv) {
                                                                                   : "off"},
                       {"hidden_probe", std::to_string(settings.hidden_probe)}};
         TextureFileWriter writer(*out, info);
-        result = bake(bvh, settings, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t> inside) {
-          writer.append(ao, inside);
-        });
+        result = bake(bvh, settings, progress,
+                      [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t> inside,
+                          std::span<const float> light) { writer.append(ao, inside, light); });
         writer.commit();
       });
     } catch (...) {
@@ -173,6 +190,11 @@ int run_bake(int argc, char** argv) {
               result.rays ? 100.0 * static_cast<double>(result.culled_rays) / static_cast<double>(result.rays) : 0.0,
               static_cast<unsigned long long>(result.inside_texels), static_cast<unsigned long long>(result.hidden_particles),
               out->c_str());
+  if (settings.light)
+    std::printf("baked direct light: %llu shadow rays (%.1f%% answered by neighbour culling), max %.4g\n",
+                static_cast<unsigned long long>(result.light_rays),
+                result.light_rays ? 100.0 * static_cast<double>(result.light_culled_rays) / static_cast<double>(result.light_rays) : 0.0,
+                static_cast<double>(result.light_max));
   return 0;
 }
 

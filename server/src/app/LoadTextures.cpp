@@ -9,8 +9,10 @@ TextureSet load_textures_for(const std::string& path, const Scene& scene, const 
   const TextureFileInfo info = read_texture_info(path);
   check_texture_match(path, info, geometry_hash(scene), describe(crop), particles);
   TextureSet::Builder builder(info.resolution, particles, info.gamma, info.ao_max, tolerance);
-  read_texture_rows(path, 4096, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t>) {
-    builder.add_rows(ao);
+  if (info.light) builder.enable_light(info.light->max);
+  read_texture_chunks(path, 4096, [&](const TextureRows& rows) {
+    if (info.light) builder.add_rows(rows.ao, rows.light);
+    else builder.add_rows(rows.ao);
   });
   return std::move(builder).finish();
 }

@@ -48,6 +48,8 @@ std::vector<OptionSpec> render_options() {
       {"light", true, "direction towards the light X,Y,Z (default: from the camera's upper left)"},
       {"phong", false, "add a Phong highlight"},
       {"shadows", false, "hard shadows from the light"},
+      {"baked-light", false, "direct light from the textures' baked light channel (bake --light) instead of Lambert with shadow "
+                             "rays; needs --textures; --light still aims the Phong highlight"},
       {"ambient", true, "ambient term (default 0.3)"},
       {"background", true, "R,G,B background (default 1,1,1)"},
       {"supersample", true, "K: KxK jittered samples per pixel (default 1)"},
@@ -104,6 +106,7 @@ RenderSettings settings_from(const Args& args) {
   sh.light_direction = args.vector("light");
   sh.phong = args.flag("phong");
   sh.shadows = args.flag("shadows");
+  sh.baked_light = args.flag("baked-light");
   if (const auto a = args.number("ambient")) sh.ambient = static_cast<float>(*a);
   sh.background_srgb = colour_arg(args, "background", sh.background_srgb);
   s.edges.enabled = args.flag("edges");
@@ -166,6 +169,7 @@ int run_render(int argc, char** argv) {
   if (!out || (ext != ".png" && ext != ".exr")) throw UsageError("vicinity render needs -o FILE.png or -o FILE.exr");
   RenderSettings settings = settings_from(args);
   settings.keep_linear = ext == ".exr";
+  if (settings.shading.baked_light && !args.value("textures")) throw UsageError("--baked-light needs --textures FILE.exr");
   const Crop crop = crop_from(args);
   const int threads = static_cast<int>(args.integer("threads").value_or(tbb::task_arena::automatic));
   if (threads != tbb::task_arena::automatic && (threads < 1 || threads > 4096)) throw UsageError("--threads must be 1..4096");
@@ -189,6 +193,8 @@ int run_render(int argc, char** argv) {
     if (const auto path = args.value("textures")) {
       textures = load_textures_for(*path, scene, crop, bvh.size(), static_cast<int>(texture_tolerance));
       settings.shading.textures = &textures;
+      if (settings.shading.baked_light && !textures.has_light())
+        throw InputError(*path + ": --baked-light needs textures baked with --light, this file has no light channel");
     }
     Renderer renderer;
     frame = renderer.render(bvh, camera, settings);

@@ -33,6 +33,10 @@ std::string BakeSettings::validate() const {
                          !std::isfinite(background.bottom)))
     return "the sky's top and bottom luminance must be non-negative numbers";
   if (background.sky && !(length(background.up) > 0) ) return "the sky's up direction must be a non-zero vector";
+  if (light && (!is_finite(light->direction) || !(length(light->direction) > 0) || !std::isfinite(length(light->direction))))
+    return "light direction must be a finite, non-zero vector";
+  if (light && !(light->intensity >= 0.f && std::isfinite(light->intensity)))
+    return "light intensity must be a non-negative number";
   return {};
 }
 

@@ -31,6 +31,13 @@ enum class InsideTest {
   off,         // none: texels inside other particles bake dark
 };
 
+// Optional baked direct light (the 2004 method's second term): a directional light whose
+// shadowed Lambert term is baked per texel, kept apart from the ambient occlusion.
+struct BakedLight {
+  Vec3d direction{0, 0, 1};  // towards the light, world frame; normalised on use
+  float intensity = 1.f;
+};
+
 struct BakeSettings {
   int resolution = 16;      // texels per side
   int samples = 49;         // rays per texel: a 7x7 jittered pattern when a square, random otherwise
@@ -52,6 +59,9 @@ struct BakeSettings {
   // once the standard error of its mean is below this, up to `samples` rays.
   float adaptive_tolerance = 0.f;
   int adaptive_min = 16;
+  // Baked direct light: per texel the mean over its S sample points of
+  // intensity * max(0, n.l) * (one unbounded shadow ray towards l escapes). None: AO only.
+  std::optional<BakedLight> light;
   std::string validate() const;       // empty when fine, else what is wrong (naming the field)
 };
 

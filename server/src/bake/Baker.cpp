@@ -25,6 +25,7 @@ namespace {
 
 constexpr std::size_t kChunkParticles = 2048;  // rows handed to the sink at a time
 constexpr int kLanes = 16;
+constexpr int kSelectionMinRays = 16;  // fewer rays per texel: test them against all neighbours
 
 // Per-thread state for baking one particle at a time; nothing in the loop allocates.
 struct ParticleBaker {
@@ -55,12 +56,41 @@ struct ParticleBaker {
   std::uint64_t rays = 0, culled = 0, disagreements = 0;
   std::uint64_t escaped_rays = 0;  // the hidden-particle probe asks whether any escaped
 
+  // Baked direct light: the texel's sample origins that face the light, all with direction l,
+  // as a TexelRays batch so NearNeighbours::mark_blocked tests them like the AO rays; its own
+  // packet, so the AO packets (and sums) are exactly those of a bake without light.
+  bool with_light = false;
+  Vec3f light_direction{0, 0, 1};
+  TexelRays light_batch;
+  std::vector<float> light_weight;         // per batch ray: n.l > 0
+  std::vector<std::int32_t> light_blocked;
+  std::vector<float> light_sums;           // per texel: sum of n.l over the samples that see the light
+  alignas(64) RTCRay16 light_packet;
+  int light_valid[kLanes];
+  int light_texel_of_lane[kLanes];
+  float light_weight_of_lane[kLanes];
+  bool light_culled_lane[kLanes];
+  int light_lanes = 0;
+  std::uint64_t light_rays = 0, light_culled = 0;
+
   ParticleBaker(const SphereBvh& b, const SphereGrid& g, const BakeSettings& s)
       : bvh(b), grid(g), settings(s), background(s.background), res(s.resolution), samples(s.samples),
-        texel_rays(std::max(s.samples, s.hidden_probe)) {
+        texel_rays(std::max(s.samples, s.hidden_probe)), light_batch(s.samples) {
     background.up = normalize(background.up);
+    if (s.light) {
+      with_light = true;
+      light_direction = Vec3f(normalize(s.light->direction));
+      const auto n = static_cast<std::size_t>(s.samples);
+      light_weight.resize(n);
+      light_blocked.resize(n);
+      // Every light ray has the same direction: written once here, only origins change.
+      std::fill(light_batch.dx.begin(), light_batch.dx.end(), light_direction.x);
+      std::fill(light_batch.dy.begin(), light_batch.dy.end(), light_direction.y);
+      std::fill(light_batch.dz.begin(), light_batch.dz.end(), light_direction.z);
+    }
     tfar = std::numeric_limits<float>::infinity();
     sums.resize(static_cast<std::size_t>(res) * res);
+    if (with_light) light_sums.resize(sums.size());
     squares.resize(sums.size());
     counts.resize(sums.size());
     blocked.resize(static_cast<std::size_t>(texel_rays.capacity()));
@@ -98,6 +128,62 @@ struct ParticleBaker {
     lanes = 0;
   }
 
+  void flush_light() {
+    if (light_lanes == 0) return;
+    for (int l = light_lanes; l < kLanes; ++l) light_valid[l] = 0;
+    rtcOccluded16(light_valid, bvh.handle(), &context, &light_packet);
+    for (int l = 0; l < light_lanes; ++l) {
+      const bool escaped = light_packet.tfar[l] >= 0.f;
+      if (light_culled_lane[l]) disagreements += escaped;
+      else if (escaped) light_sums[static_cast<std::size_t>(light_texel_of_lane[l])] += light_weight_of_lane[l];
+    }
+    light_lanes = 0;
+  }
+
+  // The direct light of `texel` from the sample origins now in texel_rays (all `samples` of
+  // them, also when adaptive sampling traced fewer AO rays): one unbounded shadow ray towards l
+  // from each origin whose normal (origin - centre) / lift faces l. `selected`: the near
+  // neighbours are already selected for this texel (they hold for any ray into the normal's
+  // hemisphere, and n.l > 0 puts l there).
+  void sample_light(int texel, bool selected) {
+    const int count = texel_rays.size();
+    const Vec3f c = texel_rays.centre();
+    const float inv_lift = 1.f / texel_rays.lift();
+    const Vec3f l = light_direction;
+    // Compaction without a branch: every origin is written, only those facing l are kept.
+    int m = 0;
+    for (int k = 0; k < count; ++k) {
+      const auto at = static_cast<std::size_t>(k);
+      const float w = ((texel_rays.ox[at] - c.x) * l.x + (texel_rays.oy[at] - c.y) * l.y + (texel_rays.oz[at] - c.z) * l.z) * inv_lift;
+      const auto to = static_cast<std::size_t>(m);
+      light_batch.ox[to] = texel_rays.ox[at], light_batch.oy[to] = texel_rays.oy[at], light_batch.oz[to] = texel_rays.oz[at];
+      light_weight[to] = w;
+      m += w > 0.f;
+    }
+    if (m == 0) return;
+    light_rays += static_cast<std::uint64_t>(m);
+    if (settings.neighbour_culling && !selected) {
+      const Cone& cone = texel_cones[static_cast<std::size_t>(texel)];
+      neighbours.select_for_texel(cone.axis, cone.cos_half_angle, cone.sin_half_angle, texel_rays.lift());
+    }
+    const bool culling = settings.neighbour_culling && neighbours.selected() > 0;
+    if (culling) neighbours.mark_blocked(light_batch, 0, m, std::nullopt, light_blocked.data());
+    constexpr float kUnbounded = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < m; ++k) {
+      const bool culled_here = culling && light_blocked[static_cast<std::size_t>(k)] != 0;
+      if (culled_here) {
+        ++light_culled;
+        if (!settings.verify_culling) continue;  // in shadow: adds nothing
+      }
+      light_culled_lane[light_lanes] = culled_here;
+      set_ray(light_packet, light_lanes, light_batch.origin(k), l, kUnbounded);
+      light_valid[light_lanes] = -1;
+      light_texel_of_lane[light_lanes] = texel;
+      light_weight_of_lane[light_lanes] = light_weight[static_cast<std::size_t>(k)];
+      if (++light_lanes == kLanes) flush_light();
+    }
+  }
+
   // Resolves rays [first, last) of the texel's batch: the near neighbours answer the rays they
   // stop; the rest go to Embree in packets of 16 (which may mix texels), adding to sums[texel].
   void resolve(int first, int last, int texel) {
@@ -122,14 +208,18 @@ struct ParticleBaker {
   // Traces `count` rays of texel (i, j) from `rng`; escaping rays add to sums[texel]. Adaptive
   // sampling resolves `adaptive_min` rays, then batches of 16 until the standard error of the
   // mean is below the tolerance.
-  void sample_texel(int i, int j, int count, Rng& rng) {
+  // With `light`, also bakes the texel's direct light from the same origins (sample_light).
+  void sample_texel(int i, int j, int count, Rng& rng, bool light = false) {
     const int texel = j * res + i;
     const bool adaptive = settings.adaptive_tolerance > 0.f && count == samples;
     texel_rays.generate(i, j, res, count, rng, background, adaptive);
-    if (settings.neighbour_culling) {
+    if (settings.neighbour_culling && count < kSelectionMinRays) {
+      neighbours.select_all();
+    } else if (settings.neighbour_culling) {
       const Cone& cone = texel_cones[static_cast<std::size_t>(texel)];
       neighbours.select_for_texel(cone.axis, cone.cos_half_angle, cone.sin_half_angle, texel_rays.lift());
     }
+    if (light) sample_light(texel, count >= kSelectionMinRays);
     if (!adaptive) {
       resolve(0, count, texel);
       counts[static_cast<std::size_t>(texel)] = count;
@@ -155,6 +245,7 @@ struct ParticleBaker {
   bool sample_texel_back_faces(int i, int j, int count, Rng& rng) {
     const int texel = j * res + i;
     texel_rays.generate(i, j, res, count, rng, background, false);
+    if (with_light) sample_light(texel, false);
     int back_faces = 0;
     alignas(64) RTCRayHit16 hits;
     for (int first = 0; first < count; first += kLanes) {
@@ -185,7 +276,8 @@ struct ParticleBaker {
 
   // Bakes primitive `prim` into ao / inside (res*res each). Returns false when the particle was
   // left out as hidden (every texel 0).
-  bool bake(std::uint32_t prim, float* ao, std::uint8_t* inside, std::uint64_t& inside_count) {
+  // `light`: res*res direct-light values, written when settings.light is set.
+  bool bake(std::uint32_t prim, float* ao, std::uint8_t* inside, float* light, std::uint64_t& inside_count) {
     const Vec3d c(bvh.centre(prim));
     const double r = bvh.radius(prim);
     texel_rays.set_sphere(bvh.centre(prim), bvh.radius(prim));
@@ -193,6 +285,7 @@ struct ParticleBaker {
     const std::uint64_t id = bvh.scene().source_id(bvh.particle(prim));
     std::fill(sums.begin(), sums.end(), 0.f);
     std::fill(squares.begin(), squares.end(), 0.f);
+    std::fill(light_sums.begin(), light_sums.end(), 0.f);
     if (settings.neighbour_culling) neighbours.gather(grid, bvh, prim, settings.neighbour_reach * bvh.radius(prim));
     bool any_inside = false;
     int outside = 0;
@@ -224,6 +317,7 @@ struct ParticleBaker {
       // Whether any ray escaped, not whether any light came back: a dark sky bottom is not cover.
       if (escaped_rays == escaped_before) {
         std::fill(ao, ao + texels, 0.f);
+        if (with_light) std::fill(light, light + texels, 0.f);
         return false;
       }
       std::fill(sums.begin(), sums.end(), 0.f);
@@ -235,7 +329,7 @@ struct ParticleBaker {
         std::uint8_t& flag = inside[j * res + i];
         if (flag) continue;
         if (settings.inside_test != InsideTest::back_faces) {
-          sample_texel(i, j, samples, rng);
+          sample_texel(i, j, samples, rng, with_light);
         } else if (sample_texel_back_faces(i, j, samples, rng)) {
           flag = 1;
           any_inside = true;
@@ -245,6 +339,12 @@ struct ParticleBaker {
     flush();
     for (std::size_t k = 0; k < texels; ++k) ao[k] = inside[k] ? 0.f : sums[k] / static_cast<float>(counts[k]);
     if (any_inside) dilate_inside(res, std::span<float>(ao, texels), std::span<const std::uint8_t>(inside, texels), dilation);
+    if (with_light) {
+      flush_light();
+      const float scale = settings.light->intensity / static_cast<float>(samples);
+      for (std::size_t k = 0; k < texels; ++k) light[k] = inside[k] ? 0.f : light_sums[k] * scale;
+      if (any_inside) dilate_inside(res, std::span<float>(light, texels), std::span<const std::uint8_t>(inside, texels), dilation);
+    }
     return true;
   }
 };
@@ -257,6 +357,7 @@ BakeResult bake(const SphereBvh& bvh, const BakeSettings& settings, BakeProgress
   const std::size_t n = bvh.size();
   std::vector<float> ao(std::min(n, kChunkParticles) * texels);
   std::vector<std::uint8_t> inside(ao.size());
+  std::vector<float> light(settings.light ? ao.size() : 0);
   const SphereGrid grid(bvh);  // for the inside test
   tbb::enumerable_thread_specific<ParticleBaker> bakers([&] { return ParticleBaker(bvh, grid, settings); });
   BakeResult result;
@@ -268,10 +369,14 @@ BakeResult bake(const SphereBvh& bvh, const BakeSettings& settings, BakeProgress
         if (progress.cancel.load(std::memory_order_relaxed)) return;
         std::uint64_t inside_count = 0;
         const std::uint64_t rays_before = baker.rays, culled_before = baker.culled, disagreements_before = baker.disagreements;
-        if (!baker.bake(static_cast<std::uint32_t>(first + k), ao.data() + k * texels, inside.data() + k * texels, inside_count))
+        const std::uint64_t light_before = baker.light_rays, light_culled_before = baker.light_culled;
+        float* light_row = settings.light ? light.data() + k * texels : nullptr;
+        if (!baker.bake(static_cast<std::uint32_t>(first + k), ao.data() + k * texels, inside.data() + k * texels, light_row, inside_count))
           progress.hidden_particles.fetch_add(1, std::memory_order_relaxed);
         progress.rays.fetch_add(baker.rays - rays_before, std::memory_order_relaxed);
         progress.culled_rays.fetch_add(baker.culled - culled_before, std::memory_order_relaxed);
+        progress.light_rays.fetch_add(baker.light_rays - light_before, std::memory_order_relaxed);
+        progress.light_culled_rays.fetch_add(baker.light_culled - light_culled_before, std::memory_order_relaxed);
         progress.culling_disagreements.fetch_add(baker.disagreements - disagreements_before, std::memory_order_relaxed);
         progress.inside_texels.fetch_add(inside_count, std::memory_order_relaxed);
         progress.particles_done.fetch_add(1, std::memory_order_relaxed);
@@ -282,13 +387,18 @@ BakeResult bake(const SphereBvh& bvh, const BakeSettings& settings, BakeProgress
       break;
     }
     for (std::size_t k = 0; k < count * texels; ++k) result.ao_max = std::max(result.ao_max, ao[k]);
-    sink(first, count, std::span<const float>(ao.data(), count * texels), std::span<const std::uint8_t>(inside.data(), count * texels));
+    const std::size_t light_values = settings.light ? count * texels : 0;
+    for (std::size_t k = 0; k < light_values; ++k) result.light_max = std::max(result.light_max, light[k]);
+    sink(first, count, std::span<const float>(ao.data(), count * texels), std::span<const std::uint8_t>(inside.data(), count * texels),
+         std::span<const float>(light.data(), light_values));
   }
   result.rays = progress.rays.load();
   result.inside_texels = progress.inside_texels.load();
   result.culled_rays = progress.culled_rays.load();
   result.culling_disagreements = progress.culling_disagreements.load();
   result.hidden_particles = progress.hidden_particles.load();
+  result.light_rays = progress.light_rays.load();
+  result.light_culled_rays = progress.light_culled_rays.load();
   return result;
 }
 

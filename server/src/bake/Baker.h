@@ -9,6 +9,11 @@
 // hemisphere from a second, independently permuted jittered pattern; an escaping ray adds the
 // background's luminance in its direction, a blocked one nothing; the texel is the mean.
 //
+// With settings.light, every outside texel also gets a direct-light value: the mean over the same
+// S sample points of intensity * max(0, n.l) * visible, `visible` being one unbounded shadow ray
+// towards l (no random numbers: the AO is bit-identical with and without it). Samples facing
+// away from l trace nothing. Inside texels are dilated as for AO; hidden particles get 0.
+//
 // Particles are baked in parallel (TBB, the caller's arena) in chunks; each chunk's rows are
 // handed to `sink` in particle order, so a million-particle bake never holds all its texels.
 // Every random number derives from (seed, the particle's source id), so the result does not
@@ -32,19 +37,24 @@ struct BakeProgress {
   std::atomic<std::uint64_t> culled_rays{0};             // answered by the neighbour test alone
   std::atomic<std::uint64_t> culling_disagreements{0};   // with verify_culling: culled but Embree says free
   std::atomic<std::uint64_t> hidden_particles{0};        // left out by the hidden-particle probe
+  std::atomic<std::uint64_t> light_rays{0};              // baked light: shadow rays (not in `rays`)
+  std::atomic<std::uint64_t> light_culled_rays{0};       // of those, answered by the neighbour test
   std::atomic<bool> cancel{false};  // set by anyone; the bake stops between particles
 };
 
 struct BakeResult {
   std::uint64_t rays = 0, inside_texels = 0, culled_rays = 0, culling_disagreements = 0, hidden_particles = 0;
+  std::uint64_t light_rays = 0, light_culled_rays = 0;  // baked light's shadow rays (0 without light)
   float ao_max = 0.f;
+  float light_max = 0.f;  // the largest baked light value (0 without light)
   bool cancelled = false;
 };
 
-// Rows handed to the sink: `count` particles from `first`, res*res linear AO values each, and
-// the inside flags in the same layout.
+// Rows handed to the sink: `count` particles from `first`, res*res linear AO values each, the
+// inside flags in the same layout, and the baked direct light in the same layout (empty when
+// settings.light is not set).
 using BakeSink = std::function<void(std::uint64_t first, std::size_t count, std::span<const float> ao,
-                                    std::span<const std::uint8_t> inside)>;
+                                    std::span<const std::uint8_t> inside, std::span<const float> light)>;
 
 // Throws InputError for invalid settings.
 BakeResult bake(const SphereBvh& bvh, const BakeSettings& settings, BakeProgress& progress, const BakeSink& sink);

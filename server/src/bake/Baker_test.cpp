@@ -33,6 +33,7 @@ Scene scene_of(const std::vector<std::array<double, 4>>& balls) {
 struct Baked {
   std::vector<float> ao;
   std::vector<std::uint8_t> inside;
+  std::vector<float> light;
   BakeResult result;
 };
 
@@ -42,8 +43,10 @@ Baked bake_all(const Scene& scene, const BakeSettings& settings, int threads = 2
   arena.execute([&] {
     const SphereBvh bvh(device(), scene, select(scene, {}));
     BakeProgress progress;
-    out.result = bake(bvh, settings, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t> in) {
+    out.result = bake(bvh, settings, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t> in,
+                                                  std::span<const float> light) {
       out.ao.insert(out.ao.end(), ao.begin(), ao.end());
+      out.light.insert(out.light.end(), light.begin(), light.end());
       out.inside.insert(out.inside.end(), in.begin(), in.end());
     });
   });

@@ -5,8 +5,10 @@ target_link_libraries(vicinity_bake PUBLIC vicinity_trace vicinity_textures TBB:
 # The ray loops are compiled twice (target_clones: AVX2 and baseline x86-64, chosen at load
 # time). Without contraction into FMA both clones round identically, so a bake is the same bit
 # for bit on every x86-64 machine.
-target_compile_options(vicinity_bake PRIVATE -ffp-contract=off)
+# Nothing reads floating-point exception flags; without -fno-trapping-math GCC keeps the
+# comparisons of the neighbour selection from vectorising (values and rounding do not change).
+target_compile_options(vicinity_bake PRIVATE -ffp-contract=off -fno-trapping-math)
 
 if(VICINITY_TESTS)
-  vicinity_add_test(bake_tests SOURCES Sampling_test.cpp Dilation_test.cpp Baker_test.cpp LIBS vicinity_bake)
+  vicinity_add_test(bake_tests SOURCES Sampling_test.cpp Dilation_test.cpp Baker_test.cpp BakedLight_test.cpp LIBS vicinity_bake)
 endif()

@@ -15,28 +15,58 @@ void NearNeighbours::gather(const SphereGrid& grid, const SphereBvh& bvh, std::u
     const float sb = bvh.radius(b) / std::max(length(bvh.centre(b) - centre), 1e-30f);
     return sa != sb ? sa > sb : a < b;
   });
-  offsets_.clear(), centres_.clear(), radii_.clear();
+  for (std::vector<float>* v : {&cx_, &cy_, &cz_, &radius_, &ux_, &uy_, &uz_, &distance_}) v->clear();
   for (std::uint32_t k : ids_) {
-    centres_.push_back(bvh.centre(k));
-    offsets_.push_back(bvh.centre(k) - bvh.centre(prim));
-    radii_.push_back(bvh.radius(k));
+    const Vec3f c = bvh.centre(k), d = c - centre;
+    const float distance = length(d);
+    const Vec3f u = distance > 0.f ? d / distance : Vec3f(0, 0, 1);
+    cx_.push_back(c.x), cy_.push_back(c.y), cz_.push_back(c.z), radius_.push_back(bvh.radius(k));
+    ux_.push_back(u.x), uy_.push_back(u.y), uz_.push_back(u.z), distance_.push_back(distance);
+  }
+  keep_.resize(ids_.size());
+  all_selected_ = false;
+}
+
+void NearNeighbours::select_all() {
+  if (all_selected_) return;
+  x_ = cx_, y_ = cy_, z_ = cz_;
+  r2_.resize(radius_.size());
+  for (std::size_t k = 0; k < radius_.size(); ++k) r2_[k] = radius_[k] * radius_[k];
+  all_selected_ = true;
+}
+
+namespace {
+
+// The highest a neighbour's centre D rises above a tangent plane of the texel: max over normals
+// n in the cone of D.n - lift, with D.n at most |D| cos(max(0, gamma - half angle)). A neighbour
+// is kept unless its top lies below every tangent plane by more than float rounding. A free
+// function of restrict pointers and a blend instead of a select, so GCC 12 vectorises it.
+void keep_above_tangent_planes(std::size_t n, const float* __restrict ux, const float* __restrict uy, const float* __restrict uz,
+                               const float* __restrict distance, const float* __restrict radius, float ax, float ay, float az,
+                               float cos_half_angle, float sin_half_angle, float lift, std::int32_t* __restrict keep) {
+  const float slack = 1e-4f * lift;
+  for (std::size_t k = 0; k < n; ++k) {
+    const float cos_gamma = ux[k] * ax + uy[k] * ay + uz[k] * az;
+    const float sin_gamma = std::sqrt(std::max(0.f, 1.f - cos_gamma * cos_gamma));
+    const float tilted = distance[k] * (cos_gamma * cos_half_angle + sin_gamma * sin_half_angle);
+    const float inside_cone = static_cast<float>(cos_gamma >= cos_half_angle);
+    const float highest = inside_cone * distance[k] + (1.f - inside_cone) * tilted;
+    keep[k] = static_cast<std::int32_t>(highest - lift + radius[k] >= -slack);
   }
 }
 
+}  // namespace
+
 void NearNeighbours::select_for_texel(const Vec3f& axis, float cos_half_angle, float sin_half_angle, float lift) {
+  all_selected_ = false;
+  const std::size_t n = ids_.size();
+  std::int32_t* keep = keep_.data();
+  keep_above_tangent_planes(n, ux_.data(), uy_.data(), uz_.data(), distance_.data(), radius_.data(), axis.x, axis.y, axis.z,
+                            cos_half_angle, sin_half_angle, lift, keep);
   x_.clear(), y_.clear(), z_.clear(), r2_.clear();
-  for (std::size_t k = 0; k < offsets_.size(); ++k) {
-    // The highest the neighbour's centre D rises above a tangent plane: max over normals n in the
-    // cone of D.n - lift, with D.n at most |D| cos(max(0, gamma - half angle)).
-    const Vec3f& d = offsets_[k];
-    const float distance = length(d);
-    const float cos_gamma = distance > 0.f ? dot(d, axis) / distance : 1.f;
-    const float sin_gamma = std::sqrt(std::max(0.f, 1.f - cos_gamma * cos_gamma));
-    const float highest = cos_gamma >= cos_half_angle ? distance : distance * (cos_gamma * cos_half_angle + sin_gamma * sin_half_angle);
-    // Keep it unless it lies below every tangent plane by more than float rounding.
-    if (highest - lift + radii_[k] < -1e-4f * lift) continue;
-    const Vec3f& c = centres_[k];
-    x_.push_back(c.x), y_.push_back(c.y), z_.push_back(c.z), r2_.push_back(radii_[k] * radii_[k]);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!keep[k]) continue;
+    x_.push_back(cx_[k]), y_.push_back(cy_[k]), z_.push_back(cz_[k]), r2_.push_back(radius_[k] * radius_[k]);
   }
 }
 

@@ -29,6 +29,9 @@ class NearNeighbours {
   // the hemisphere of their normal; a neighbour entirely below the tangent plane of every such
   // point cannot be met (on a lattice, about a third of them for a 16x16 texture).
   void select_for_texel(const Vec3f& axis, float cos_half_angle, float sin_half_angle, float lift);
+  // Keeps all of them: for a batch of a few rays (the hidden-particle probe) the selection costs
+  // more than it saves. Repeated calls cost nothing until the next gather or selection.
+  void select_all();
   std::size_t selected() const { return x_.size(); }
 
   // blocked[k] != 0 for each ray k in [first, last) of `rays` whose origin is inside a selected
@@ -37,9 +40,12 @@ class NearNeighbours {
 
  private:
   std::vector<std::uint32_t> ids_;
-  std::vector<Vec3f> offsets_, centres_;  // gathered: relative to the particle's centre, and absolute
-  std::vector<float> radii_;
-  std::vector<float> x_, y_, z_, r2_;      // selected for the texel (BVH frame)
+  // Gathered, structure of arrays: centres (BVH frame), radii, and from the particle's centre
+  // the unit direction and distance, for select_for_texel's vectorised bound.
+  std::vector<float> cx_, cy_, cz_, radius_, ux_, uy_, uz_, distance_;
+  std::vector<std::int32_t> keep_;
+  std::vector<float> x_, y_, z_, r2_;  // selected for the texel
+  bool all_selected_ = false;
 };
 
 }  // namespace vicinity

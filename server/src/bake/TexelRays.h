@@ -38,6 +38,7 @@ class TexelRays {
   void generate(int i, int j, int res, int count, Rng& rng, const Background& background, bool shuffle_positions);
 
   float lift() const { return lift_; }  // distance of the origins from the centre
+  const Vec3f& centre() const { return centre_; }
   int size() const { return count_; }
   int capacity() const { return static_cast<int>(ox.size()); }
   Vec3f origin(int k) const { return {ox[k], oy[k], oz[k]}; }

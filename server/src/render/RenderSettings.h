@@ -25,6 +25,11 @@ struct ShadingSettings {
   bool phong = false;
   float specular = 0.35f, shininess = 40.f;
   bool shadows = false;
+  // The direct term from the textures' baked light (diffuse x lookup_light(), its shadows baked
+  // in) instead of Lambert with render-time shadow rays: no shadow ray is traced, `shadows` is
+  // ignored, and Phong highlights (unshadowed) still use light_direction. Needs textures with a
+  // light channel (InputError otherwise).
+  bool baked_light = false;
   Vec3f background_srgb{1.f, 1.f, 1.f};
 };
 

@@ -165,6 +165,11 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
   if (sh.textures && sh.textures->size() != bvh.size())
     throw InputError("render: the textures hold " + std::to_string(sh.textures->size()) + " particles, the crop has " +
                      std::to_string(bvh.size()));
+  if (sh.baked_light && (!sh.textures || !sh.textures->has_light()))
+    throw InputError(sh.textures ? "render: baked light was asked for, but the textures have no light channel (bake with --light)"
+                                 : "render: baked light was asked for, but no textures are given");
+  const bool baked_light = sh.baked_light;
+  const bool shadow_rays_needed = sh.shadows && !baked_light;  // baked light has its shadows already
   const ColorLut lut(mapping);
   const Vec3f uniform_linear{srgb_to_linear(sh.particle_srgb.x), srgb_to_linear(sh.particle_srgb.y),
                              srgb_to_linear(sh.particle_srgb.z)};
@@ -216,7 +221,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
                 __builtin_prefetch(&attribute->values[bvh.particle(smp.primitive)]);
 
       // Shadow rays for the tile's samples that face the light, 16 at a time.
-      if (sh.shadows) {
+      if (shadow_rays_needed) {
         int lanes = 0;
         const auto flush = [&] {
           if (lanes == 0) return;
@@ -263,17 +268,20 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
             const std::uint32_t particle = bvh.particle(smp.primitive);
             const Vec3f base = attribute ? lut.lookup(attribute->values[particle]) : uniform_linear;
             const Vec3f n{smp.nx, smp.ny, smp.nz};
-            const bool lit_here = !sh.shadows || lit[slot(x, y, s)];
+            const bool lit_here = !shadow_rays_needed || lit[slot(x, y, s)];
             const float n_dot_l = lit_here ? std::max(0.f, dot(n, L)) : 0.f;
             // Vicinity shading: the ambient term times the baked visibility at this point of the
             // sphere (the outward normal's uv; for the inner wall the normal was flipped).
             float ambient = sh.ambient;
+            float direct = n_dot_l;
             if (sh.textures) {
               const Vec3f outward = smp.inside ? -n : n;
               const Uv<float> uv = uv_of_direction(outward);
               ambient *= sh.textures->lookup(smp.primitive, uv.u, uv.v);
+              // The inner wall (camera inside a sphere) casts no shadow ray and gets no direct light.
+              if (baked_light) direct = smp.inside ? 0.f : sh.textures->lookup_light(smp.primitive, uv.u, uv.v);
             }
-            Vec3f colour = base * (ambient + sh.diffuse * n_dot_l);
+            Vec3f colour = base * (ambient + sh.diffuse * direct);
             if (sh.phong && n_dot_l > 0.f) {
               double px, py;
               primary.position(x * k + s % k, y * k + s / k, px, py);

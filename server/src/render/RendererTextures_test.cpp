@@ -54,7 +54,7 @@ TEST(RendererTextures, BakedOcclusionDarkensWhereTheBakeSaysSo) {
     bake_settings.samples = 64;
     BakeProgress progress;
     std::vector<float> ao;
-    const BakeResult result = bake(bvh, bake_settings, progress, [&](std::uint64_t, std::size_t, std::span<const float> rows, std::span<const std::uint8_t>) {
+    const BakeResult result = bake(bvh, bake_settings, progress, [&](std::uint64_t, std::size_t, std::span<const float> rows, std::span<const std::uint8_t>, std::span<const float>) {
       ao.insert(ao.end(), rows.begin(), rows.end());
     });
     TextureSet::Builder builder(16, 2, 1.f, result.ao_max, -1);
@@ -88,6 +88,86 @@ TEST(RendererTextures, TexturesForAnotherCropAreRefused) {
   RenderSettings s = small_settings(16, 16);
   s.shading.textures = &one;
   EXPECT_THROW(render_on(1, scene, head_on(), s), InputError);
+}
+
+// Baked direct light on an isolated sphere against render-time Lambert. Ambient 0, diffuse 1, so a
+// pixel is base x (direct term). The bound on |lookup_light - max(0, n.l)| where the bilinear
+// footprint stays on the lit side (n.l > 0.65: 1.5 texels, at most 0.59 rad, from the point):
+//   bake: five sigma of the 7x7 jittered mean, 0.0301 (bake/BakedLight_test.cpp);
+//   texel means vs the point value: bilinear interpolation of f(u, v) = n.l from texel centres
+//   errs by at most h^2/8 (|f_uu| + |f_vv|), and a texel mean differs from its centre value by
+//   at most h^2/24 (|f_uu| + |f_vv|), with |f_uu| <= (2 pi)^2, |f_vv| <= pi^2, h = 1/16: 0.0321;
+//   8-bit quantisation by the light's maximum (<= 1): half a step, 0.0020.
+// The light is kept 11 degrees or more off the poles' parallels, where v is clamped.
+TEST(RendererTextures, BakedLightMatchesRenderTimeLambertOnTheLitSide) {
+  const Scene scene = scene_of({{0, 0, 0, 1.0}});
+  const Vec3d l = normalize(Vec3d{0.3, -1, 0.2});
+  TextureSet textures;
+  tbb::task_arena arena(2);
+  arena.execute([&] {
+    const SphereBvh bvh(testing::device(), scene, select(scene, {}));
+    BakeSettings bake_settings;
+    bake_settings.light = BakedLight{l, 1.f};
+    BakeProgress progress;
+    std::vector<float> ao, light;
+    const BakeResult result = bake(bvh, bake_settings, progress,
+                                   [&](std::uint64_t, std::size_t, std::span<const float> rows, std::span<const std::uint8_t>,
+                                       std::span<const float> light_rows) {
+                                     ao.insert(ao.end(), rows.begin(), rows.end());
+                                     light.insert(light.end(), light_rows.begin(), light_rows.end());
+                                   });
+    TextureSet::Builder builder(16, 1, 2.f, result.ao_max, 1);
+    builder.enable_light(result.light_max);
+    builder.add_rows(ao, light);
+    textures = std::move(builder).finish();
+  });
+  RenderSettings s = small_settings(101, 101);
+  s.shading.ambient = 0.f;
+  s.shading.diffuse = 1.f;
+  s.shading.light_direction = l;
+  s.shading.shadows = true;
+  s.shading.textures = &textures;
+  const CameraParams side = testing::looking({0, -6, 0}, {0, 0, 0}, 30, {0, 0, 1});
+  const Frame lambert = render_on(2, scene, side, s);
+  s.shading.baked_light = true;
+  const Frame baked = render_on(2, scene, side, s);
+  EXPECT_GT(lambert.shadow_rays, 0u);
+  EXPECT_EQ(baked.shadow_rays, 0u);  // no shadow ray is traced for baked light
+  const float base = srgb_to_linear(s.shading.particle_srgb.y);
+  const float tolerance = base * (0.0301f + 0.0321f + 0.0020f + 1e-4f);
+  int compared = 0;
+  float worst = 0;
+  for (std::size_t p = 0; p < lambert.particles.size(); ++p) {
+    if (lambert.particles[p] == kNoParticle) continue;
+    const float reference = lambert.linear_rgb[3 * p + 1];
+    if (reference <= 0.65f * base) continue;
+    EXPECT_NEAR(baked.linear_rgb[3 * p + 1], reference, tolerance) << "pixel " << p;
+    worst = std::max(worst, std::abs(baked.linear_rgb[3 * p + 1] - reference));
+    ++compared;
+  }
+  EXPECT_GT(compared, 1000);
+  std::printf("baked light vs Lambert: %d pixels, worst %.5f (tolerance %.5f)\n", compared, static_cast<double>(worst),
+              static_cast<double>(tolerance));
+  // The unlit side stays dark with baked light, as with Lambert.
+  const std::size_t far_side = 50 * 101 + 15;  // left of centre: facing -x, away from the light's +x
+  if (baked.particles[far_side] != kNoParticle) {
+    EXPECT_LT(baked.linear_rgb[3 * far_side + 1], lambert.linear_rgb[3 * far_side + 1] + tolerance);
+  }
+}
+
+TEST(RendererTextures, BakedLightNeedsALightChannel) {
+  const Scene scene = scene_of({{0, 0, 0, 1.0}});
+  const TextureSet no_light = constant_textures(1, 1.f);
+  RenderSettings s = small_settings(16, 16);
+  s.shading.baked_light = true;
+  EXPECT_THROW(render_on(1, scene, head_on(), s), InputError);  // no textures at all
+  s.shading.textures = &no_light;
+  try {
+    render_on(1, scene, head_on(), s);
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("light channel"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

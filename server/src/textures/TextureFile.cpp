@@ -30,6 +30,7 @@
 #include <ImfName.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
+#include <ImfVecAttribute.h>
 #include <ImfVersion.h>
 #include <Iex.h>
 #include <sys/stat.h>
@@ -68,10 +69,14 @@ constexpr const char* kAttrBackground = "vicinity.background";
 constexpr const char* kAttrSceneHash = "vicinity.scene_hash";
 constexpr const char* kAttrCrop = "vicinity.crop";
 constexpr const char* kAttrAoMax = "vicinity.ao_max";
+constexpr const char* kAttrLightDirection = "vicinity.light_direction";
+constexpr const char* kAttrLightIntensity = "vicinity.light_intensity";
+constexpr const char* kAttrLightMax = "vicinity.light_max";
 constexpr std::string_view kExtraPrefix = "vicinity.extra.";
 
 constexpr const char* kChannelAo = "ao";
 constexpr const char* kChannelInside = "inside";
+constexpr const char* kChannelLight = "light";
 
 // Rows per chunk when the writer converts the spill and read_texture_file reads: at most 4096
 // rows and about 2^20 texels (some 13 MB of buffers), at least one row whatever the resolution.
@@ -134,6 +139,15 @@ void validate_info(const std::string& path, const TextureFileInfo& info) {
     throw InputError(path + ": gamma " + std::to_string(info.gamma) + " is not a positive number");
   if (!std::isfinite(info.ao_max))
     throw InputError(path + ": ao_max " + std::to_string(info.ao_max) + " is not finite");
+  if (info.light) {
+    const auto& d = info.light->direction;
+    if (!std::isfinite(d[0]) || !std::isfinite(d[1]) || !std::isfinite(d[2]) || (d[0] == 0.f && d[1] == 0.f && d[2] == 0.f))
+      throw InputError(path + ": light_direction is not a finite, non-zero vector");
+    if (!(info.light->intensity >= 0.f) || !std::isfinite(info.light->intensity))
+      throw InputError(path + ": light_intensity " + std::to_string(info.light->intensity) + " is not a non-negative number");
+    if (!std::isfinite(info.light->max))
+      throw InputError(path + ": light_max " + std::to_string(info.light->max) + " is not finite");
+  }
   std::set<std::string_view> keys;
   for (const auto& [key, value] : info.extra) {
     if (key.empty()) throw InputError(path + ": an extra header key is empty");
@@ -369,6 +383,20 @@ ParsedHeader parse_header(const std::string& path, const Imf::Header& header) {
   info.scene_hash = parse_hex16(path, kAttrSceneHash, string_attribute(path, header, kAttrSceneHash));
   info.crop = string_attribute(path, header, kAttrCrop);
   info.ao_max = typed_attribute<Imf::FloatAttribute>(path, header, kAttrAoMax, "float").value();
+  // Baked light: the channel and its attributes come together (older files have neither).
+  const bool light_channel = header.channels().findChannel(kChannelLight) != nullptr;
+  const bool light_attribute = header.find(kAttrLightDirection) != header.end();
+  if (light_channel != light_attribute)
+    throw InputError(path + ": " + (light_channel ? std::string("a '") + kChannelLight + "' channel without the '" + kAttrLightDirection + "' attribute"
+                                                  : std::string("a '") + kAttrLightDirection + "' attribute without the '" + kChannelLight + "' channel"));
+  if (light_channel) {
+    TextureFileInfo::Light light;
+    const Imath::V3f d = typed_attribute<Imf::V3fAttribute>(path, header, kAttrLightDirection, "v3f").value();
+    light.direction = {d.x, d.y, d.z};
+    light.intensity = typed_attribute<Imf::FloatAttribute>(path, header, kAttrLightIntensity, "float").value();
+    light.max = typed_attribute<Imf::FloatAttribute>(path, header, kAttrLightMax, "float").value();
+    info.light = light;
+  }
   for (auto it = header.begin(); it != header.end(); ++it) {
     const std::string_view name = it.name();
     if (!name.starts_with(kExtraPrefix)) continue;
@@ -395,7 +423,8 @@ ParsedHeader parse_header(const std::string& path, const Imf::Header& header) {
     throw InputError(path + ": image has " + std::to_string(height) + " rows, but '" +
                      kAttrParticles + "' is " + std::to_string(info.particles));
 
-  for (const char* name : {kChannelAo, kChannelInside}) {
+  for (const char* name : {kChannelAo, kChannelInside, kChannelLight}) {
+    if (name == kChannelLight && !info.light) continue;
     const Imf::Channel* channel = header.channels().findChannel(name);
     if (!channel)
       throw InputError(path + ": no '" + name + "' channel (a Vicinity texture file has channels '" +
@@ -451,9 +480,9 @@ class TextureReader {
 
   const TextureFileInfo& info() const { return parsed_.info; }
 
-  // Reads `count` rows from `first` into ao and inside (count * texels each); `scratch` holds
-  // the inside channel as floats.
-  void read_rows(std::uint64_t first, std::size_t count, float* ao, std::uint8_t* inside,
+  // Reads `count` rows from `first` into ao, inside and (when the file has it) light
+  // (count * texels each); `scratch` holds the inside channel as floats.
+  void read_rows(std::uint64_t first, std::size_t count, float* ao, std::uint8_t* inside, float* light,
                  std::vector<float>& scratch) {
     const std::size_t texels = parsed_.info.texels_per_row();
     scratch.resize(count * texels);
@@ -473,6 +502,9 @@ class TextureReader {
                                                 sizeof(float), row_bytes));
       frame.insert(kChannelInside, Imf::Slice::Make(Imf::FLOAT, scratch.data(), origin, width,
                                                     std::int64_t(count), sizeof(float), row_bytes));
+      if (parsed_.info.light)
+        frame.insert(kChannelLight, Imf::Slice::Make(Imf::FLOAT, light, origin, width, std::int64_t(count),
+                                                     sizeof(float), row_bytes));
       input_->setFrameBuffer(frame);
       input_->readPixels(y0, y0 + static_cast<int>(count) - 1);  // converts HALF and UINT too
     });
@@ -482,6 +514,9 @@ class TextureReader {
                          std::to_string(k % texels) + ": ao is NaN");
       // Written as exactly 0 or 1; other writers' HALF or rounded values are read by threshold.
       inside[k] = scratch[k] >= 0.5f ? 1 : 0;
+      if (parsed_.info.light && std::isnan(light[k]))
+        throw InputError(path_ + ": row " + std::to_string(first + k / texels) + " texel " +
+                         std::to_string(k % texels) + ": light is NaN");
     }
   }
 
@@ -501,6 +536,14 @@ class TextureReader {
 TextureFileWriter::TextureFileWriter(const std::string& path, TextureFileInfo info)
     : path_(path), info_(std::move(info)) {
   info_.ao_max = 0.f;
+  if (info_.light) {
+    info_.light->max = 0.f;
+    // Stored unit length, so readers need not normalise.
+    auto& d = info_.light->direction;
+    const double n = std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2]);
+    if (n > 0 && std::isfinite(n))
+      for (float& c : d) c = static_cast<float>(c / n);
+  }
   validate_info(path_, info_);
   auto [spill, spill_path] = create_temp(path_, "w+b");
   // Unlinked at once: the descriptor keeps the data, and no crash can leave the spill behind.
@@ -512,7 +555,7 @@ TextureFileWriter::~TextureFileWriter() {
   if (spill_) std::fclose(spill_);
 }
 
-void TextureFileWriter::append(std::span<const float> ao, std::span<const std::uint8_t> inside) {
+void TextureFileWriter::append(std::span<const float> ao, std::span<const std::uint8_t> inside, std::span<const float> light) {
   if (committed_) throw InputError(path_ + ": rows appended after the texture file was committed");
   if (spoiled_) throw InputError(path_ + ": rows appended after an earlier write failed");
   const std::size_t texels = info_.texels_per_row();
@@ -522,6 +565,10 @@ void TextureFileWriter::append(std::span<const float> ao, std::span<const std::u
   if (ao.size() % texels != 0)
     throw InputError(path_ + ": " + std::to_string(ao.size()) + " texels are not whole rows of " +
                      std::to_string(texels));
+  const std::size_t light_size = info_.light ? ao.size() : 0;
+  if (light.size() != light_size)
+    throw InputError(path_ + ": " + std::to_string(light.size()) + " light values for " + std::to_string(ao.size()) +
+                     " ao values" + (info_.light ? "" : " (the file has no light channel)"));
   const std::uint64_t count = ao.size() / texels;
   if (count > info_.particles - rows_)
     throw InputError(path_ + ": " + std::to_string(rows_ + count) + " rows appended, but the file holds " +
@@ -544,10 +591,23 @@ void TextureFileWriter::append(std::span<const float> ao, std::span<const std::u
       any_finite = true;
     }
   }
+  bool any_finite_light = any_finite_light_;
+  float light_max = info_.light ? info_.light->max : 0.f;
+  for (std::size_t k = 0; k < light.size(); ++k) {
+    const float value = light[k];
+    if (std::isnan(value))
+      throw InputError(path_ + ": row " + std::to_string(rows_ + k / texels) + " texel " +
+                       std::to_string(k % texels) + ": light is NaN");
+    if (std::isfinite(value) && (!any_finite_light || value > light_max)) {
+      light_max = value;
+      any_finite_light = true;
+    }
+  }
   for (std::uint64_t r = 0; r < count; ++r) {
     const std::size_t at = static_cast<std::size_t>(r) * texels;
     if (std::fwrite(ao.data() + at, sizeof(float), texels, spill_) != texels ||
-        std::fwrite(inside.data() + at, 1, texels, spill_) != texels) {
+        std::fwrite(inside.data() + at, 1, texels, spill_) != texels ||
+        (info_.light && std::fwrite(light.data() + at, sizeof(float), texels, spill_) != texels)) {
       spoiled_ = true;
       throw InputError(path_ + ": cannot write temporary file: " + errno_text());
     }
@@ -555,6 +615,8 @@ void TextureFileWriter::append(std::span<const float> ao, std::span<const std::u
   rows_ += count;
   info_.ao_max = ao_max;
   any_finite_ = any_finite;
+  if (info_.light) info_.light->max = light_max;
+  any_finite_light_ = any_finite_light;
 }
 
 void TextureFileWriter::commit() {
@@ -601,6 +663,13 @@ void TextureFileWriter::stream_spill_to_exr(const std::string& temp_path, std::F
   // FLOAT, not HALF: ao must come back bit-exact, and other tools read it as is.
   header.channels().insert(kChannelAo, Imf::Channel(Imf::FLOAT));
   header.channels().insert(kChannelInside, Imf::Channel(Imf::FLOAT));
+  if (info_.light) {
+    header.channels().insert(kChannelLight, Imf::Channel(Imf::FLOAT));
+    const auto& d = info_.light->direction;
+    header.insert(kAttrLightDirection, Imf::V3fAttribute(Imath::V3f(d[0], d[1], d[2])));
+    header.insert(kAttrLightIntensity, Imf::FloatAttribute(info_.light->intensity));
+    header.insert(kAttrLightMax, Imf::FloatAttribute(info_.light->max));
+  }
   header.insert(kAttrFormat, Imf::StringAttribute(kFormatValue));
   header.insert(kAttrParticles, Imf::StringAttribute(std::to_string(info_.particles)));
   header.insert(kAttrResolution, Imf::IntAttribute(info_.resolution));
@@ -615,9 +684,10 @@ void TextureFileWriter::stream_spill_to_exr(const std::string& temp_path, std::F
     header.insert(std::string(kExtraPrefix) + key, Imf::StringAttribute(value));
 
   const std::size_t chunk = rows_per_chunk(texels);
-  const std::size_t record = texels * (sizeof(float) + 1);
+  const bool with_light = info_.light.has_value();
+  const std::size_t record = texels * (sizeof(float) + 1 + (with_light ? sizeof(float) : 0));
   std::vector<unsigned char> raw(chunk * record);
-  std::vector<float> ao(chunk * texels), inside(chunk * texels);
+  std::vector<float> ao(chunk * texels), inside(chunk * texels), light(with_light ? chunk * texels : 0);
   if (std::fseek(spill_, 0, SEEK_SET) != 0)
     throw InputError(path_ + ": cannot read temporary file: " + errno_text());
 
@@ -634,6 +704,7 @@ void TextureFileWriter::stream_spill_to_exr(const std::string& temp_path, std::F
         std::memcpy(ao.data() + r * texels, row, texels * sizeof(float));
         const unsigned char* flags = row + texels * sizeof(float);
         for (std::size_t t = 0; t < texels; ++t) inside[r * texels + t] = flags[t] ? 1.f : 0.f;
+        if (with_light) std::memcpy(light.data() + r * texels, flags + texels, texels * sizeof(float));
       }
       // Slices are addressed by absolute row, so each chunk's buffers start at row `first`.
       const Imath::V2i origin(0, static_cast<int>(first));
@@ -643,6 +714,9 @@ void TextureFileWriter::stream_spill_to_exr(const std::string& temp_path, std::F
                                                 std::int64_t(count), sizeof(float), row_bytes));
       frame.insert(kChannelInside, Imf::Slice::Make(Imf::FLOAT, inside.data(), origin, width,
                                                     std::int64_t(count), sizeof(float), row_bytes));
+      if (with_light)
+        frame.insert(kChannelLight, Imf::Slice::Make(Imf::FLOAT, light.data(), origin, width,
+                                                     std::int64_t(count), sizeof(float), row_bytes));
       out.setFrameBuffer(frame);
       out.writePixels(static_cast<int>(count));
       first += count;
@@ -658,7 +732,7 @@ TextureFileInfo read_texture_info(const std::string& path) {
   return guarded(path, "cannot read texture file", [&] { return TextureReader(path).info(); });
 }
 
-void read_texture_rows(const std::string& path, std::size_t chunk_rows, const TextureRowsCallback& rows) {
+void read_texture_chunks(const std::string& path, std::size_t chunk_rows, const TextureChunkCallback& rows) {
   if (chunk_rows == 0) throw InputError(path + ": texture rows must be read in chunks of at least one row");
   // The callback runs outside `guarded`: its own exceptions are the caller's, not file errors.
   std::unique_ptr<TextureReader> reader =
@@ -666,19 +740,29 @@ void read_texture_rows(const std::string& path, std::size_t chunk_rows, const Te
   const TextureFileInfo& info = reader->info();
   const std::size_t texels = info.texels_per_row();
   const auto chunk = static_cast<std::size_t>(std::min<std::uint64_t>(chunk_rows, info.particles));
-  std::vector<float> ao, scratch;
+  std::vector<float> ao, scratch, light;
   std::vector<std::uint8_t> inside;
   guarded(path, "cannot read texture file", [&] {
     ao.resize(chunk * texels);
     inside.resize(chunk * texels);
+    if (info.light) light.resize(chunk * texels);
   });
   for (std::uint64_t first = 0; first < info.particles;) {
     const auto count = static_cast<std::size_t>(std::min<std::uint64_t>(chunk, info.particles - first));
-    reader->read_rows(first, count, ao.data(), inside.data(), scratch);
-    rows(first, count, std::span<const float>(ao.data(), count * texels),
-         std::span<const std::uint8_t>(inside.data(), count * texels));
+    reader->read_rows(first, count, ao.data(), inside.data(), light.data(), scratch);
+    TextureRows chunk_rows_view;
+    chunk_rows_view.first_row = first;
+    chunk_rows_view.count = count;
+    chunk_rows_view.ao = std::span<const float>(ao.data(), count * texels);
+    chunk_rows_view.inside = std::span<const std::uint8_t>(inside.data(), count * texels);
+    chunk_rows_view.light = std::span<const float>(light.data(), info.light ? count * texels : 0);
+    rows(chunk_rows_view);
     first += count;
   }
+}
+
+void read_texture_rows(const std::string& path, std::size_t chunk_rows, const TextureRowsCallback& rows) {
+  read_texture_chunks(path, chunk_rows, [&](const TextureRows& r) { rows(r.first_row, r.count, r.ao, r.inside); });
 }
 
 TextureFileData read_texture_file(const std::string& path) {
@@ -687,14 +771,13 @@ TextureFileData read_texture_file(const std::string& path) {
   const std::size_t texels = data.info.texels_per_row();
   // The vectors grow chunk by chunk: a corrupt file that claims many rows fails at its first
   // missing chunk instead of after one huge allocation.
-  read_texture_rows(path, rows_per_chunk(texels),
-                    [&](std::uint64_t, std::size_t, std::span<const float> ao,
-                        std::span<const std::uint8_t> inside) {
-                      guarded(path, "cannot read texture file", [&] {
-                        data.ao.insert(data.ao.end(), ao.begin(), ao.end());
-                        data.inside.insert(data.inside.end(), inside.begin(), inside.end());
-                      });
-                    });
+  read_texture_chunks(path, rows_per_chunk(texels), [&](const TextureRows& rows) {
+    guarded(path, "cannot read texture file", [&] {
+      data.ao.insert(data.ao.end(), rows.ao.begin(), rows.ao.end());
+      data.inside.insert(data.inside.end(), rows.inside.begin(), rows.inside.end());
+      data.light.insert(data.light.end(), rows.light.begin(), rows.light.end());
+    });
+  });
   return data;
 }
 

@@ -11,6 +11,12 @@
 // (16 hex digits), crop, ao_max (float: the largest finite `ao` value of the set) and free-form
 // string attributes `vicinity.extra.<key>`.
 //
+// Optional baked direct light: a FLOAT channel `light` in the same layout as `ao` (linear: the
+// mean over the texel's samples of intensity * max(0, n.l) * visible), with the attributes
+// `vicinity.light_direction` (v3f, towards the light, world frame, unit), `vicinity.light_intensity`
+// (float) and `vicinity.light_max` (float: the largest finite `light` value). A file has either
+// the channel and all three attributes or none of them; files without it (older files) load as before.
+//
 // Every error a user can cause (unwritable directory, a file that is not such a texture file, a
 // corrupt file) is a vicinity::InputError whose message names the path.
 #pragma once
@@ -18,7 +24,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <array>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
@@ -36,6 +44,13 @@ struct TextureFileInfo {
   std::uint64_t scene_hash = 0;
   std::string crop = "all";
   float ao_max = 0.f;  // filled in by the writer from the rows it was given (0 if none is finite)
+  // Present when the file has a `light` channel (baked direct light).
+  struct Light {
+    std::array<float, 3> direction{0.f, 0.f, 1.f};  // towards the light, world frame, unit
+    float intensity = 1.f;
+    float max = 0.f;  // filled in by the writer, like ao_max
+  };
+  std::optional<Light> light;
   // Free-form key/value strings (e.g. the baker's options), stored as `vicinity.extra.<key>`.
   // Keys must be unique and non-empty; OpenEXR keeps attributes sorted by name, so a file gives
   // them back sorted by key whatever order they were written in.
@@ -61,9 +76,10 @@ class TextureFileWriter {
 
   // k whole rows: k*res*res values in each span, texel t of row r at [r*res*res + t]. inside
   // values must be 0 or 1, ao values must not be NaN (infinities are stored but do not count
-  // towards ao_max). Throws InputError on a bad chunk, which is then not appended (the writer
-  // stays usable), on more rows than info.particles, and on I/O errors (which spoil the writer).
-  void append(std::span<const float> ao, std::span<const std::uint8_t> inside);
+  // towards ao_max). `light` has as many values as `ao` when info.light is set (not NaN, likewise)
+  // and is empty otherwise. Throws InputError on a bad chunk, which is then not appended (the
+  // writer stays usable), on more rows than info.particles, and on I/O errors (which spoil the writer).
+  void append(std::span<const float> ao, std::span<const std::uint8_t> inside, std::span<const float> light = {});
   // Writes the OpenEXR file and renames it over `path`. Throws InputError if fewer rows than
   // info.particles were appended or on I/O errors; `path` is then left as it was.
   void commit();
@@ -80,7 +96,7 @@ class TextureFileWriter {
   TextureFileInfo info_;
   std::FILE* spill_ = nullptr;  // raw rows, already unlinked: see TextureFile.cpp
   std::uint64_t rows_ = 0;
-  bool any_finite_ = false;
+  bool any_finite_ = false, any_finite_light_ = false;
   bool spoiled_ = false;
   bool committed_ = false;
 };
@@ -90,6 +106,7 @@ struct TextureFileData {
   TextureFileInfo info;
   std::vector<float> ao;
   std::vector<std::uint8_t> inside;
+  std::vector<float> light;  // empty when the file has no light channel
 };
 TextureFileData read_texture_file(const std::string& path);
 
@@ -104,6 +121,17 @@ using TextureRowsCallback = std::function<void(std::uint64_t first_row, std::siz
                                                std::span<const float> ao,
                                                std::span<const std::uint8_t> inside)>;
 void read_texture_rows(const std::string& path, std::size_t chunk_rows, const TextureRowsCallback& rows);
+
+// The same, with the light channel: `light` is laid out like `ao`, and empty when the file has none.
+struct TextureRows {
+  std::uint64_t first_row = 0;
+  std::size_t count = 0;
+  std::span<const float> ao;
+  std::span<const std::uint8_t> inside;
+  std::span<const float> light;
+};
+using TextureChunkCallback = std::function<void(const TextureRows& rows)>;
+void read_texture_chunks(const std::string& path, std::size_t chunk_rows, const TextureChunkCallback& rows);
 
 // Checks a file's header (`info`, read from `path`) against what the caller will use it with and
 // throws InputError naming the path and what differs: another scene, another crop or another

@@ -16,6 +16,7 @@
 #include <ImfIntAttribute.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
+#include <ImfVecAttribute.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -731,6 +732,70 @@ TEST(TextureFile, NanInAFileIsRefusedOnRead) {
   write_variant(path, 2, 3, [](Imf::Header& h) { set(h, "vicinity.ao_max", Imf::FloatAttribute(0.f)); },
                 std::numeric_limits<float>::quiet_NaN());
   expect_input_error([&] { read_texture_file(path); }, {path, "row 0 texel 0: ao is NaN"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Baked direct light: the optional `light` channel
+
+TEST(TextureFile, LightChannelRoundTripIsBitExactAndStockReadersSeeIt) {
+  TempDir dir;
+  const std::string path = dir.file("light.exr");
+  const int res = 4, n = 3;
+  TextureFileInfo info = make_info(res, n);
+  info.light = TextureFileInfo::Light{{0.f, 0.f, 2.f}, 0.75f, 99.f};  // max is the writer's
+  const Rows rows = make_rows(res, n, 5);
+  std::vector<float> light(rows.ao.size());
+  for (std::size_t k = 0; k < light.size(); ++k) light[k] = 0.75f * static_cast<float>(k % 7) / 7.f;
+  light[5] = std::numeric_limits<float>::denorm_min();
+  {
+    TextureFileWriter writer(path, info);
+    // The light span must match the ao span.
+    expect_input_error([&] { writer.append(rows.ao, rows.inside); }, {path, "light values"});
+    writer.append(rows.ao, rows.inside, light);
+    writer.commit();
+  }
+  const TextureFileData data = read_texture_file(path);
+  ASSERT_TRUE(data.info.light.has_value());
+  expect_bits_equal(data.light, light);
+  expect_bits_equal(data.ao, rows.ao);
+  EXPECT_EQ(data.info.light->direction, (std::array<float, 3>{0.f, 0.f, 1.f}));  // stored unit length
+  EXPECT_EQ(data.info.light->intensity, 0.75f);
+  EXPECT_EQ(data.info.light->max, 0.75f * 6.f / 7.f);
+
+  // OpenEXR itself: a FLOAT channel `light` and the two documented attributes.
+  Imf::InputFile file(path.c_str());
+  const Imf::Header& header = file.header();
+  const Imf::Channel* channel = header.channels().findChannel("light");
+  ASSERT_NE(channel, nullptr);
+  EXPECT_EQ(channel->type, Imf::FLOAT);
+  const auto* direction = header.findTypedAttribute<Imf::V3fAttribute>("vicinity.light_direction");
+  ASSERT_NE(direction, nullptr);
+  EXPECT_EQ(direction->value(), Imath::V3f(0.f, 0.f, 1.f));
+  const auto* intensity = header.findTypedAttribute<Imf::FloatAttribute>("vicinity.light_intensity");
+  ASSERT_NE(intensity, nullptr);
+  EXPECT_EQ(intensity->value(), 0.75f);
+  const Imath::Box2i window = header.dataWindow();
+  const std::size_t width = std::size_t(res * res);
+  std::vector<float> stock(width * n);
+  Imf::FrameBuffer frame;
+  frame.insert("light", Imf::Slice::Make(Imf::FLOAT, stock.data(), window, sizeof(float), sizeof(float) * width));
+  file.setFrameBuffer(frame);
+  file.readPixels(window.min.y, window.max.y);
+  expect_bits_equal(stock, light);  // same layout as ao
+}
+
+TEST(TextureFile, FilesWithoutLightStillLoadWithoutIt) {
+  TempDir dir;
+  const std::string path = dir.file("old.exr");
+  const Rows rows = make_rows(4, 2, 3);
+  write_set(path, make_info(4, 2), rows, {2});
+  const TextureFileData data = read_texture_file(path);
+  EXPECT_FALSE(data.info.light.has_value());
+  EXPECT_TRUE(data.light.empty());
+  read_texture_chunks(path, 1, [&](const TextureRows& chunk) { EXPECT_TRUE(chunk.light.empty()); });
+  // A writer without light refuses light rows.
+  TextureFileWriter writer(dir.file("other.exr"), make_info(4, 2));
+  expect_input_error([&] { writer.append(rows.ao, rows.inside, rows.ao); }, {"no light channel"});
 }
 
 }  // namespace

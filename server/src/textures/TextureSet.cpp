@@ -71,6 +71,16 @@ float TextureSet::lookup(std::size_t index, float u, float v) const {
   return blend(r0[x.i0], r0[x.i1], r1[x.i0], r1[x.i1], x.w, y.w) * (1.f / 255.f);
 }
 
+float TextureSet::lookup_light(std::size_t index, float u, float v) const {
+  const int res = resolution_;
+  const std::uint8_t* t = light_texels_.data() + index * static_cast<std::size_t>(res) * static_cast<std::size_t>(res);
+  if (res == 1) return t[0] * (light_max_ / 255.f);
+  const Tap x = tap_wrapped(u, res), y = tap_clamped(v, res);
+  const std::uint8_t* r0 = t + y.i0 * res;
+  const std::uint8_t* r1 = t + y.i1 * res;
+  return blend(r0[x.i0], r0[x.i1], r1[x.i0], r1[x.i1], x.w, y.w) * (light_max_ / 255.f);
+}
+
 // The reduced level of an R x R texture: its m x m candidates and their error at the R x R texel
 // centres. Everything that depends only on (R, m) is precomputed: the taps of every full-resolution
 // centre into the m x m level, and the least-squares operators. The bilinear lookup of an m x m
@@ -201,6 +211,27 @@ void TextureSet::Builder::push(const std::uint8_t* texels, int res) {
   else ++set.counts_.reduced;
 }
 
+void TextureSet::Builder::enable_light(float light_max) {
+  VICINITY_CHECK(building_->resolution_of_.empty());
+  TextureSet& set = *building_;
+  set.has_light_ = true;
+  set.light_max_ = std::isfinite(light_max) && light_max > 0.f ? light_max : 0.f;
+  light_scale_ = set.light_max_ > 0.f ? 255.f / set.light_max_ : 0.f;  // an all-dark light stays 0
+  set.light_texels_.reserve(count_ * row_.size());
+}
+
+void TextureSet::Builder::add_rows(std::span<const float> ao, std::span<const float> light) {
+  TextureSet& set = *building_;
+  VICINITY_CHECK(set.has_light_);
+  VICINITY_CHECK_EQ(light.size(), ao.size());
+  for (const float value : light) {
+    // Linear, no gamma (direct light); NaN -> 0, beyond the maximum (infinities) -> 255.
+    const float q = std::min(255.f, std::max(0.f, value) * light_scale_ + 0.5f);
+    set.light_texels_.push_back(static_cast<std::uint8_t>(q));
+  }
+  add_rows(ao);
+}
+
 void TextureSet::Builder::add_rows(std::span<const float> ao) {
   const std::size_t texels = row_.size();
   VICINITY_CHECK_EQ(ao.size() % texels, 0u);
@@ -228,6 +259,7 @@ void TextureSet::Builder::add_rows(std::span<const float> ao) {
 
 TextureSet TextureSet::Builder::finish() && {
   VICINITY_CHECK_EQ(building_->resolution_of_.size(), count_);
+  if (building_->has_light_) VICINITY_CHECK_EQ(building_->light_texels_.size(), count_ * row_.size());
   if (building_->block_base_.empty()) building_->block_base_.push_back(0);  // lookup() of an empty set is never called
   building_->texels_.shrink_to_fit();
   return std::move(*building_);

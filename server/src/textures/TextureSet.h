@@ -15,6 +15,13 @@
 // block (block_shift_ is 8 for 16 x 16, smaller for larger textures, so the offset always fits).
 // Bytes per particle at 16 x 16: 1 + 3 at one value, 16 + 3 at 4 x 4, 256 + 3 at full resolution,
 // plus 8 bytes per 256 particles.
+//
+// Baked direct light (optional, when the file has a `light` channel): a second 8-bit plane,
+// always at full resolution (res * res bytes per particle, particle k at k * res * res), quantised
+// by the light's own maximum with no gamma: it is direct light, linear, not a visibility to be
+// brightened. Kept at full resolution because a shadow boundary or a terminator crosses almost
+// every lit particle, so the adaptive levels would rarely apply to it, and the AO levels stay
+// exactly as without light. lookup_light() is bilinear like lookup().
 #pragma once
 
 #include <cstdint>
@@ -34,6 +41,11 @@ class TextureSet {
   bool empty() const { return resolution_of_.empty(); }
   // Ambient factor in [0, 1] of particle `index` at (u, v). Any thread; no allocation.
   float lookup(std::size_t index, float u, float v) const;
+  // Baked direct light: whether the set has it, and its value at (u, v), in [0, 1] times
+  // light_max() (the largest baked value). Any thread; no allocation. Only when has_light().
+  bool has_light() const { return has_light_; }
+  float light_max() const { return light_max_; }
+  float lookup_light(std::size_t index, float u, float v) const;
   // 1, reduced_resolution() or resolution().
   int resolution_of(std::size_t index) const { return resolution_of_[index]; }
 
@@ -43,11 +55,13 @@ class TextureSet {
   };
   const LevelCounts& level_counts() const { return counts_; }
   // Texels, resolution table and offsets.
-  std::size_t memory_bytes() const { return texels_.size() + tables_bytes(); }
+  // Texels, resolution table and offsets, and the light plane when there is one.
+  std::size_t memory_bytes() const { return texels_.size() + light_texels_.size() + tables_bytes(); }
   // What memory_bytes() would be with every particle at full resolution (the same tables), so
   // full_resolution_bytes() - memory_bytes() is what adaptive resolution saves.
   std::size_t full_resolution_bytes() const {
-    return resolution_of_.size() * static_cast<std::size_t>(resolution_) * static_cast<std::size_t>(resolution_) + tables_bytes();
+    return resolution_of_.size() * static_cast<std::size_t>(resolution_) * static_cast<std::size_t>(resolution_) + light_texels_.size() +
+           tables_bytes();
   }
 
   // Builds a set from linear AO rows (res * res floats each, the file's layout) streamed in order.
@@ -64,7 +78,12 @@ class TextureSet {
     Builder(int resolution, std::size_t count, float gamma, float ao_max, int tolerance = 0);
     ~Builder();
     Builder(Builder&&) noexcept;
+    // The set will have a light plane, quantised by `light_max` (the file's light_max): the
+    // brightest light texel becomes 255. Call before the first add_rows; every add_rows must then
+    // pass light rows.
+    void enable_light(float light_max);
     void add_rows(std::span<const float> ao);  // whole rows
+    void add_rows(std::span<const float> ao, std::span<const float> light);  // whole rows, light laid out like ao
     TextureSet finish() &&;  // CHECKs that `count` rows were added
 
    private:
@@ -73,6 +92,7 @@ class TextureSet {
     int resolution_;
     std::size_t count_;
     float inv_gamma_, scale_;
+    float light_scale_ = 0.f;
     int tolerance_;
     std::vector<std::uint8_t> row_, reduced_;
     std::unique_ptr<Reducer> reducer_;  // null when there is no reduced level or tolerance <= 0
@@ -90,6 +110,9 @@ class TextureSet {
   std::vector<std::uint8_t> resolution_of_;  // per particle: 1, reduced_resolution_ or resolution_
   std::vector<std::uint16_t> relative_;      // per particle: first texel - its block's base
   std::vector<std::uint64_t> block_base_;    // per block of 2^block_shift_ particles: first texel
+  bool has_light_ = false;
+  float light_max_ = 0.f;
+  std::vector<std::uint8_t> light_texels_;   // full resolution, particle k at k * resolution_^2
 };
 
 }  // namespace vicinity

@@ -208,5 +208,48 @@ TEST(TextureSet, NoReducedLevelBelow16x16) {
   EXPECT_EQ(set.resolution_of(0), 8);
 }
 
+// Baked direct light: a second plane, always at full resolution, linear (no gamma), quantised by
+// its own maximum; the AO plane and its adaptive levels are exactly as without it.
+TEST(TextureSet, LightPlaneIsLinearFullResolutionAndCounted) {
+  const int res = 16;
+  const std::size_t count = 3;
+  std::vector<float> ao(count * 256, 0.5f), light(count * 256);
+  for (std::size_t k = 0; k < light.size(); ++k) light[k] = 2.f * static_cast<float>(k % 256) / 255.f;  // max 2
+  TextureSet::Builder plain(res, count, 2.f, 0.5f, 1);
+  plain.add_rows(ao);
+  const TextureSet a = std::move(plain).finish();
+  TextureSet::Builder with(res, count, 2.f, 0.5f, 1);
+  with.enable_light(2.f);
+  with.add_rows(ao, light);
+  const TextureSet b = std::move(with).finish();
+  EXPECT_FALSE(a.has_light());
+  ASSERT_TRUE(b.has_light());
+  // The AO plane is constant, so it is kept as one value both times; the light plane is not reduced.
+  EXPECT_EQ(b.level_counts().one, count);
+  EXPECT_EQ(b.resolution_of(0), 1);
+  EXPECT_EQ(b.memory_bytes(), a.memory_bytes() + count * 256);
+  EXPECT_EQ(b.full_resolution_bytes(), a.full_resolution_bytes() + count * 256);
+  for (std::size_t p = 0; p < count; ++p) EXPECT_EQ(a.lookup(p, 0.3f, 0.6f), b.lookup(p, 0.3f, 0.6f));
+  // At texel centres: the linear value within half an 8-bit step of its own maximum (no gamma:
+  // with gamma 2 the value at texel 64 would come back near 2 * sqrt(64 / 255) = 1.0, not 0.5).
+  for (int j = 0; j < res; ++j)
+    for (int i = 0; i < res; ++i)
+      EXPECT_NEAR(b.lookup_light(1, (i + 0.5f) / res, (j + 0.5f) / res), light[256 + static_cast<std::size_t>(j * res + i)],
+                  0.5f * 2.f / 255.f + 1e-6f);
+  // Bilinear, wrapped in u and clamped in v, like lookup(): half way between texels 15 and 0 of row 0.
+  EXPECT_NEAR(b.lookup_light(0, 0.f, 0.5f / res), 0.5f * (light[15] + light[0]), 2.f / 255.f);
+  EXPECT_NEAR(b.lookup_light(0, 0.5f / res, 0.f), light[0], 1.f / 255.f);
+  EXPECT_FLOAT_EQ(b.light_max(), 2.f);
+}
+
+TEST(TextureSet, AllDarkLightStaysZero) {
+  std::vector<float> ao(256, 1.f), light(256, 0.f);
+  TextureSet::Builder builder(16, 1, 2.f, 1.f, 1);
+  builder.enable_light(0.f);
+  builder.add_rows(ao, light);
+  const TextureSet set = std::move(builder).finish();
+  EXPECT_EQ(set.lookup_light(0, 0.4f, 0.4f), 0.f);
+}
+
 }  // namespace
 }  // namespace vicinity
