@@ -12,9 +12,10 @@ VICINITY := $(RELEASE)/bin/vicinity
 DEMO     := $(BUILD)/demo/fireball.ply
 # Debian's interpreter, which has the python3-* packages of deps/ (not whatever python3 is first on PATH).
 PYTHON   := /usr/bin/python3
-# Built with AddressSanitizer + UBSan: the suites that parse untrusted input (loaders, image
-# readers) and the edge filter's hand-vectorised loops.
-ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_tests src/edges/edges_tests src/codec/codec_tests
+# Built with AddressSanitizer + UBSan: the suites that parse untrusted input (loaders, image,
+# texture and frame readers, client messages) and the hand-vectorised edge and codec loops.
+ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_tests src/edges/edges_tests src/codec/codec_tests \
+              src/textures/textures_tests src/net/net_tests
 
 .PHONY: deps build run test test-unit test-asan test-integration bench clean
 
@@ -26,9 +27,10 @@ build: deps
 	@cmake --build $(RELEASE) -j $(JOBS)
 
 # The most complete thing the project does so far: generate the demo scene, bake vicinity
-# shading for a cut-away of it (once; under a minute on 2 cores) and render that with shadows,
-# edges and the baked textures. (Once the server lands, this starts it on the demo scene and
-# prints the URL.)
+# shading for a cut-away of it (once; under a minute on 2 cores), render that with shadows,
+# edges and the baked textures, then serve the demo scene (with those textures for the cut-away)
+# in the foreground until Ctrl-C; the server prints its URL. SERVE_LISTEN=HOST:PORT to move it.
+SERVE_LISTEN  ?= 127.0.0.1:8080
 DEMO_CROP     := --crop-box -1,-1,-1,1,1,0.1
 DEMO_TEXTURES := $(BUILD)/demo/fireball-cut-ao.exr
 DEMO_IMAGE    := $(BUILD)/demo/fireball-cut.png
@@ -40,6 +42,7 @@ run: build
 	@$(VICINITY) render $(DEMO) $(DEMO_CROP) --textures $(DEMO_TEXTURES) -o $(DEMO_IMAGE) --attribute temperature \
 	  --colormap coolwarm --log --ambient 0.5 --shadows --edges --edge-threshold 4 --supersample 2 --size 1280x720
 	@echo "demo image: $(abspath $(DEMO_IMAGE))"
+	@$(VICINITY) serve --scene $(DEMO) $(DEMO_CROP) --textures $(DEMO_TEXTURES) --listen $(SERVE_LISTEN)
 
 test: test-unit test-asan test-integration
 	@echo "make test: all suites passed"

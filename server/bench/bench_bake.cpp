@@ -110,6 +110,14 @@ RawRate raw_occluded_rate(RTCScene scene, const StoredRays& rays) {
           static_cast<double>(blocked.load()) / static_cast<double>(n), n};
 }
 
+// A table row of the fireball-full mode: the raw rate on this scene's bake rays.
+void print_raw_rate_row(EmbreeDevice& device, const Scene& scene) {
+  const SphereBvh bvh(device, scene, select(scene, {}));
+  const RawRate raw = raw_occluded_rate(bvh.handle(), bake_rays(bvh, 49));
+  std::printf("| fireball | %zu | raw rtcOccluded16 on the bake's rays (%.3g of them) | %.2f Mrays/s (CPU %.2f) | %.1f%% blocked |\n",
+              scene.size(), static_cast<double>(raw.rays), raw.mrays_per_s, raw.cpu_mrays_per_s, 100.0 * raw.blocked);
+}
+
 // The same spheres as Embree user geometry with our own any-hit sphere test (the issue asks how
 // it compares with the built-in sphere points, which Embree traces through its curve path).
 class UserSpheres {
@@ -232,13 +240,14 @@ double analytic_texel(int i, int j, int res, const Vec3d& occluder) {
 
 int main(int argc, char** argv) {
   using namespace vicinity;
-  std::uint64_t dense_n = 2000, leave_out_n = 20000, fireball_full = 0;
+  std::uint64_t dense_n = 2000, leave_out_n = 20000, fireball_full = 0, raw_fireball = 0;
   bool culling_only = false;  // --culling-only: just the culling table (for profiling the ray loop)
   for (int i = 1; i < argc; ++i) culling_only = culling_only || std::strcmp(argv[i], "--culling-only") == 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--dense") == 0) dense_n = std::strtoull(argv[i + 1], nullptr, 10);
     if (std::strcmp(argv[i], "--leave-out") == 0) leave_out_n = std::strtoull(argv[i + 1], nullptr, 10);
     if (std::strcmp(argv[i], "--fireball-full") == 0) fireball_full = std::strtoull(argv[i + 1], nullptr, 10);
+    if (std::strcmp(argv[i], "--raw-fireball") == 0) raw_fireball = std::strtoull(argv[i + 1], nullptr, 10);
   }
   EmbreeDevice device;
   tbb::task_arena arena;
@@ -273,6 +282,15 @@ int main(int argc, char** argv) {
     });
     return 0;
   }
+  if (raw_fireball > 0) {  // only the raw Embree rate on a fireball's bake rays (quick)
+    arena.execute([&] {
+      GeneratorParams q;
+      q.count = raw_fireball;
+      const Scene scene = generate(GeneratorKind::Fireball, q);
+      print_raw_rate_row(device, scene);
+    });
+    return 0;
+  }
   if (fireball_full > 0) {  // the issue's full-size bake, both ways (long: run on its own)
     arena.execute([&] {
       GeneratorParams q;
@@ -282,6 +300,7 @@ int main(int argc, char** argv) {
       const Run probed = run_bake(device, scene, 49, true, &probe_result, false, 4);
       const Run full = run_bake(device, scene, 49, true, &full_result);
       const LeaveOutError error = leave_out_error(full, probed, scene.size());
+      print_raw_rate_row(device, scene);
       std::printf("| fireball | %zu | every sample traced (culling on) | %.1f s (CPU %.1f s) | %.3g rays | %.2f Mrays/s | %.1f%% culled |\n",
                   scene.size(), full.seconds, full.cpu_seconds, static_cast<double>(full.rays), static_cast<double>(full.rays) / full.seconds / 1e6,
                   100.0 * static_cast<double>(full_result.culled_rays) / static_cast<double>(full_result.rays));
@@ -425,6 +444,11 @@ int main(int argc, char** argv) {
     std::printf("\n### Leave out hidden particles (4-ray probe) vs full bake, S = 49, 16x16, neighbour culling on\n\n");
     std::printf("| scene | spheres | full s | full rays | probe s | probe rays | speedup | left out | RMSE all texels | RMSE visible |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    struct {
+      std::vector<float> ao;
+      std::size_t particles = 0;
+      float ao_max = 0.f;
+    } fireball_full_bake;
     for (const auto& [name, count] : {std::pair<const char*, std::uint64_t>{"fireball", leave_out_n}, {"cylinder lattice", leave_out_n}}) {
       GeneratorParams q;
       q.count = count;
@@ -437,11 +461,12 @@ int main(int argc, char** argv) {
                   static_cast<double>(full.rays), probed.seconds, static_cast<double>(probed.rays), full.seconds / probed.seconds,
                   static_cast<unsigned long long>(probe_result.hidden_particles), error.all, error.visible);
 
-      // Adaptive resolution at load (one value, 4x4 or 16x16 per particle, by a tolerance in 8-bit
-      // steps): memory against the lookup error it adds (TextureLevels.h).
-      if (name[0] == 'f') print_texture_levels(full.ao, scene.size(), 16, 2.f, full_result.ao_max);
+      if (name[0] == 'f') fireball_full_bake = {full.ao, scene.size(), full_result.ao_max};
       std::fflush(stdout);
     }
+    // Adaptive resolution at load (one value, 4x4 or 16x16 per particle, by a tolerance in 8-bit
+    // steps): memory against the lookup error it adds (TextureLevels.h), on the fireball's full bake.
+    print_texture_levels(fireball_full_bake.ao, fireball_full_bake.particles, 16, 2.f, fireball_full_bake.ao_max);
   });
   return 0;
 }

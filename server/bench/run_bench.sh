@@ -43,6 +43,9 @@ echo "## bake: error against run time for samples per texel (two-sphere analytic
 /usr/bin/python3 "$(dirname "$0")/plot_bake.py" "$data/bench_bake.md" "$data/bake-error-vs-time.png"
 echo "plot: $data/bake-error-vs-time.png (copy to docs/ to update the one docs/BENCHMARKS.md shows)"
 
+echo "## serve: loopback motion-to-photon latency and delivered fps at 1280x720 (demo fireball 200k, random 1M)"
+/usr/bin/python3 "$(dirname "$0")/bench_serve.py" "$bin/vicinity" "$data"
+
 # The issue's full-size bake (955k fireball, every sample, then with the hidden-particle probe)
 # takes about 21 minutes on 2 cores: only with VICINITY_BENCH_FULL=1.
 if [ "${VICINITY_BENCH_FULL:-0}" = 1 ]; then

@@ -122,7 +122,7 @@ int run_bake(int argc, char** argv) {
     throw UsageError("vicinity bake needs -o FILE.exr");
   const BakeSettings settings = settings_from(args);
   const Crop crop = crop_from(args);
-  const int threads = static_cast<int>(args.integer("threads").value_or(tbb::task_arena::automatic));
+  const int threads = static_cast<int>(args.integer("threads").value_or(std::int64_t{tbb::task_arena::automatic}));
   if (threads != tbb::task_arena::automatic && (threads < 1 || threads > 4096)) throw UsageError("--threads must be 1..4096");
   const bool show_progress = !args.flag("quiet") && ::isatty(STDERR_FILENO);
 

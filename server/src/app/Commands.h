@@ -8,5 +8,6 @@ int run_gen(int argc, char** argv);
 int run_info(int argc, char** argv);
 int run_render(int argc, char** argv);
 int run_bake(int argc, char** argv);
+int run_serve(int argc, char** argv);
 
 }  // namespace vicinity

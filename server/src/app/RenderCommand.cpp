@@ -171,7 +171,7 @@ int run_render(int argc, char** argv) {
   settings.keep_linear = ext == ".exr";
   if (settings.shading.baked_light && !args.value("textures")) throw UsageError("--baked-light needs --textures FILE.exr");
   const Crop crop = crop_from(args);
-  const int threads = static_cast<int>(args.integer("threads").value_or(tbb::task_arena::automatic));
+  const int threads = static_cast<int>(args.integer("threads").value_or(std::int64_t{tbb::task_arena::automatic}));
   if (threads != tbb::task_arena::automatic && (threads < 1 || threads > 4096)) throw UsageError("--threads must be 1..4096");
   const std::int64_t texture_tolerance = args.integer("texture-tolerance").value_or(kDefaultTextureTolerance);
   if (texture_tolerance < -1 || texture_tolerance > 255) throw UsageError("--texture-tolerance must be -1..255 (8-bit steps)");

@@ -18,6 +18,7 @@ constexpr const char* kUsage =
     "  info FILE               describe a particle file (csv, ply, lammps dump, xyz)\n"
     "  render FILE -o IMAGE    ray trace one frame to .png or .exr (with depth)\n"
     "  bake FILE -o TEX.exr    bake vicinity shading (per-particle ambient occlusion) to OpenEXR\n"
+    "  serve --scene FILE      the render server: WebSocket frames to a browser, static client, /metrics\n"
     "run 'vicinity COMMAND --help' for a command's options\n";
 
 }  // namespace
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
     if (command == "info") return vicinity::run_info(argc, argv);
     if (command == "render") return vicinity::run_render(argc, argv);
     if (command == "bake") return vicinity::run_bake(argc, argv);
+    if (command == "serve") return vicinity::run_serve(argc, argv);
     std::fprintf(stderr, "vicinity: unknown command '%s'\n%s", argv[1], kUsage);
     return 2;
   } catch (const vicinity::HelpRequest& help) {

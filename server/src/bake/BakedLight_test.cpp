@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "bake/BakeTesting.h"
 #include "bake/Baker.h"
 #include "bake/Dilation.h"
 #include "scene/Generators.h"
@@ -20,40 +21,9 @@
 namespace vicinity {
 namespace {
 
-EmbreeDevice& device() {
-  static EmbreeDevice d;
-  return d;
-}
-
-Scene scene_of(const std::vector<std::array<double, 4>>& balls) {
-  ColumnLayout layout;
-  layout.has_radius = true;
-  SceneBuilder builder("light test", "test", {}, layout);
-  for (const auto& b : balls) builder.add(b.data(), b[3], nullptr, RecordRef::line(builder.records_seen() + 1));
-  return std::move(builder).finish();
-}
-
-struct Baked {
-  std::vector<float> ao, light;
-  std::vector<std::uint8_t> inside;
-  BakeResult result;
-};
-
-Baked bake_all(const Scene& scene, const BakeSettings& settings, int threads = 2) {
-  Baked out;
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
-    const SphereBvh bvh(device(), scene, select(scene, {}));
-    BakeProgress progress;
-    out.result = bake(bvh, settings, progress,
-                      [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t> in, std::span<const float> light) {
-                        out.ao.insert(out.ao.end(), ao.begin(), ao.end());
-                        out.inside.insert(out.inside.end(), in.begin(), in.end());
-                        out.light.insert(out.light.end(), light.begin(), light.end());
-                      });
-  });
-  return out;
-}
+using testing::bake_all;
+using testing::Baked;
+Scene scene_of(const std::vector<std::array<double, 4>>& balls) { return testing::spheres(balls); }
 
 BakeSettings with_light(Vec3d direction, int samples = 49) {
   BakeSettings s;

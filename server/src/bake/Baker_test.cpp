@@ -1,5 +1,6 @@
 // The bake against geometry: an isolated sphere, the analytic occlusion of a sphere by another,
 // inside texels of overlapping spheres, determinism and the extreme cases.
+#include "bake/BakeTesting.h"
 #include "bake/Baker.h"
 
 #include <gtest/gtest.h>
@@ -17,41 +18,9 @@
 namespace vicinity {
 namespace {
 
-EmbreeDevice& device() {
-  static EmbreeDevice d;
-  return d;
-}
-
-Scene scene_of(const std::vector<std::array<double, 4>>& balls) {
-  ColumnLayout layout;
-  layout.has_radius = true;
-  SceneBuilder builder("bake test", "test", {}, layout);
-  for (const auto& b : balls) builder.add(b.data(), b[3], nullptr, RecordRef::line(builder.records_seen() + 1));
-  return std::move(builder).finish();
-}
-
-struct Baked {
-  std::vector<float> ao;
-  std::vector<std::uint8_t> inside;
-  std::vector<float> light;
-  BakeResult result;
-};
-
-Baked bake_all(const Scene& scene, const BakeSettings& settings, int threads = 2) {
-  Baked out;
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
-    const SphereBvh bvh(device(), scene, select(scene, {}));
-    BakeProgress progress;
-    out.result = bake(bvh, settings, progress, [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t> in,
-                                                  std::span<const float> light) {
-      out.ao.insert(out.ao.end(), ao.begin(), ao.end());
-      out.light.insert(out.light.end(), light.begin(), light.end());
-      out.inside.insert(out.inside.end(), in.begin(), in.end());
-    });
-  });
-  return out;
-}
+using testing::bake_all;
+using testing::Baked;
+Scene scene_of(const std::vector<std::array<double, 4>>& balls) { return testing::spheres(balls); }
 
 TEST(Baker, IsolatedSphereIsFullyVisibleEverywhere) {
   BakeSettings s;

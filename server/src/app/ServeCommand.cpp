@@ -1,0 +1,157 @@
+// vicinity serve --scene FILE [options]: the render server (net/Server.h, docs/SERVER.md).
+// Loads the scene (and baked textures for one crop, checked as `vicinity render` checks them),
+// prints exactly one line "vicinity serve: listening on http://HOST:PORT/" to stdout, then serves
+// until SIGINT or SIGTERM. Signals are blocked in every thread and taken by sigwait() on a small
+// thread of their own, which calls Server::stop(): no signal handler, no global flag.
+#include <malloc.h>
+#include <pthread.h>
+#include <signal.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "app/Args.h"
+#include "app/Commands.h"
+#include "app/CropArgs.h"
+#include "app/LoadArgs.h"
+#include "app/LoadTextures.h"
+#include "base/InputError.h"
+#include "net/Server.h"
+#include "scene/Fields.h"
+#include "scene/Loader.h"
+#include "scene/SceneHash.h"
+#include "scene/SceneStats.h"
+
+namespace vicinity {
+
+namespace {
+
+std::vector<OptionSpec> serve_options() {
+  std::vector<OptionSpec> specs = load_option_specs();
+  specs.insert(specs.end(), crop_option_specs().begin(), crop_option_specs().end());
+  const std::vector<OptionSpec> own = {
+      {"scene", true, "the particle file to serve (required)"},
+      {"textures", true, "baked vicinity shading (.exr) for the crop given by --crop-box/--crop-attribute"},
+      {"listen", true, "HOST:PORT (default 127.0.0.1:8080; port 0 picks a free one)"},
+      {"web", true, "static client directory (default: the repository's web/dist, else web/)"},
+      {"data", true, "data directory for the REST API (reserved)"},
+      {"token", true, "required on every request (Authorization: Bearer T or ?token=T); needed off loopback"},
+      {"threads", true, "render worker threads (default: all cores)"},
+      {"max-message-bytes", true, "largest client message accepted (default 65536)"},
+      {"max-viewport", true, "largest viewport WxH (default 3840x2160)"},
+      {"max-sessions", true, "most WebSocket sessions at once (default 16)"},
+      {"refine-ms", true, "camera rest before an interactive view is refined to lossless (default 150)"},
+  };
+  specs.insert(specs.end(), own.begin(), own.end());
+  return specs;
+}
+
+std::filesystem::path default_web_dir() {
+  const std::filesystem::path repo = VICINITY_SOURCE_ROOT;
+  std::error_code ec;
+  if (std::filesystem::is_directory(repo / "web" / "dist", ec)) return repo / "web" / "dist";
+  return repo / "web";
+}
+
+void parse_listen(const std::string& text, net::ServerConfig& config) {
+  const std::size_t colon = text.rfind(':');
+  std::int64_t port = -1;
+  if (colon == std::string::npos || colon == 0 || !parse_integer(text.substr(colon + 1), port) || port < 0 || port > 65535)
+    throw UsageError("--listen needs HOST:PORT with a port 0..65535, got '" + text + "'");
+  config.host = text.substr(0, colon);
+  if (config.host.size() > 2 && config.host.front() == '[' && config.host.back() == ']')
+    config.host = config.host.substr(1, config.host.size() - 2);  // [::1]
+  config.port = static_cast<int>(port);
+}
+
+std::int64_t positive(const Args& args, const char* name, std::int64_t fallback, std::int64_t max) {
+  const auto v = args.integer(name);
+  if (!v) return fallback;
+  if (*v < 1 || *v > max) throw UsageError(std::string("--") + name + " must be 1.." + std::to_string(max));
+  return *v;
+}
+
+net::ServerConfig config_from(const Args& args) {
+  net::ServerConfig c;
+  if (const auto listen = args.value("listen")) parse_listen(*listen, c);
+  c.web_dir = args.value("web") ? std::filesystem::path(*args.value("web")) : default_web_dir();
+  if (const auto data = args.value("data")) c.data_dir = *data;
+  c.token = args.value("token").value_or("");
+  c.threads = static_cast<int>(positive(args, "threads", 0, 4096));
+  c.max_message_bytes = static_cast<std::uint32_t>(positive(args, "max-message-bytes", c.max_message_bytes, 64 << 20));
+  c.max_sessions = static_cast<int>(positive(args, "max-sessions", c.max_sessions, 10000));
+  if (const auto size = args.value("max-viewport")) {
+    const std::size_t x = size->find('x');
+    std::int64_t w = 0, h = 0;
+    if (x == std::string::npos || !parse_integer(size->substr(0, x), w) || !parse_integer(size->substr(x + 1), h) || w < 1 ||
+        h < 1 || w > 16384 || h > 16384)
+      throw UsageError("--max-viewport needs WxH within 16384x16384, got '" + *size + "'");
+    c.max_viewport_width = static_cast<std::uint32_t>(w);
+    c.max_viewport_height = static_cast<std::uint32_t>(h);
+  }
+  if (const auto ms = args.number("refine-ms")) {
+    if (!(*ms >= 0 && *ms <= 60000)) throw UsageError("--refine-ms must be 0..60000");
+    c.refine_delay_ms = *ms;
+  }
+  return c;
+}
+
+}  // namespace
+
+int run_serve(int argc, char** argv) {
+  const std::vector<OptionSpec> specs = serve_options();
+  const Args args("serve", specs, argc, argv, 2);
+  if (!args.positionals().empty() || !args.value("scene"))
+    throw UsageError("usage: vicinity serve --scene FILE [options]\n" + Args::help_text(specs));
+  const net::ServerConfig config = config_from(args);
+  const Crop crop = crop_from(args);
+
+  // Before any thread exists (TBB, Embree, lws), so every thread inherits the mask and only
+  // the sigwait() thread below ever sees SIGINT / SIGTERM.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);  // a client that hangs up is a closed socket, not a dead server
+  // Every render allocates a Frame of several MiB (colour, depth, overlay). Above glibc's mmap
+  // threshold each would be a fresh mapping whose every page faults again, frame after frame
+  // (about 8% of a 1M-particle 1280x720 render here); kept in the heap they are reused. Freed
+  // heap beyond 64 MiB is still returned to the system.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
+
+  const Scene scene = load_scene(*args.value("scene"), load_options_from(args));
+  EmbreeDevice device;
+  net::BvhCache bvhs(device, scene);
+  net::ServedScene served{scene, compute_stats(scene), crop, std::nullopt, bvhs};
+  // The initial crop's BVH stays built for the server's lifetime: the first frame of every
+  // session that keeps the default crop needs no build.
+  const std::shared_ptr<const SphereBvh> warm = bvhs.get(crop, describe(crop));
+  if (const auto path = args.value("textures")) {
+    served.textures.emplace();
+    served.textures->set = load_textures_for(*path, scene, crop, warm->size());
+    served.textures->crop = crop;
+    served.textures->crop_key = describe(crop);
+  }
+
+  net::Server server(served, config);
+  std::thread waiter([&server, signals] {
+    int received = 0;
+    sigwait(&signals, &received);
+    server.stop();
+  });
+  const std::string host = config.host.find(':') != std::string::npos ? "[" + config.host + "]"
+                           : config.host == "localhost"                ? "127.0.0.1"
+                                                                       : config.host;
+  std::printf("vicinity serve: listening on http://%s:%d/\n", host.c_str(), server.port());
+  std::fflush(stdout);
+  server.run();
+  pthread_kill(waiter.native_handle(), SIGTERM);  // if run() ended without a signal; harmless after one
+  waiter.join();
+  return 0;
+}
+
+}  // namespace vicinity

@@ -1,0 +1,224 @@
+#include "net/Server.h"
+
+#include <cstring>
+
+#include "base/InputError.h"
+#include "net/TokenCheck.h"
+
+namespace vicinity::net {
+
+Server::Server(ServedScene& scene, ServerConfig config)
+    : scene_(scene), config_(std::move(config)), scheduler_(config_.threads), write_buffer_(LWS_PRE + kFragmentBytes) {
+  if (!is_loopback(config_.host) && config_.token.empty())
+    throw InputError(InputLocation{"--listen", std::nullopt, std::nullopt, "listen"},
+                     "refusing to listen on " + config_.host +
+                         " without --token: anyone who can reach it could use the server");
+  std::error_code ec;
+  web_root_ = std::filesystem::canonical(config_.web_dir, ec);
+  if (ec || !std::filesystem::is_directory(web_root_))
+    throw InputError(InputLocation{config_.web_dir.string(), std::nullopt, std::nullopt, "web"}, "not a directory (--web)");
+  if (!config_.data_dir.empty() && !std::filesystem::is_directory(config_.data_dir, ec))
+    throw InputError(InputLocation{config_.data_dir.string(), std::nullopt, std::nullopt, "data"},
+                     "not a directory (--data)");
+
+  protocols_[0].name = "vicinity.v1";
+  protocols_[0].callback = &Server::callback;
+  protocols_[0].per_session_data_size = 0;  // per-connection state: connections_ / replies_
+  protocols_[0].rx_buffer_size = 64 * 1024;
+
+  lws_set_log_level(LLL_ERR | LLL_WARN, nullptr);
+  lws_context_creation_info info;
+  std::memset(&info, 0, sizeof info);
+  info.port = config_.port;
+  // lws takes an address or an interface name; "localhost" is neither.
+  if (config_.host == "localhost") config_.host = "127.0.0.1";
+  info.iface = config_.host.c_str();
+  info.protocols = protocols_;
+  info.user = this;
+  info.vhost_name = "vicinity";
+  info.count_threads = 1;
+  info.pt_serv_buf_size = 64 * 1024;
+  if (config_.host.find(':') == std::string::npos) info.options |= LWS_SERVER_OPTION_DISABLE_IPV6;
+  // Cannot listen (address in use, not on this machine): the user's --listen, so an InputError.
+  const auto cannot_listen = [&] {
+    return InputError(InputLocation{"--listen", std::nullopt, std::nullopt, "listen"},
+                      "cannot listen on " + config_.host + ":" + std::to_string(config_.port) +
+                          " (address in use or not available)");
+  };
+  try {
+    context_ = std::make_unique<LwsContext>(info);
+  } catch (const std::runtime_error&) {
+    throw cannot_listen();
+  }
+  lws_vhost* vhost = lws_get_vhost_by_name(context_->get(), "vicinity");
+  port_ = vhost ? lws_get_vhost_listen_port(vhost) : 0;
+  // lws creates the context even when the listening socket failed (address in use, no such
+  // address); it only logs. A server that cannot listen must not pretend to.
+  if (port_ <= 0) throw cannot_listen();
+}
+
+Server::~Server() {
+  for (auto& [wsi, c] : connections_) c.session->closed = true;
+  scheduler_.wait();  // a render in flight still calls lws_cancel_service on this context
+  context_.reset();
+}
+
+void Server::stop() {
+  stop_ = true;
+  if (context_) lws_cancel_service(context_->get());
+}
+
+void Server::run() {
+  while (!stop_.load()) {
+    if (lws_service(context_->get(), 0) < 0) break;
+  }
+}
+
+int Server::callback(lws* wsi, lws_callback_reasons reason, void*, void* in, std::size_t len) {
+  auto* self = static_cast<Server*>(lws_context_user(lws_get_context(wsi)));
+  if (!self) return 0;
+  // Nothing may unwind through libwebsockets' C frames: anything unexpected closes this one
+  // connection and the server keeps serving the others.
+  try {
+    return self->on_event(wsi, reason, in, len);
+  } catch (const std::exception& e) {
+    lwsl_err("vicinity serve: %s\n", e.what());
+    return -1;
+  }
+}
+
+int Server::on_event(lws* wsi, lws_callback_reasons reason, void* in, std::size_t len) {
+  switch (reason) {
+    case LWS_CALLBACK_HTTP_CONFIRM_UPGRADE:
+      return on_confirm_upgrade(wsi);
+    case LWS_CALLBACK_ESTABLISHED:
+      on_established(wsi);
+      return 0;
+    case LWS_CALLBACK_RECEIVE:
+      return on_receive(wsi, in, len);
+    case LWS_CALLBACK_SERVER_WRITEABLE:
+      return on_writable(wsi);
+    case LWS_CALLBACK_TIMER: {
+      const auto it = connections_.find(wsi);
+      if (it == connections_.end()) return 0;
+      it->second.session->on_timer(Clock::now());
+      pump(wsi, it->second);
+      return 0;
+    }
+    case LWS_CALLBACK_CLOSED: {
+      const auto it = connections_.find(wsi);
+      if (it == connections_.end()) return 0;
+      it->second.session->closed = true;
+      connections_.erase(it);
+      metrics_.sessions.fetch_sub(1, std::memory_order_relaxed);
+      return 0;
+    }
+    case LWS_CALLBACK_EVENT_WAIT_CANCELLED:
+      // A render finished (or stop()): every session with output gets a writable callback, and
+      // one whose render produced nothing may start its next.
+      for (auto& [w, c] : connections_) pump(w, c);
+      return 0;
+    case LWS_CALLBACK_HTTP:
+      return on_http(wsi, static_cast<const char*>(in));
+    case LWS_CALLBACK_HTTP_WRITEABLE:
+      return on_http_writable(wsi);
+    case LWS_CALLBACK_CLOSED_HTTP:
+    case LWS_CALLBACK_HTTP_DROP_PROTOCOL:
+      replies_.erase(wsi);
+      return 0;
+    default:
+      return 0;
+  }
+}
+
+namespace {
+
+// A refused upgrade. Written as raw HTTP/1.1: lws 4.1's status helpers answer an upgrade
+// request as HTTP/1.0, which WebSocket clients reject as malformed instead of reporting the code.
+int refuse_upgrade(lws* wsi, int status, const char* reason, const std::string& detail) {
+  const std::string body = "{\"type\": \"about:blank\", \"title\": \"" + std::string(reason) + "\", \"status\": " +
+                           std::to_string(status) + ", \"detail\": \"" + detail + "\"}\n";
+  std::string response = "HTTP/1.1 " + std::to_string(status) + " " + reason +
+                         "\r\ncontent-type: application/problem+json\r\ncontent-length: " + std::to_string(body.size()) +
+                         "\r\nconnection: close\r\n" + (status == 401 ? "www-authenticate: Bearer\r\n" : "") + "\r\n" + body;
+  std::vector<unsigned char> buf(LWS_PRE + response.size());
+  std::memcpy(buf.data() + LWS_PRE, response.data(), response.size());
+  lws_write(wsi, buf.data() + LWS_PRE, response.size(), LWS_WRITE_HTTP_FINAL);
+  return 1;
+}
+
+}  // namespace
+
+int Server::on_confirm_upgrade(lws* wsi) {
+  char uri[256] = {0};
+  if (lws_hdr_copy(wsi, uri, sizeof uri, WSI_TOKEN_GET_URI) < 0 || std::strcmp(uri, "/ws") != 0)
+    return refuse_upgrade(wsi, 404, "Not Found", "WebSocket sessions are on /ws");
+  if (!request_authorized(wsi))
+    return refuse_upgrade(wsi, 401, "Unauthorized", "this server needs its token: Authorization: Bearer T, or ?token=T");
+  if (static_cast<int>(connections_.size()) >= config_.max_sessions)
+    return refuse_upgrade(wsi, 503, "Service Unavailable", "the server has its maximum number of sessions (--max-sessions)");
+  return 0;
+}
+
+void Server::on_established(lws* wsi) {
+  lws_context* context = context_ ? context_->get() : lws_get_context(wsi);
+  Connection c;
+  const auto wake = [context] { lws_cancel_service(context); };  // from a render worker
+  c.session = std::make_shared<Session>(next_session_id_++, scene_, config_, metrics_, wake);
+  connections_.emplace(wsi, std::move(c));
+  metrics_.sessions.fetch_add(1, std::memory_order_relaxed);
+  metrics_.sessions_total.fetch_add(1, std::memory_order_relaxed);
+}
+
+int Server::on_receive(lws* wsi, const void* in, std::size_t len) {
+  const auto it = connections_.find(wsi);
+  if (it == connections_.end()) return -1;
+  Connection& c = it->second;
+  c.rx_total += len;
+  if (c.rx_total <= config_.max_message_bytes) c.rx.append(static_cast<const char*>(in), len);
+  else c.rx.clear();  // discarded as it arrives: an oversized message never costs more than the limit
+  if (!lws_is_final_fragment(wsi) || lws_remaining_packet_payload(wsi) != 0) return 0;
+  const Clock::time_point now = Clock::now();
+  if (c.rx_total > config_.max_message_bytes) c.session->on_oversized(c.rx_total);
+  else c.session->on_message(c.rx, now);
+  c.rx.clear();
+  c.rx_total = 0;
+  pump(wsi, c);
+  return 0;
+}
+
+void Server::pump(lws* wsi, Connection& c) {
+  const Clock::time_point now = Clock::now();
+  if (auto job = c.session->take_job(now)) {
+    std::shared_ptr<Session> session = c.session;
+    scheduler_.submit([session, job = std::move(*job)] { session->run(job); });
+  }
+  if (const auto due = c.session->refine_due(now)) lws_set_timer_usecs(wsi, static_cast<lws_usec_t>(due->count()));
+  if (c.session->has_output() || c.session->close_after_flush()) lws_callback_on_writable(wsi);
+}
+
+int Server::on_writable(lws* wsi) {
+  const auto it = connections_.find(wsi);
+  if (it == connections_.end()) return -1;
+  Connection& c = it->second;
+  const auto w = c.session->next_write();
+  if (!w) {
+    if (c.session->close_after_flush()) {
+      static constexpr char kReason[] = "protocol version not supported";
+      lws_close_reason(wsi, LWS_CLOSE_STATUS_POLICY_VIOLATION, reinterpret_cast<unsigned char*>(const_cast<char*>(kReason)),
+                       sizeof kReason - 1);
+      return -1;
+    }
+    return 0;
+  }
+  std::memcpy(write_buffer_.data() + LWS_PRE, w->data.data(), w->data.size());
+  int flags = w->first ? LWS_WRITE_BINARY : LWS_WRITE_CONTINUATION;
+  if (!w->last) flags |= LWS_WRITE_NO_FIN;
+  const int n = lws_write(wsi, write_buffer_.data() + LWS_PRE, w->data.size(), static_cast<lws_write_protocol>(flags));
+  if (n < 0 || static_cast<std::size_t>(n) < w->data.size()) return -1;
+  c.session->wrote(*w);
+  pump(wsi, c);
+  return 0;
+}
+
+}  // namespace vicinity::net

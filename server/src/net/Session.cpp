@@ -1,0 +1,359 @@
+#include "net/Session.h"
+
+#include <tbb/task_arena.h>
+
+#include <cmath>
+
+#include "base/InputError.h"
+#include "codec/RowFilter.h"
+#include "net/WelcomeMessage.h"
+#include "scene/SceneHash.h"
+
+namespace vicinity::net {
+
+namespace {
+
+// Replies a client has not read yet; beyond this a client that floods bad messages without
+// reading loses the oldest replies rather than growing the server's memory.
+constexpr std::size_t kMaxControl = 64;
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+Session::Session(std::uint64_t id, ServedScene& scene, const ServerConfig& config, Metrics& metrics,
+                 std::function<void()> wake)
+    : id_(id), scene_(scene), config_(config), metrics_(metrics), wake_(std::move(wake)), zstd_(config.zstd_level) {
+  crop_ = scene.initial_crop;
+  crop_key_ = describe(crop_);
+  edges_.threshold = 1.0f;  // as `vicinity render`'s default
+}
+
+void Session::send(const v1::ServerMessage& message) {
+  if (control_.size() >= kMaxControl) control_.pop_front();
+  control_.push_back(message.SerializeAsString());
+}
+
+void Session::send_error(v1::ErrorCode code, const std::string& field, const std::string& message) {
+  v1::ServerMessage m;
+  v1::Error* e = m.mutable_error();
+  e->set_code(code);
+  e->set_field(field);
+  e->set_message(message);
+  metrics_.errors_sent.fetch_add(1, std::memory_order_relaxed);
+  send(m);
+}
+
+void Session::on_oversized(std::size_t bytes) {
+  send_error(v1::TOO_LARGE, "", "message of " + std::to_string(bytes) + " bytes is larger than the server's limit of " +
+                                    std::to_string(config_.max_message_bytes) + " bytes");
+}
+
+void Session::on_message(std::string_view bytes, Clock::time_point now) {
+  metrics_.messages_received.fetch_add(1, std::memory_order_relaxed);
+  if (bytes.size() > config_.max_message_bytes) return on_oversized(bytes.size());
+  v1::ClientMessage message;
+  if (!message.ParseFromArray(bytes.data(), static_cast<int>(bytes.size())))
+    return send_error(v1::MALFORMED, "", "not a vicinity.v1.ClientMessage (protobuf parse failed)");
+  try {
+    handle(message, now);
+  } catch (const InputError& e) {
+    send_error(v1::INVALID_VALUE, e.where() ? e.where()->field : "", e.what());
+  }
+}
+
+bool Session::textures_apply() const { return scene_.textures && scene_.textures->crop_key == crop_key_; }
+
+void Session::report_ao() {
+  if (!shading_.ao || textures_apply()) return;
+  v1::ServerMessage m;
+  v1::Status* status = m.mutable_status();
+  status->set_text(scene_.textures ? "ao unavailable: the textures were baked for crop '" + scene_.textures->crop_key +
+                                         "', this view's crop is '" + crop_key_ + "'"
+                                   : "ao unavailable: the server has no baked textures (--textures)");
+  const auto field = [&](const char* key, const std::string& value) {
+    v1::StatusField* f = status->add_fields();
+    f->set_key(key);
+    f->set_value(value);
+  };
+  field("ao", "unavailable");
+  field("crop", crop_key_);
+  field("textures_crop", scene_.textures ? scene_.textures->crop_key : "");
+  send(m);
+}
+
+void Session::on_hello(const v1::Hello& hello) {
+  if (hello.protocol_version() != kProtocolVersion) {
+    send_error(v1::PROTOCOL_VERSION, "hello.protocol_version",
+               "protocol version " + std::to_string(hello.protocol_version()) +
+                   " is not supported: this server speaks version " + std::to_string(kProtocolVersion) +
+                   " only; the connection will be closed");
+    close_after_flush_ = true;
+    return;
+  }
+  hello_choice_ = validate_hello(hello, config_);
+  const bool again = hello_;
+  hello_ = true;
+  send(welcome_message(scene_, config_, hello_choice_.viewport));
+  if (again && camera_) request(Work::frame);
+}
+
+void Session::handle(const v1::ClientMessage& message, Clock::time_point now) {
+  using K = v1::ClientMessage::KindCase;
+  if (message.kind_case() == K::KIND_NOT_SET)
+    return send_error(v1::UNKNOWN_MESSAGE, "kind", "empty or unknown message type (no known oneof field set)");
+  if (message.kind_case() == K::kHello) return on_hello(message.hello());
+  if (message.kind_case() == K::kPing) {
+    v1::ServerMessage m;
+    m.mutable_pong()->set_client_time(message.ping().client_time());
+    m.mutable_pong()->set_server_time(std::chrono::duration<double>(now.time_since_epoch()).count());
+    return send(m);
+  }
+  if (!hello_) return send_error(v1::NOT_READY, "hello", "send Hello first");
+
+  Work work = Work::none;
+  switch (message.kind_case()) {
+    case K::kCamera: {
+      camera_ = validate_camera(message.camera());
+      camera_seq_ = message.camera().seq();
+      last_camera_ = now;
+      work = Work::frame;
+      break;
+    }
+    case K::kCrop: {
+      Crop crop = validate_crop(message.crop(), scene_.scene);
+      crop_ = std::move(crop);
+      crop_key_ = describe(crop_);
+      report_ao();
+      work = Work::frame;
+      break;
+    }
+    case K::kEdges: {
+      const EdgeSettings e = validate_edges(message.edges());
+      const bool changed = e.enabled != edges_.enabled || e.threshold != edges_.threshold || e.graded != edges_.graded ||
+                           e.kernel != edges_.kernel;
+      edges_ = e;
+      if (changed) work = rendered_ ? Work::edges : Work::frame;
+      break;
+    }
+    case K::kShading: {
+      shading_ = validate_shading(message.shading(), scene_.scene);
+      report_ao();
+      work = Work::frame;
+      break;
+    }
+    case K::kQuality: {
+      const v1::Quality q = message.quality().quality();
+      if (q != v1::INTERACTIVE && q != v1::STILL) field_error("quality.quality", "unknown quality " + std::to_string(q));
+      quality_ = q;
+      if (q == v1::STILL && draft_shown_) work = Work::frame;  // refine what is showing now
+      break;
+    }
+    default:
+      return send_error(v1::UNKNOWN_MESSAGE, "kind", "unknown message type");
+  }
+  if (!camera_) return;  // nothing is rendered before the first Camera
+  request(work);
+}
+
+void Session::request(Work work) {
+  std::lock_guard lock(mutex_);
+  const std::uint64_t coalesced = state_.counters().coalesced;
+  state_.request(work);
+  metrics_.requests_coalesced.fetch_add(state_.counters().coalesced - coalesced, std::memory_order_relaxed);
+}
+
+std::optional<RenderJob> Session::take_job(Clock::time_point now) {
+  Work work;
+  {
+    std::lock_guard lock(mutex_);
+    if (!state_.can_start()) return std::nullopt;
+    work = state_.start();
+  }
+  RenderJob job;
+  job.work = work;
+  job.camera = *camera_;
+  job.camera_seq = camera_seq_;
+  job.crop = crop_;
+  job.crop_key = crop_key_;
+  job.settings.width = hello_choice_.viewport.width;
+  job.settings.height = hello_choice_.viewport.height;
+  job.settings.shading = shading_.shading;
+  job.settings.edges = edges_;
+  job.textures = shading_.ao && textures_apply();
+  if (work == Work::frame) {
+    // A draft while the camera moves (INTERACTIVE, a camera message within the refine delay).
+    const double since_camera_ms = std::chrono::duration<double, std::milli>(now - last_camera_).count();
+    const bool moving = quality_ == v1::INTERACTIVE && since_camera_ms < config_.refine_delay_ms;
+    job.final = !moving;
+    job.settings.reduce = moving && job.settings.width >= 2 && job.settings.height >= 2 ? 2 : 1;
+    job.codec = moving ? hello_choice_.codec : v1::ZSTD_RGB;
+    job.jpeg_quality = hello_choice_.jpeg_quality;
+    job.frame_id = next_frame_id_++;
+    draft_shown_ = moving;
+    rendered_ = true;
+  }
+  return job;
+}
+
+std::optional<std::chrono::microseconds> Session::refine_due(Clock::time_point now) const {
+  if (!draft_shown_) return std::nullopt;
+  const auto due = last_camera_ + std::chrono::microseconds(static_cast<std::int64_t>(config_.refine_delay_ms * 1000));
+  return std::max(std::chrono::microseconds(1000), std::chrono::duration_cast<std::chrono::microseconds>(due - now));
+}
+
+void Session::on_timer(Clock::time_point now) {
+  const double since_camera_ms = std::chrono::duration<double, std::milli>(now - last_camera_).count();
+  if (!draft_shown_ || since_camera_ms < config_.refine_delay_ms) return;
+  request(Work::frame);
+  draft_shown_ = false;  // the request above renders final (the camera rests); re-set if it moves again
+}
+
+std::optional<Session::Write> Session::next_write() {
+  std::lock_guard lock(mutex_);
+  Outgoing* o = state_.outgoing();
+  const bool mid_message = o && o->offset > 0;
+  if (!mid_message && !control_.empty()) return Write{control_.front(), true, true, true};
+  if (!o) return std::nullopt;
+  state_.begin_writing();
+  const Outgoing::Fragment f = o->next();
+  return Write{std::string_view(f.data, f.size), f.first, f.last, false};
+}
+
+void Session::wrote(const Write& w) {
+  metrics_.bytes_sent.fetch_add(w.data.size(), std::memory_order_relaxed);
+  if (w.control) {
+    control_.pop_front();
+    return;
+  }
+  std::lock_guard lock(mutex_);
+  Outgoing* o = state_.outgoing();
+  if (!o) return;  // cannot happen: a non-control Write came from this output
+  o->advance({w.data.data(), w.data.size(), w.first, w.last});
+  if (o->done()) {
+    (o->is_frame ? metrics_.frames_sent : metrics_.overlays_sent).fetch_add(1, std::memory_order_relaxed);
+    state_.sent();
+  }
+}
+
+bool Session::has_output() {
+  if (!control_.empty()) return true;
+  std::lock_guard lock(mutex_);
+  return state_.has_output();
+}
+
+SessionCounters Session::counters() {
+  std::lock_guard lock(mutex_);
+  return state_.counters();
+}
+
+std::string Session::overlay_message(std::uint64_t frame_id, int width, int height, const std::vector<std::uint8_t>* mask,
+                                     double edges_ms) {
+  v1::ServerMessage m;
+  v1::EdgeOverlay* e = m.mutable_edge_overlay();
+  e->set_frame_id(frame_id);
+  e->set_edges_ms(edges_ms);
+  if (mask) {
+    e->set_width(static_cast<std::uint32_t>(width));
+    e->set_height(static_cast<std::uint32_t>(height));
+    const auto bytes = zstd_.encode_mask(*mask);
+    e->set_payload(bytes.data(), bytes.size());
+  }
+  return m.SerializeAsString();
+}
+
+Outgoing Session::render_frame(const RenderJob& job) {
+  if (!bvh_ || bvh_key_ != job.crop_key) {
+    bvh_.reset();  // let the old crop's BVH go first if this session was its last user
+    bvh_ = scene_.bvhs.get(job.crop, job.crop_key);
+    bvh_key_ = job.crop_key;
+  }
+  RenderSettings settings = job.settings;
+  settings.shading.textures = job.textures ? &scene_.textures->set : nullptr;
+  const Frame frame = renderer_.render(*bvh_, job.camera, settings);
+  metrics_.render_ms.observe_ms(frame.timings.total_ms);
+  last_frame_id_ = job.frame_id;
+  last_width_ = frame.width;
+  last_height_ = frame.height;
+
+  const auto t0 = Clock::now();
+  v1::ServerMessage m;
+  v1::Frame* f = m.mutable_frame();
+  f->set_frame_id(job.frame_id);
+  f->set_camera_seq(job.camera_seq);
+  f->set_width(static_cast<std::uint32_t>(frame.width));
+  f->set_height(static_cast<std::uint32_t>(frame.height));
+  f->set_reduce(static_cast<std::uint32_t>(settings.reduce));
+  f->set_final(job.final);
+  f->set_codec(job.codec);
+  std::span<const std::uint8_t> payload;
+  if (job.codec == v1::JPEG) {
+    payload = jpeg_.encode(frame.rgb, frame.width, frame.height, job.jpeg_quality);
+  } else {
+    f->set_filter(static_cast<std::uint32_t>(kDefaultFrameFilter));
+    payload = zstd_.encode_rgb(frame.rgb, frame.width, frame.height, kDefaultFrameFilter);
+  }
+  f->set_payload(payload.data(), payload.size());
+  Outgoing out;
+  out.is_frame = true;
+  std::string overlay;
+  if (job.settings.edges.enabled)
+    overlay = overlay_message(job.frame_id, frame.width, frame.height, &frame.edges, frame.timings.edges_ms);
+  const double encode_ms = ms_since(t0);
+  metrics_.encode_ms.observe_ms(encode_ms);
+  v1::Timings* t = f->mutable_timings();
+  t->set_trace_ms(frame.timings.trace_ms);
+  t->set_shade_ms(frame.timings.shade_ms);
+  t->set_edges_ms(frame.timings.edges_ms);
+  t->set_render_ms(frame.timings.total_ms);
+  t->set_encode_ms(encode_ms);
+  out.messages.push_back(m.SerializeAsString());
+  if (!overlay.empty()) out.messages.push_back(std::move(overlay));
+  return out;
+}
+
+Outgoing Session::render_overlay(const RenderJob& job) {
+  Outgoing out;
+  if (!job.settings.edges.enabled) {
+    out.messages.push_back(overlay_message(last_frame_id_, 0, 0, nullptr, 0));
+    return out;
+  }
+  const auto t0 = Clock::now();
+  const std::vector<std::uint8_t> mask = renderer_.edges(job.settings.edges);
+  const double edges_ms = ms_since(t0);
+  out.messages.push_back(overlay_message(last_frame_id_, last_width_, last_height_, &mask, edges_ms));
+  return out;
+}
+
+void Session::run(const RenderJob& job) {
+  std::optional<Outgoing> out;
+  if (!closed.load()) {
+    const auto fail = [&](v1::ErrorCode code, const std::string& field, const std::string& text) {
+      v1::ServerMessage m;
+      m.mutable_error()->set_code(code);
+      m.mutable_error()->set_field(field);
+      m.mutable_error()->set_message(text);
+      metrics_.errors_sent.fetch_add(1, std::memory_order_relaxed);
+      out.emplace();
+      out->messages.push_back(m.SerializeAsString());
+    };
+    try {
+      // Isolated: while Renderer::render waits for its parallel_for this thread must not pick
+      // up another session's job (it would run inside this one's, holding its state).
+      tbb::this_task_arena::isolate([&] { out = job.work == Work::edges ? render_overlay(job) : render_frame(job); });
+    } catch (const InputError& e) {
+      fail(v1::INVALID_VALUE, e.where() ? e.where()->field : "", e.what());
+    } catch (const std::exception& e) {
+      fail(v1::RENDER_FAILED, "", std::string("render failed: ") + e.what());
+    }
+  }
+  {
+    std::lock_guard lock(mutex_);
+    const std::uint64_t dropped = state_.counters().dropped;
+    state_.finish(std::move(out));
+    metrics_.frames_dropped.fetch_add(state_.counters().dropped - dropped, std::memory_order_relaxed);
+  }
+  if (!closed.load()) wake_();
+}
+
+}  // namespace vicinity::net

@@ -1,0 +1,144 @@
+// Session: one WebSocket client's view of the scene: its viewport, camera, crop, edges, shading,
+// quality and codec choice, its own Renderer (which caches the depth buffer, so a threshold-only
+// change re-runs only the edge filter) and encoders, and the SessionState that schedules it.
+//
+// Threads: the service thread calls everything except run(), which one render worker calls for
+// the job take_job() handed out (never two at once: SessionState allows one render in flight).
+// The worker owns the Renderer, encoders and BVH reference while it runs; the two threads share
+// only SessionState, under mutex_. The Server holds Sessions by shared_ptr and so does a job in
+// flight, so a session whose socket closed mid-render is freed when the render ends (`closed`
+// tells the worker not to bother). No lws here: a finished render calls `wake`, which the Server
+// makes lws_cancel_service().
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "codec/JpegCodec.h"
+#include "codec/ZstdCodec.h"
+#include "net/Metrics.h"
+#include "net/MessageValidation.h"
+#include "net/ServedScene.h"
+#include "net/ServerConfig.h"
+#include "net/SessionState.h"
+#include "render/Renderer.h"
+#include "vicinity.pb.h"
+
+namespace vicinity::net {
+
+using Clock = std::chrono::steady_clock;
+
+// What one render does: a snapshot of the session's state when it started, so later messages
+// never race with a render in progress.
+struct RenderJob {
+  Work work = Work::none;
+  std::uint64_t frame_id = 0, camera_seq = 0;
+  CameraParams camera;
+  RenderSettings settings;
+  Crop crop;
+  std::string crop_key;
+  bool textures = false;  // attach the served textures (they match crop_key)
+  v1::Codec codec = v1::ZSTD_RGB;
+  int jpeg_quality = 85;
+  bool final = true;  // full resolution and lossless
+};
+
+class Session {
+ public:
+  Session(std::uint64_t id, ServedScene& scene, const ServerConfig& config, Metrics& metrics, std::function<void()> wake);
+
+  // ---- service thread ----
+  // One complete client message. Replies (Welcome, Error, Status, Pong) are queued; changes
+  // update the state and request work.
+  void on_message(std::string_view bytes, Clock::time_point now);
+  // A message longer than the limit (its bytes were discarded).
+  void on_oversized(std::size_t bytes);
+  // The job to submit, if a render may start now (marks it in flight).
+  std::optional<RenderJob> take_job(Clock::time_point now);
+  // INTERACTIVE refinement: when a draft is showing, how long until the camera has rested
+  // refine_delay_ms; nullopt when nothing waits for refinement.
+  std::optional<std::chrono::microseconds> refine_due(Clock::time_point now) const;
+  // The refinement timer fired: requests the lossless frame when the camera has rested.
+  void on_timer(Clock::time_point now);
+
+  // The next WebSocket message fragment to write, if any: control replies go between messages,
+  // frames and overlays in fragments of at most kFragmentBytes.
+  struct Write {
+    std::string_view data;
+    bool first = true, last = true;
+    bool control = false;
+  };
+  std::optional<Write> next_write();
+  // The Write from next_write() was handed to lws.
+  void wrote(const Write& w);
+  bool has_output();
+  // Close once the control queue is flushed (protocol version mismatch).
+  bool close_after_flush() const { return close_after_flush_; }
+  bool flushed() const { return control_.empty(); }
+
+  // ---- render worker ----
+  void run(const RenderJob& job);
+
+  std::uint64_t id() const { return id_; }
+  SessionCounters counters();
+  std::atomic<bool> closed{false};
+
+ private:
+  void send(const v1::ServerMessage& message);  // control queue
+  void send_error(v1::ErrorCode code, const std::string& field, const std::string& message);
+  void handle(const v1::ClientMessage& message, Clock::time_point now);
+  void request(Work work);
+  void on_hello(const v1::Hello& hello);
+  bool textures_apply() const;
+  void report_ao();
+  Outgoing render_frame(const RenderJob& job);
+  Outgoing render_overlay(const RenderJob& job);
+  std::string overlay_message(std::uint64_t frame_id, int width, int height, const std::vector<std::uint8_t>* mask,
+                              double edges_ms);
+
+  const std::uint64_t id_;
+  ServedScene& scene_;
+  const ServerConfig& config_;
+  Metrics& metrics_;
+  std::function<void()> wake_;
+
+  // Service thread only: the state the next render will show.
+  bool hello_ = false;
+  bool close_after_flush_ = false;
+  HelloChoice hello_choice_;
+  std::optional<CameraParams> camera_;
+  std::uint64_t camera_seq_ = 0;
+  Crop crop_;
+  std::string crop_key_;
+  EdgeSettings edges_;
+  ShadingChoice shading_;
+  v1::Quality quality_ = v1::INTERACTIVE;
+  Clock::time_point last_camera_{};
+  bool draft_shown_ = false;  // the last frame started was reduced or lossy
+  bool rendered_ = false;     // a frame was started: the Renderer will have a depth buffer
+  std::uint64_t next_frame_id_ = 1;
+  std::deque<std::string> control_;  // small replies, bounded (kMaxControl)
+
+  // Shared with the render worker.
+  std::mutex mutex_;
+  SessionState state_;
+
+  // Render worker only (one job at a time).
+  Renderer renderer_;
+  ZstdEncoder zstd_;
+  JpegEncoder jpeg_;
+  std::shared_ptr<const SphereBvh> bvh_;
+  std::string bvh_key_;
+  std::uint64_t last_frame_id_ = 0;
+  int last_width_ = 0, last_height_ = 0;
+};
+
+}  // namespace vicinity::net

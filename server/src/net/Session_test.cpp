@@ -1,0 +1,198 @@
+#include "net/Session.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "scene/Generators.h"
+#include "scene/SceneStats.h"
+
+namespace vicinity::net {
+namespace {
+
+// A Session driven as the Server drives it, without sockets: messages in, jobs run inline,
+// writes taken from next_write().
+class SessionTest : public ::testing::Test {
+ protected:
+  SessionTest()
+      : scene_(make_scene()),
+        bvhs_(device_, scene_),
+        served_{scene_, compute_stats(scene_), Crop{}, std::nullopt, bvhs_},
+        session_(1, served_, config_, metrics_, [this] { ++wakes_; }) {}
+
+  static Scene make_scene() {
+    GeneratorParams p;
+    p.count = 2000;
+    return generate(GeneratorKind::Fireball, p);
+  }
+
+  void send(const v1::ClientMessage& m) { session_.on_message(m.SerializeAsString(), now_); }
+  void hello(int w, int h, std::uint32_t version = kProtocolVersion) {
+    v1::ClientMessage m;
+    m.mutable_hello()->set_protocol_version(version);
+    m.mutable_hello()->set_viewport_width(static_cast<std::uint32_t>(w));
+    m.mutable_hello()->set_viewport_height(static_cast<std::uint32_t>(h));
+    send(m);
+  }
+  void camera(std::uint64_t seq) {
+    v1::ClientMessage m;
+    m.mutable_camera()->set_seq(seq);
+    m.mutable_camera()->mutable_eye()->set_y(-3);
+    m.mutable_camera()->mutable_target();
+    m.mutable_camera()->set_fov_deg(40);
+    send(m);
+  }
+  void still() {
+    v1::ClientMessage m;
+    m.mutable_quality()->set_quality(v1::STILL);
+    send(m);
+  }
+  void edges(double threshold) {
+    v1::ClientMessage m;
+    m.mutable_edges()->set_enabled(true);
+    m.mutable_edges()->set_threshold(threshold);
+    send(m);
+  }
+  // Runs the job that may start now, if any; returns its work.
+  Work render() {
+    const auto job = session_.take_job(now_);
+    if (!job) return Work::none;
+    session_.run(*job);
+    return job->work;
+  }
+  // Everything written until nothing is left, as whole messages.
+  std::vector<v1::ServerMessage> drain() {
+    std::vector<v1::ServerMessage> out;
+    std::string message;
+    while (const auto w = session_.next_write()) {
+      message.append(w->data);
+      session_.wrote(*w);
+      if (w->last) {
+        out.emplace_back().ParseFromString(message);
+        message.clear();
+      }
+    }
+    return out;
+  }
+
+  EmbreeDevice device_;
+  Scene scene_;
+  BvhCache bvhs_;
+  ServedScene served_;
+  ServerConfig config_;
+  Metrics metrics_;
+  int wakes_ = 0;
+  Clock::time_point now_ = Clock::now();
+  Session session_;
+};
+
+TEST_F(SessionTest, HelloGetsWelcomeAndNothingRendersBeforeACamera) {
+  hello(64, 48);
+  const auto out = drain();
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].kind_case(), v1::ServerMessage::kWelcome);
+  EXPECT_EQ(out[0].welcome().count(), scene_.size());
+  EXPECT_EQ(render(), Work::none);
+}
+
+TEST_F(SessionTest, CamerasCoalesceIntoTheNewest) {
+  hello(64, 48);
+  still();
+  drain();
+  for (std::uint64_t seq = 1; seq <= 5; ++seq) camera(seq);
+  EXPECT_EQ(render(), Work::frame);
+  EXPECT_EQ(wakes_, 1);
+  const auto out = drain();
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].frame().camera_seq(), 5u);
+  EXPECT_EQ(out[0].frame().width(), 64u);
+  EXPECT_TRUE(out[0].frame().final());
+  EXPECT_EQ(session_.counters().coalesced, 4u);
+  EXPECT_EQ(render(), Work::none);
+}
+
+TEST_F(SessionTest, NoRenderWhileTheFrameWaitsForTheSocket) {
+  hello(64, 48);
+  still();
+  drain();
+  camera(1);
+  EXPECT_EQ(render(), Work::frame);
+  camera(2);
+  EXPECT_EQ(render(), Work::none);  // frame 1 not written yet
+  drain();
+  EXPECT_EQ(render(), Work::frame);
+}
+
+TEST_F(SessionTest, ThresholdOnlyChangeRendersOnlyTheOverlay) {
+  hello(64, 48);
+  still();
+  edges(1);
+  drain();
+  camera(1);
+  render();
+  auto out = drain();
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].kind_case(), v1::ServerMessage::kFrame);
+  EXPECT_EQ(out[1].kind_case(), v1::ServerMessage::kEdgeOverlay);
+  edges(3);
+  EXPECT_EQ(render(), Work::edges);
+  out = drain();
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].kind_case(), v1::ServerMessage::kEdgeOverlay);
+  EXPECT_EQ(out[0].edge_overlay().frame_id(), 1u);
+  edges(3);  // unchanged: nothing to do
+  EXPECT_EQ(render(), Work::none);
+}
+
+TEST_F(SessionTest, InteractiveDraftThenRefinementWhenTheCameraRests) {
+  hello(64, 48);
+  drain();
+  camera(1);
+  EXPECT_EQ(render(), Work::frame);
+  auto out = drain();
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].frame().reduce(), 2u);
+  EXPECT_FALSE(out[0].frame().final());
+  ASSERT_TRUE(session_.refine_due(now_));
+  session_.on_timer(now_ + std::chrono::milliseconds(10));  // too early
+  EXPECT_EQ(render(), Work::none);
+  now_ += std::chrono::milliseconds(200);
+  session_.on_timer(now_);
+  EXPECT_EQ(render(), Work::frame);
+  out = drain();
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].frame().reduce(), 1u);
+  EXPECT_TRUE(out[0].frame().final());
+  EXPECT_FALSE(session_.refine_due(now_));
+}
+
+TEST_F(SessionTest, ProtocolVersionMismatchClosesAfterTheError) {
+  hello(64, 48, 2);
+  EXPECT_TRUE(session_.close_after_flush());
+  const auto out = drain();
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].error().code(), v1::PROTOCOL_VERSION);
+}
+
+TEST_F(SessionTest, BadMessagesGetErrorsAndChangeNothing) {
+  hello(64, 48);
+  still();
+  drain();
+  session_.on_message("\xff\xff\xff", now_);
+  v1::ClientMessage m;
+  m.mutable_camera()->mutable_eye()->set_x(std::numeric_limits<double>::quiet_NaN());
+  m.mutable_camera()->mutable_target();
+  m.mutable_camera()->set_fov_deg(40);
+  send(m);
+  session_.on_message(std::string(config_.max_message_bytes + 1, 'x'), now_);
+  const auto out = drain();
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[0].error().code(), v1::MALFORMED);
+  EXPECT_EQ(out[1].error().field(), "camera.eye");
+  EXPECT_EQ(out[2].error().code(), v1::TOO_LARGE);
+  EXPECT_EQ(render(), Work::none);
+  EXPECT_EQ(metrics_.errors_sent.load(), 3u);
+}
+
+}  // namespace
+}  // namespace vicinity::net

@@ -1,0 +1,47 @@
+#include "net/WelcomeMessage.h"
+
+namespace vicinity::net {
+
+namespace {
+void set(v1::Vec3* out, const Vec3d& v) {
+  out->set_x(v.x);
+  out->set_y(v.y);
+  out->set_z(v.z);
+}
+}  // namespace
+
+v1::ServerMessage welcome_message(const ServedScene& scene, const ServerConfig& config, const Viewport& viewport) {
+  v1::ServerMessage m;
+  v1::Welcome* w = m.mutable_welcome();
+  w->set_protocol_version(kProtocolVersion);
+  w->set_server("vicinity serve");
+  w->set_count(scene.scene.size());
+  set(w->mutable_bounds()->mutable_min(), scene.scene.bounds().lo);
+  set(w->mutable_bounds()->mutable_max(), scene.scene.bounds().hi);
+  for (const auto& [name, stats] : scene.stats.attributes) {
+    v1::AttributeSummary* a = w->add_attributes();
+    a->set_name(name);
+    a->set_min(stats.min);
+    a->set_max(stats.max);
+  }
+  v1::TextureSummary* t = w->mutable_textures();
+  t->set_available(scene.textures.has_value());
+  if (scene.textures) {
+    t->set_crop(scene.textures->crop_key);
+    t->set_resolution(static_cast<std::uint32_t>(scene.textures->set.resolution()));
+  }
+  v1::Limits* l = w->mutable_limits();
+  l->set_max_viewport_width(config.max_viewport_width);
+  l->set_max_viewport_height(config.max_viewport_height);
+  l->set_max_message_bytes(config.max_message_bytes);
+  l->set_refine_delay_ms(config.refine_delay_ms);
+  const CameraParams c = CameraParams::framing(scene.scene.bounds(), static_cast<double>(viewport.width) / viewport.height);
+  v1::Camera* cam = w->mutable_default_camera();
+  set(cam->mutable_eye(), c.eye);
+  set(cam->mutable_target(), c.look_at);
+  set(cam->mutable_up(), c.up);
+  cam->set_fov_deg(c.fov_deg);
+  return m;
+}
+
+}  // namespace vicinity::net
