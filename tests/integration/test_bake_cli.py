@@ -52,6 +52,9 @@ def test_bake_then_render_and_mismatches_are_refused(run, tmp_path, pair):
     (["--samples", "0"], "samples must be"),
     (["--gamma", "-1"], "gamma must be a positive number"),
     (["--max-distance", "0"], "max distance"),
+    (["--inside", "guess"], "--inside must be exact, back-faces or off"),
+    (["--inside", "back-faces", "--back-face-fraction", "0"], "back-face fraction must be in (0, 1]"),
+    (["--inside", "back-faces", "--adaptive", "0.05"], "adaptive sampling needs the exact inside test"),
 ])
 def test_bake_bad_parameters_name_the_field(run, tmp_path, pair, args, message):
     out = tmp_path / "ao.exr"
@@ -59,6 +62,24 @@ def test_bake_bad_parameters_name_the_field(run, tmp_path, pair, args, message):
     assert result.returncode == 2
     assert message in result.stderr
     assert not out.exists()
+
+
+def test_inside_tests_are_recorded_and_back_faces_find_the_overlap(run, tmp_path, pair):
+    """The two spheres 1.5 apart overlap: the exact and the back-face tests both find inside
+    texels (the counts differ only along the intersection circle), off finds none, and the file
+    records which test made it."""
+    counts = {}
+    for mode in ("exact", "back-faces", "off"):
+        out = tmp_path / f"{mode}.exr"
+        result = run("bake", pair, "-o", out, "--samples", "16", "--inside", mode)
+        assert result.returncode == 0, result.stderr
+        counts[mode] = int(result.stdout.split(" inside texels")[0].rsplit(" ", 1)[1])
+        header = subprocess.run([shutil.which("exrheader"), str(out)], capture_output=True, text=True, timeout=30).stdout
+        expected = {"exact": "exact (sphere grid)", "back-faces": "back faces >= 0.5", "off": "off"}[mode]
+        assert f'vicinity.extra.inside (type string): "{expected}' in header
+    assert counts["off"] == 0
+    assert counts["exact"] > 0 and counts["back-faces"] > 0
+    assert abs(counts["exact"] - counts["back-faces"]) <= counts["exact"] // 2
 
 
 def test_bake_with_light_then_render_with_baked_light(run, tmp_path):
