@@ -43,6 +43,10 @@ echo "## bake: error against run time for samples per texel (two-sphere analytic
 /usr/bin/python3 "$(dirname "$0")/plot_bake.py" "$data/bench_bake.md" "$data/bake-error-vs-time.png"
 echo "plot: $data/bake-error-vs-time.png (copy to docs/ to update the one docs/BENCHMARKS.md shows)"
 
+echo "## bake and render with baked direct light (20k fireball): its cost, and the shadow rays it saves"
+"$bin/bench_bake" --light 20000
+"$bin/bench_render" --baked-light 20000 --repeat 3
+
 echo "## serve: loopback motion-to-photon latency and delivered fps at 1280x720 (demo fireball 200k, random 1M)"
 /usr/bin/python3 "$(dirname "$0")/bench_serve.py" "$bin/vicinity" "$data"
 
