@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -23,7 +24,12 @@ namespace vicinity {
 
 namespace {
 
-constexpr std::size_t kChunkParticles = 2048;  // rows handed to the sink at a time
+// Rows handed to the sink at a time: at least 2048, and 256 per worker thread, so each chunk's
+// barrier (its rows are written in order) idles few of many threads although particles differ
+// widely in cost (a buried particle's rays are culled, a surface particle's traced).
+std::size_t chunk_particles() {
+  return std::max<std::size_t>(2048, 256 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()));
+}
 constexpr int kLanes = 16;
 constexpr int kSelectionMinRays = 16;  // fewer rays per texel: test them against all neighbours
 
@@ -355,14 +361,15 @@ BakeResult bake(const SphereBvh& bvh, const BakeSettings& settings, BakeProgress
   if (const std::string problem = settings.validate(); !problem.empty()) throw InputError("bake: " + problem);
   const std::size_t texels = static_cast<std::size_t>(settings.resolution) * settings.resolution;
   const std::size_t n = bvh.size();
-  std::vector<float> ao(std::min(n, kChunkParticles) * texels);
+  const std::size_t chunk = chunk_particles();
+  std::vector<float> ao(std::min(n, chunk) * texels);
   std::vector<std::uint8_t> inside(ao.size());
   std::vector<float> light(settings.light ? ao.size() : 0);
   const SphereGrid grid(bvh);  // for the inside test
   tbb::enumerable_thread_specific<ParticleBaker> bakers([&] { return ParticleBaker(bvh, grid, settings); });
   BakeResult result;
-  for (std::size_t first = 0; first < n; first += kChunkParticles) {
-    const std::size_t count = std::min(kChunkParticles, n - first);
+  for (std::size_t first = 0; first < n; first += chunk) {
+    const std::size_t count = std::min(chunk, n - first);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 8), [&](const tbb::blocked_range<std::size_t>& range) {
       ParticleBaker& baker = bakers.local();
       for (std::size_t k = range.begin(); k != range.end(); ++k) {
