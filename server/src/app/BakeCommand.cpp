@@ -12,10 +12,8 @@
 #include "app/Commands.h"
 #include "app/CropArgs.h"
 #include "app/LoadArgs.h"
-#include "bake/Baker.h"
+#include "bake/BakeToFile.h"
 #include "scene/Loader.h"
-#include "scene/SceneHash.h"
-#include "textures/TextureFile.h"
 
 namespace vicinity {
 
@@ -142,33 +140,7 @@ int run_bake(int argc, char** argv) {
       arena.execute([&] {
         const SphereBvh bvh(device, scene, select(scene, crop));
         particles = bvh.size();
-        TextureFileInfo info;
-        info.particles = bvh.size();
-        info.resolution = settings.resolution;
-        info.samples = settings.samples;
-        info.seed = settings.seed;
-        info.gamma = settings.gamma;
-        info.background = settings.background.describe();
-        info.scene_hash = geometry_hash(scene);
-        info.crop = describe(crop);
-        if (settings.light) {
-          TextureFileInfo::Light light;
-          const Vec3d d = normalize(settings.light->direction);
-          light.direction = {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)};
-          light.intensity = settings.light->intensity;
-          info.light = light;
-        }
-        info.extra = {{"source", scene.source()},
-                      {"max_distance", settings.max_distance ? std::to_string(*settings.max_distance) : "none"},
-                      {"inside", settings.inside_test == InsideTest::exact        ? "exact (sphere grid)"
-                                 : settings.inside_test == InsideTest::back_faces ? "back faces >= " + std::to_string(settings.back_face_fraction)
-                                                                                  : "off"},
-                      {"hidden_probe", std::to_string(settings.hidden_probe)}};
-        TextureFileWriter writer(*out, info);
-        result = bake(bvh, settings, progress,
-                      [&](std::uint64_t, std::size_t, std::span<const float> ao, std::span<const std::uint8_t> inside,
-                          std::span<const float> light) { writer.append(ao, inside, light); });
-        writer.commit();
+        result = bake_to_file(bvh, crop, settings, progress, *out);
       });
     } catch (...) {
       failure = std::current_exception();

@@ -31,6 +31,7 @@
 namespace vicinity {
 
 struct BakeProgress {
+  std::atomic<std::uint64_t> particles_total{0};  // set by bake_to_file (bake/BakeToFile.h) before it starts
   std::atomic<std::uint64_t> particles_done{0};
   std::atomic<std::uint64_t> rays{0};
   std::atomic<std::uint64_t> inside_texels{0};

@@ -1,6 +1,6 @@
 # bake: vicinity shading: per-particle ambient-occlusion textures (sampling, inside texels,
 # dilation), streamed to a sink in particle order.
-add_library(vicinity_bake STATIC BakeSettings.cpp Baker.cpp Dilation.cpp NeighbourCulling.cpp TexelRays.cpp)
+add_library(vicinity_bake STATIC BakeSettings.cpp Baker.cpp BakeToFile.cpp Dilation.cpp NeighbourCulling.cpp TexelRays.cpp)
 target_link_libraries(vicinity_bake PUBLIC vicinity_trace vicinity_textures TBB::tbb)
 # The ray loops are compiled twice (target_clones: AVX2 and baseline x86-64, chosen at load
 # time). Without contraction into FMA both clones round identically, so a bake is the same bit

@@ -1,0 +1,136 @@
+#include "jobs/JobRunner.h"
+
+#include <atomic>
+#include <exception>
+
+#include "bake/BakeToFile.h"
+#include "jobs/JobParams.h"
+
+namespace vicinity {
+
+BakeFunction registry_bake_function(SceneRegistry& scenes) {
+  return [&scenes](const Job& job, BakeProgress& progress, const std::string& output_path) {
+    const BakeSettings settings = parse_params(job.params);
+    const Crop crop = parse_crop(job.crop);
+    return bake_to_file(scenes.bvh(job.scene, crop), crop, settings, progress, output_path);
+  };
+}
+
+JobRunner::JobRunner(JobStore& store, BakeFunction bake, JobRunnerConfig config)
+    : store_(store), bake_(std::move(bake)), config_(config),
+      arena_(config.threads, 1, tbb::task_arena::priority::low) {
+  const int n = config_.concurrent_jobs < 1 ? 1 : config_.concurrent_jobs;
+  for (int i = 0; i < n; ++i) workers_.emplace_back([this] { work(); });
+}
+
+JobRunner::~JobRunner() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  for (std::thread& t : workers_) t.join();
+}
+
+void JobRunner::wake() {
+  {
+    std::lock_guard lock(mutex_);
+    ++wakes_;
+  }
+  wake_.notify_all();
+}
+
+// A worker thread: claims the oldest queued job, runs it, repeats; sleeps when there is none.
+void JobRunner::work() {
+  std::uint64_t seen = 0;
+  for (;;) {
+    {
+      std::lock_guard lock(mutex_);
+      if (stopping_) return;
+      seen = wakes_;
+    }
+    std::optional<Job> job;
+    try {
+      job = store_.claim_next();
+    } catch (const std::exception&) {
+      // The database is unreadable for now (e.g. locked past busy_timeout): try again after the poll.
+    }
+    if (job) {
+      run_one(*job);
+      continue;
+    }
+    std::unique_lock lock(mutex_);
+    wake_.wait_for(lock, config_.idle_poll, [&] { return stopping_ || wakes_ != seen; });
+  }
+}
+
+// On a worker thread. The bake runs on a second thread inside the arena, while this one writes
+// progress and watches for a cancel (in the store: a REST handler may have set it) or a stop.
+void JobRunner::run_one(const Job& job) {
+  BakeProgress progress;
+  std::exception_ptr failure;
+  BakeResult result;
+  std::atomic<bool> finished{false};
+  std::thread baker([&] {
+    try {
+      arena_.execute([&] { result = bake_(job, progress, job.result_path); });
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    {
+      std::lock_guard lock(mutex_);
+      finished = true;
+    }
+    wake_.notify_all();
+  });
+  const auto record = [&] {
+    const std::uint64_t total = progress.particles_total.load(), done = progress.particles_done.load();
+    const double fraction = total ? static_cast<double>(done) / static_cast<double>(total) : 0.0;
+    try {
+      store_.update_progress(job.id, fraction, done, progress.rays.load());
+    } catch (const std::exception&) {
+      // A progress write that fails (database busy) is skipped: the next one carries the same information.
+    }
+  };
+  bool stopping = false;
+  while (!finished) {
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait_for(lock, config_.progress_interval, [&] { return stopping_ || finished; });
+      stopping = stopping_;
+    }
+    if (finished) break;
+    record();
+    bool cancel_requested = false;
+    try {
+      const auto now = store_.get(job.id);
+      cancel_requested = !now || now->cancel_requested || now->state != JobState::running;
+    } catch (const std::exception&) {
+    }
+    if (stopping || cancel_requested) progress.cancel = true;
+  }
+  baker.join();
+  try {
+    if (failure) {
+      std::string message = "bake failed";
+      try {
+        std::rethrow_exception(failure);
+      } catch (const std::exception& e) {
+        message = e.what();
+      } catch (...) {
+      }
+      store_.fail(job.id, message);
+    } else if (progress.cancel || result.cancelled) {
+      const auto now = store_.get(job.id);
+      if (now && now->cancel_requested) store_.mark_cancelled(job.id);
+      else if (now && now->state == JobState::running) store_.requeue(job.id);  // stopped by the runner's shutdown
+    } else {
+      record();
+      store_.finish(job.id);
+    }
+  } catch (const std::exception&) {
+    // The job stays `running` in the store; recover() at the next start requeues it.
+  }
+}
+
+}  // namespace vicinity

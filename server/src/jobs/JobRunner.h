@@ -1,0 +1,78 @@
+// JobRunner: runs a JobStore's queued jobs in the background, at most `concurrent_jobs` at a time,
+// on a TBB arena of its own with low priority (below interactive rendering, which runs on normal
+// priority arenas), writing progress to the store a few times per second and honouring cancels.
+#pragma once
+
+#include <tbb/task_arena.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bake/Baker.h"
+#include "jobs/JobStore.h"
+#include "trace/SphereBvh.h"
+
+namespace vicinity {
+
+// Bakes one job into `output_path` (atomically: nothing may appear there unless it succeeds), on
+// the caller's TBB arena, updating `progress` (particles_total first) and stopping soon after
+// progress.cancel is set. Throws InputError (or anything) to fail the job with its message.
+// Called on a runner thread; several at once when concurrent_jobs > 1.
+using BakeFunction = std::function<BakeResult(const Job& job, BakeProgress& progress, const std::string& output_path)>;
+
+// Where jobs find their geometry: the server's loaded scenes and its crop BVH cache. The
+// reference must stay valid until the bake returns. Throws InputError for an unknown scene (the
+// job then fails with that message). Called on runner threads, inside the runner's arena.
+class SceneRegistry {
+ public:
+  virtual ~SceneRegistry() = default;
+  virtual const SphereBvh& bvh(const std::string& scene, const Crop& crop) = 0;
+};
+
+// The default BakeFunction: parses the job's params and crop, asks `scenes` for the BVH and
+// calls bake_to_file(), the CLI's code path (same file, bit for bit, for the same parameters).
+// `scenes` must outlive the function.
+BakeFunction registry_bake_function(SceneRegistry& scenes);
+
+struct JobRunnerConfig {
+  int concurrent_jobs = 1;                               // jobs baked at once (the store's max_running also applies)
+  int threads = tbb::task_arena::automatic;              // of the runner's low-priority arena
+  std::chrono::milliseconds progress_interval{250};      // store writes and cancel checks per running job
+  std::chrono::milliseconds idle_poll{500};              // how often idle workers look for jobs without wake()
+};
+
+class JobRunner {
+ public:
+  // Starts the workers at once. The store must outlive the runner; call store.recover() first.
+  JobRunner(JobStore& store, BakeFunction bake, JobRunnerConfig config = {});
+  // Stops: running bakes are cancelled and their jobs go back to queued (or to cancelled when a
+  // cancel was requested), so the next start runs them again.
+  ~JobRunner();
+  JobRunner(const JobRunner&) = delete;
+  JobRunner& operator=(const JobRunner&) = delete;
+
+  void wake();  // a job was submitted: look now rather than at the next idle poll. Any thread.
+
+ private:
+  void work();
+  void run_one(const Job& job);
+
+  JobStore& store_;
+  BakeFunction bake_;
+  JobRunnerConfig config_;
+  tbb::task_arena arena_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stopping_ = false;
+  std::uint64_t wakes_ = 0;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace vicinity
