@@ -120,7 +120,7 @@ void JobRunner::run_one(const Job& job) {
       } catch (...) {
       }
       store_.fail(job.id, message);
-    } else if (progress.cancel || result.cancelled) {
+    } else if (result.cancelled) {  // a bake that completed despite a late cancel is done: its file is whole
       const auto now = store_.get(job.id);
       if (now && now->cancel_requested) store_.mark_cancelled(job.id);
       else if (now && now->state == JobState::running) store_.requeue(job.id);  // stopped by the runner's shutdown

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <map>
 #include <thread>
 
@@ -152,6 +153,8 @@ TEST(JobRunner, ARunningBakeIsCancelledWithinOneSecond) {
   EXPECT_EQ(end.state, JobState::cancelled);
   EXPECT_EQ(end.error, "cancelled while running");
   EXPECT_LT(seconds, 1.0);
+  std::printf("cancelled %.3f s after the request, at %llu of 19977 particles\n", seconds,
+              static_cast<unsigned long long>(end.particles_done));
   EXPECT_LT(end.particles_done, 20000u);
   // Neither the result nor a temporary is left (the writer's spill was unlinked from the start).
   std::this_thread::sleep_for(std::chrono::milliseconds(50));

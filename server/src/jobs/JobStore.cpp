@@ -304,12 +304,17 @@ JobStore::Recovery JobStore::recover() {
   for (const Job& job : running) {
     // Restart from scratch: the result (partial, or complete but never marked done) is redone.
     r.temporaries_removed += remove_result_files(job.result_path);
-    sqlite::Statement st(*db_, job.cancel_requested
-                                   ? "UPDATE jobs SET state = 'cancelled', error = 'cancelled while running (the server stopped "
-                                     "before the bake did)', finished_ms = ?2 WHERE id = ?1"
-                                   : "UPDATE jobs SET state = 'queued', progress = 0, particles_done = 0, rays = 0, "
-                                     "started_ms = NULL, finished_ms = NULL WHERE id = ?1 AND ?2 IS NOT NULL");
-    st.bind(1, job.id).bind(2, now).run();
+    if (job.cancel_requested) {
+      sqlite::Statement st(*db_,
+                           "UPDATE jobs SET state = 'cancelled', error = 'cancelled while running (the server stopped before "
+                           "the bake did)', finished_ms = ?2 WHERE id = ?1");
+      st.bind(1, job.id).bind(2, now).run();
+    } else {
+      sqlite::Statement st(*db_,
+                           "UPDATE jobs SET state = 'queued', progress = 0, particles_done = 0, rays = 0, started_ms = NULL, "
+                           "finished_ms = NULL WHERE id = ?1");
+      st.bind(1, job.id).run();
+    }
     ++(job.cancel_requested ? r.cancelled : r.requeued);
   }
   for (const Job& job : done) {
