@@ -126,6 +126,18 @@ double best_of(int repeat, F&& f) {
   return best;
 }
 
+// Renders once to warm up, then `repeat` times; the fastest frame's timings, and the last frame.
+FrameTimings fastest_frame(int repeat, const SphereBvh& bvh, const CameraParams& params, const RenderSettings& s, Frame& frame) {
+  Renderer renderer;
+  frame = renderer.render(bvh, params, s);
+  FrameTimings best{1e30, 1e30, 1e30, 1e30};
+  for (int r = 0; r < repeat; ++r) {
+    frame = renderer.render(bvh, params, s);
+    if (frame.timings.total_ms < best.total_ms) best = frame.timings;
+  }
+  return best;
+}
+
 void bench_scene(const char* label, const Scene& scene, int width, int height, int repeat) {
   EmbreeDevice device;
   std::printf("\n### %s: %zu spheres, %dx%d\n\n", label, scene.size(), width, height);
@@ -151,13 +163,8 @@ void bench_scene(const char* label, const Scene& scene, int width, int height, i
         s.shading.attribute = scene.attributes().front().name;
         s.shading.shadows = config.shadows;
         s.edges.enabled = config.edges;
-        Renderer renderer;
-        Frame frame = renderer.render(bvh, params, s);  // warm-up
-        FrameTimings best{1e30, 1e30, 1e30, 1e30};
-        for (int i = 0; i < repeat; ++i) {
-          frame = renderer.render(bvh, params, s);
-          if (frame.timings.total_ms < best.total_ms) best = frame.timings;
-        }
+        Frame frame;
+        const FrameTimings best = fastest_frame(repeat, bvh, params, s, frame);
         const Camera camera(params, width, height);
         std::vector<RawHit> hits;
         const int sw = width * config.supersample, sh = height * config.supersample;
@@ -207,13 +214,8 @@ void bench_baked_light(std::uint64_t n, int width, int height, int repeat) {
       s.shading.textures = &textures;
       s.shading.shadows = true;
       s.shading.baked_light = baked;
-      Renderer renderer;
-      Frame frame = renderer.render(bvh, params, s);  // warm-up
-      FrameTimings best{1e30, 1e30, 1e30, 1e30};
-      for (int r = 0; r < repeat; ++r) {
-        frame = renderer.render(bvh, params, s);
-        if (frame.timings.total_ms < best.total_ms) best = frame.timings;
-      }
+      Frame frame;
+      const FrameTimings best = fastest_frame(repeat, bvh, params, s, frame);
       std::printf("| %s | %.1f | %.1f | %llu |\n", baked ? "baked light (--baked-light)" : "render-time shadows (--shadows)", best.total_ms,
                   best.shade_ms, static_cast<unsigned long long>(frame.shadow_rays));
     }

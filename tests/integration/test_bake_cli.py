@@ -6,6 +6,14 @@ import subprocess
 import pytest
 
 
+def exr_header(path):
+    """What a stock reader (exrheader, Debian package openexr) prints about an OpenEXR file."""
+    exrheader = shutil.which("exrheader")
+    if exrheader is None:
+        pytest.fail("exrheader (Debian package openexr) is missing: make deps installs it")
+    return subprocess.run([exrheader, str(path)], capture_output=True, text=True, timeout=30).stdout
+
+
 @pytest.fixture
 def pair(run, tmp_path):
     path = tmp_path / "overlap.ply"
@@ -18,10 +26,7 @@ def test_bake_writes_an_exr_a_stock_reader_opens(run, tmp_path, pair):
     result = run("bake", pair, "-o", out, "--samples", "9", "--resolution", "8", "--seed", "7")
     assert result.returncode == 0, result.stderr
     assert "baked 2 particles (8x8 texels, 9 samples)" in result.stdout
-    exrheader = shutil.which("exrheader")
-    if exrheader is None:
-        pytest.fail("exrheader (Debian package openexr) is missing: make deps installs it")
-    header = subprocess.run([exrheader, str(out)], capture_output=True, text=True, timeout=30).stdout
+    header = exr_header(out)
     assert "ao, 32-bit floating-point" in header
     assert "inside, 32-bit floating-point" in header
     assert "(0 0) - (63 1)" in header                 # width res*res = 64, one row per particle
@@ -74,7 +79,7 @@ def test_inside_tests_are_recorded_and_back_faces_find_the_overlap(run, tmp_path
         result = run("bake", pair, "-o", out, "--samples", "16", "--inside", mode)
         assert result.returncode == 0, result.stderr
         counts[mode] = int(result.stdout.split(" inside texels")[0].rsplit(" ", 1)[1])
-        header = subprocess.run([shutil.which("exrheader"), str(out)], capture_output=True, text=True, timeout=30).stdout
+        header = exr_header(out)
         expected = {"exact": "exact (sphere grid)", "back-faces": "back faces >= 0.5", "off": "off"}[mode]
         assert f'vicinity.extra.inside (type string): "{expected}' in header
     assert counts["off"] == 0
@@ -91,10 +96,7 @@ def test_bake_with_light_then_render_with_baked_light(run, tmp_path):
                  "--light-intensity", "1")
     assert result.returncode == 0, result.stderr
     assert "baked direct light:" in result.stdout
-    exrheader = shutil.which("exrheader")
-    if exrheader is None:
-        pytest.fail("exrheader (Debian package openexr) is missing: make deps installs it")
-    header = subprocess.run([exrheader, str(out)], capture_output=True, text=True, timeout=30).stdout
+    header = exr_header(out)
     assert "light, 32-bit floating-point" in header
     assert "ao, 32-bit floating-point" in header
     assert "vicinity.light_direction" in header and "vicinity.light_intensity" in header

@@ -33,6 +33,44 @@ std::size_t chunk_particles() {
 constexpr int kLanes = 16;
 constexpr int kSelectionMinRays = 16;  // fewer rays per texel: test them against all neighbours
 
+// Up to 16 occlusion rays for rtcOccluded16, each remembering its texel, the value it adds if
+// it escapes, and whether the neighbour test already said blocked (verify mode traces those too).
+struct OcclusionPacket {
+  alignas(64) RTCRay16 rays;
+  int valid[kLanes];
+  int texel[kLanes];
+  float value[kLanes];
+  bool culled[kLanes];
+  int lanes = 0;
+
+  // Returns true when the packet is full and must be traced.
+  bool add(const Vec3f& origin, const Vec3f& direction, float tfar, int texel_index, float escaped_value, bool culled_here) {
+    set_ray(rays, lanes, origin, direction, tfar);
+    valid[lanes] = -1;
+    texel[lanes] = texel_index;
+    value[lanes] = escaped_value;
+    culled[lanes] = culled_here;
+    return ++lanes == kLanes;
+  }
+
+  // Traces the lanes and calls escaped(texel, value) for each ray that escapes and was not culled;
+  // returns how many culled rays escaped (disagreements of the neighbour test with Embree).
+  template <typename Escaped>
+  std::uint64_t trace(RTCScene scene, RTCIntersectContext* context, Escaped escaped) {
+    if (lanes == 0) return 0;
+    for (int l = lanes; l < kLanes; ++l) valid[l] = 0;
+    rtcOccluded16(valid, scene, context, &rays);
+    std::uint64_t disagreements = 0;
+    for (int l = 0; l < lanes; ++l) {
+      const bool free = rays.tfar[l] >= 0.f;
+      if (culled[l]) disagreements += free;
+      else if (free) escaped(texel[l], value[l]);
+    }
+    lanes = 0;
+    return disagreements;
+  }
+};
+
 // Per-thread state for baking one particle at a time; nothing in the loop allocates.
 struct ParticleBaker {
   const SphereBvh& bvh;
@@ -53,12 +91,7 @@ struct ParticleBaker {
   std::vector<Cone> texel_cones;  // per texel: the cone of its normals (the same for every particle)
   DilationScratch dilation;
   RTCIntersectContext context;
-  alignas(64) RTCRay16 packet;
-  int valid[kLanes];
-  int texel_of_lane[kLanes];
-  float luminance_of_lane[kLanes];
-  bool culled_lane[kLanes];
-  int lanes = 0;
+  OcclusionPacket packet;  // AO rays: value = the background's luminance
   std::uint64_t rays = 0, culled = 0, disagreements = 0;
   std::uint64_t escaped_rays = 0;  // the hidden-particle probe asks whether any escaped
 
@@ -71,12 +104,7 @@ struct ParticleBaker {
   std::vector<float> light_weight;         // per batch ray: n.l > 0
   std::vector<std::int32_t> light_blocked;
   std::vector<float> light_sums;           // per texel: sum of n.l over the samples that see the light
-  alignas(64) RTCRay16 light_packet;
-  int light_valid[kLanes];
-  int light_texel_of_lane[kLanes];
-  float light_weight_of_lane[kLanes];
-  bool light_culled_lane[kLanes];
-  int light_lanes = 0;
+  OcclusionPacket light_packet;  // value = n.l
   std::uint64_t light_rays = 0, light_culled = 0;
 
   ParticleBaker(const SphereBvh& b, const SphereGrid& g, const BakeSettings& s)
@@ -117,33 +145,15 @@ struct ParticleBaker {
   }
 
   void flush() {
-    if (lanes == 0) return;
-    for (int l = lanes; l < kLanes; ++l) valid[l] = 0;
-    rtcOccluded16(valid, bvh.handle(), &context, &packet);
-    for (int l = 0; l < lanes; ++l) {
-      const bool escaped = packet.tfar[l] >= 0.f;
-      if (culled_lane[l]) {
-        disagreements += escaped;  // verify mode: the neighbour test said blocked
-      } else if (escaped) {
-        ++escaped_rays;
-        const float v = luminance_of_lane[l];
-        sums[static_cast<std::size_t>(texel_of_lane[l])] += v;
-        squares[static_cast<std::size_t>(texel_of_lane[l])] += v * v;
-      }
-    }
-    lanes = 0;
+    disagreements += packet.trace(bvh.handle(), &context, [&](int texel, float v) {
+      ++escaped_rays;
+      sums[static_cast<std::size_t>(texel)] += v;
+      squares[static_cast<std::size_t>(texel)] += v * v;
+    });
   }
 
   void flush_light() {
-    if (light_lanes == 0) return;
-    for (int l = light_lanes; l < kLanes; ++l) light_valid[l] = 0;
-    rtcOccluded16(light_valid, bvh.handle(), &context, &light_packet);
-    for (int l = 0; l < light_lanes; ++l) {
-      const bool escaped = light_packet.tfar[l] >= 0.f;
-      if (light_culled_lane[l]) disagreements += escaped;
-      else if (escaped) light_sums[static_cast<std::size_t>(light_texel_of_lane[l])] += light_weight_of_lane[l];
-    }
-    light_lanes = 0;
+    disagreements += light_packet.trace(bvh.handle(), &context, [&](int texel, float w) { light_sums[static_cast<std::size_t>(texel)] += w; });
   }
 
   // The direct light of `texel` from the sample origins now in texel_rays (all `samples` of
@@ -181,12 +191,8 @@ struct ParticleBaker {
         ++light_culled;
         if (!settings.verify_culling) continue;  // in shadow: adds nothing
       }
-      light_culled_lane[light_lanes] = culled_here;
-      set_ray(light_packet, light_lanes, light_batch.origin(k), l, kUnbounded);
-      light_valid[light_lanes] = -1;
-      light_texel_of_lane[light_lanes] = texel;
-      light_weight_of_lane[light_lanes] = light_weight[static_cast<std::size_t>(k)];
-      if (++light_lanes == kLanes) flush_light();
+      if (light_packet.add(light_batch.origin(k), l, kUnbounded, texel, light_weight[static_cast<std::size_t>(k)], culled_here))
+        flush_light();
     }
   }
 
@@ -202,12 +208,9 @@ struct ParticleBaker {
         ++culled;
         if (!settings.verify_culling) continue;  // occluded: adds nothing
       }
-      culled_lane[lanes] = culled_here;
-      set_ray(packet, lanes, texel_rays.origin(k), texel_rays.direction(k), tfar);
-      valid[lanes] = -1;
-      texel_of_lane[lanes] = texel;
-      luminance_of_lane[lanes] = texel_rays.luminance[static_cast<std::size_t>(k)];
-      if (++lanes == kLanes) flush();
+      if (packet.add(texel_rays.origin(k), texel_rays.direction(k), tfar, texel, texel_rays.luminance[static_cast<std::size_t>(k)],
+                     culled_here))
+        flush();
     }
   }
 
@@ -254,6 +257,7 @@ struct ParticleBaker {
     if (with_light) sample_light(texel, false);
     int back_faces = 0;
     alignas(64) RTCRayHit16 hits;
+    int valid[kLanes];
     for (int first = 0; first < count; first += kLanes) {
       const int n = std::min(kLanes, count - first);
       for (int l = 0; l < kLanes; ++l) {
