@@ -14,8 +14,9 @@
 // towards l (no random numbers: the AO is bit-identical with and without it). Samples facing
 // away from l trace nothing. Inside texels are dilated as for AO; hidden particles get 0.
 //
-// Particles are baked in parallel (TBB, the caller's arena) in chunks; each chunk's rows are
-// handed to `sink` in particle order, so a million-particle bake never holds all its texels.
+// Particles are baked in parallel (bake/BakeScheduler.h: TBB, the caller's arena, one
+// ParticleBaker per thread) in chunks; each chunk's rows are handed to `sink` in particle order,
+// so a million-particle bake never holds all its texels.
 // Every random number derives from (seed, the particle's source id), so the result does not
 // depend on threads, chunking or crop.
 #pragma once
@@ -26,23 +27,11 @@
 #include <memory>
 #include <span>
 
+#include "bake/BakeProgress.h"
 #include "bake/BakeSettings.h"
 #include "trace/SphereBvh.h"
 
 namespace vicinity {
-
-struct BakeProgress {
-  std::atomic<std::uint64_t> particles_total{0};  // set by bake_to_file (bake/BakeToFile.h) before it starts
-  std::atomic<std::uint64_t> particles_done{0};
-  std::atomic<std::uint64_t> rays{0};
-  std::atomic<std::uint64_t> inside_texels{0};
-  std::atomic<std::uint64_t> culled_rays{0};             // answered by the neighbour test alone
-  std::atomic<std::uint64_t> culling_disagreements{0};   // with verify_culling: culled but Embree says free
-  std::atomic<std::uint64_t> hidden_particles{0};        // left out by the hidden-particle probe
-  std::atomic<std::uint64_t> light_rays{0};              // baked light: shadow rays (not in `rays`)
-  std::atomic<std::uint64_t> light_culled_rays{0};       // of those, answered by the neighbour test
-  std::atomic<bool> cancel{false};  // set by anyone; the bake stops between particles
-};
 
 struct BakeResult {
   std::uint64_t rays = 0, inside_texels = 0, culled_rays = 0, culling_disagreements = 0, hidden_particles = 0;

@@ -1,6 +1,9 @@
-# bake: vicinity shading: per-particle ambient-occlusion textures (sampling, inside texels,
-# dilation), streamed to a sink in particle order.
-add_library(vicinity_bake STATIC BakeSettings.cpp Baker.cpp BakeToFile.cpp Dilation.cpp NeighbourCulling.cpp TexelRays.cpp)
+# bake: vicinity shading, per-particle ambient-occlusion textures: the rays of one texel
+# (TexelSampler), one particle's texture (ParticleBaker: inside texels, probe, dilation, the live
+# estimate), the parallel schedule of particles (BakeScheduler) and the file bake that streams
+# rows to a sink in particle order (Baker, BakeToFile).
+add_library(vicinity_bake STATIC BakeSettings.cpp BakeScheduler.cpp Baker.cpp BakeToFile.cpp Dilation.cpp NeighbourCulling.cpp
+            ParticleBaker.cpp TexelRays.cpp TexelSampler.cpp)
 target_link_libraries(vicinity_bake PUBLIC vicinity_trace vicinity_textures TBB::tbb)
 # The ray loops are compiled twice (target_clones: AVX2 and baseline x86-64, chosen at load
 # time). Without contraction into FMA both clones round identically, so a bake is the same bit

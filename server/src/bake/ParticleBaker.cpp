@@ -1,0 +1,118 @@
+#include "bake/ParticleBaker.h"
+
+#include <algorithm>
+
+#include "math/Rng.h"
+#include "textures/UvMapping.h"
+
+namespace vicinity {
+
+namespace {
+// The random streams: the bake proper, the hidden-particle probe and the live estimate each
+// have their own, so adding one never changes the others' rays.
+constexpr std::uint64_t kProbeStream = 0x9e3779b97f4a7c15ull;
+constexpr std::uint64_t kEstimateStream = 0xc2b2ae3d27d4eb4full;
+}  // namespace
+
+ParticleBaker::ParticleBaker(const SphereBvh& bvh, const SphereGrid& grid, const BakeSettings& settings)
+    : bvh_(bvh), grid_(grid), settings_(settings), res_(settings.resolution), sampler_(bvh, grid, settings) {}
+
+bool ParticleBaker::bake(std::uint32_t prim, const ParticleRows& rows, std::uint64_t& inside_count) {
+  const Vec3d c(bvh_.centre(prim));
+  const double r = bvh_.radius(prim);
+  const std::uint64_t id = bvh_.scene().source_id(bvh_.particle(prim));
+  const bool with_light = settings_.light.has_value();
+  float* const ao = rows.ao.data();
+  std::uint8_t* const inside = rows.inside.data();
+  float* const light = rows.light.data();
+  sampler_.begin_particle(prim);
+  bool any_inside = false;
+  int outside = 0;
+  for (int j = 0; j < res_; ++j)
+    for (int i = 0; i < res_; ++i) {
+      const int texel = j * res_ + i;
+      inside[texel] = 0;
+      if (settings_.inside_test == InsideTest::exact) {
+        const Vec3d d = direction_of_uv((i + 0.5) / res_, (j + 0.5) / res_);
+        if (grid_.inside_another(Vec3f(c + d * r), prim)) {
+          inside[texel] = 1;
+          any_inside = true;
+          ++inside_count;
+          continue;
+        }
+      }
+      ++outside;
+    }
+  const std::size_t texels = static_cast<std::size_t>(res_) * res_;
+  // Leave out hidden particles: a few rays per texel first, on a stream of their own so a bake
+  // with the probe gives the same textures as one without wherever the particle is visible.
+  if (settings_.hidden_probe > 0 && outside > 0) {
+    Rng probe(settings_.seed ^ kProbeStream, id);
+    const std::uint64_t escaped_before = sampler_.counters().escaped;
+    for (int j = 0; j < res_; ++j)
+      for (int i = 0; i < res_; ++i)
+        if (!inside[j * res_ + i]) sampler_.sample(i, j, res_, settings_.hidden_probe, probe);
+    sampler_.flush();
+    // Whether any ray escaped, not whether any light came back: a dark sky bottom is not cover.
+    if (sampler_.counters().escaped == escaped_before) {
+      std::fill(ao, ao + texels, 0.f);
+      if (with_light) std::fill(light, light + texels, 0.f);
+      return false;
+    }
+    sampler_.clear_sums();
+  }
+  Rng rng(settings_.seed, id);
+  for (int j = 0; j < res_; ++j)
+    for (int i = 0; i < res_; ++i) {
+      std::uint8_t& flag = inside[j * res_ + i];
+      if (flag) continue;
+      if (settings_.inside_test != InsideTest::back_faces) {
+        sampler_.sample(i, j, res_, settings_.samples, rng, with_light);
+      } else if (sampler_.sample_back_faces(i, j, settings_.samples, rng)) {
+        flag = 1;
+        any_inside = true;
+        ++inside_count;
+      }
+    }
+  sampler_.flush();
+  for (std::size_t k = 0; k < texels; ++k) ao[k] = inside[k] ? 0.f : sampler_.mean(static_cast<int>(k));
+  if (any_inside) dilate_inside(res_, rows.ao.first(texels), std::span<const std::uint8_t>(inside, texels), dilation_);
+  if (with_light) {
+    sampler_.flush_light();
+    const float scale = settings_.light->intensity / static_cast<float>(settings_.samples);
+    for (std::size_t k = 0; k < texels; ++k) light[k] = inside[k] ? 0.f : sampler_.light_sum(static_cast<int>(k)) * scale;
+    if (any_inside) dilate_inside(res_, rows.light.first(texels), std::span<const std::uint8_t>(inside, texels), dilation_);
+  }
+  return true;
+}
+
+void ParticleBaker::estimate(std::uint32_t prim, int res, int rays, std::span<float> ao) {
+  const Vec3d c(bvh_.centre(prim));
+  const double r = bvh_.radius(prim);
+  const std::uint64_t id = bvh_.scene().source_id(bvh_.particle(prim));
+  const std::size_t texels = static_cast<std::size_t>(res) * res;
+  estimate_inside_.assign(texels, 0);
+  sampler_.begin_particle(prim);
+  Rng rng(settings_.seed ^ kEstimateStream, id);
+  bool any_inside = false;
+  const std::uint64_t escaped_before = sampler_.counters().escaped;
+  for (int j = 0; j < res; ++j)
+    for (int i = 0; i < res; ++i) {
+      const Vec3d d = direction_of_uv((i + 0.5) / res, (j + 0.5) / res);
+      if (settings_.inside_test != InsideTest::off && grid_.inside_another(Vec3f(c + d * r), prim)) {
+        estimate_inside_[static_cast<std::size_t>(j * res + i)] = 1;
+        any_inside = true;
+        continue;
+      }
+      sampler_.sample(i, j, res, rays, rng);
+    }
+  sampler_.flush();
+  if (sampler_.counters().escaped == escaped_before) {
+    std::fill(ao.begin(), ao.begin() + static_cast<std::ptrdiff_t>(texels), 0.f);
+    return;
+  }
+  for (std::size_t k = 0; k < texels; ++k) ao[k] = estimate_inside_[k] ? 0.f : sampler_.mean(static_cast<int>(k));
+  if (any_inside) dilate_inside(res, ao.first(texels), estimate_inside_, dilation_);
+}
+
+}  // namespace vicinity
