@@ -6,8 +6,9 @@
 
 namespace vicinity {
 
-SceneTextures::SceneTextures(TextureSet set, Crop crop)
-    : crop_(std::move(crop)), crop_key_(describe(crop_)), resolution_(set.resolution()), set_(std::move(set)) {}
+SceneTextures::SceneTextures(TextureSet set, Crop crop, std::string bake_id)
+    : crop_(std::move(crop)), crop_key_(describe(crop_)), resolution_(set.resolution()), bake_id_(std::move(bake_id)),
+      set_(std::move(set)) {}
 
 SceneTextures::SceneTextures(std::string path, const Scene& scene, Crop crop, int resolution, std::string bake_id)
     : crop_(std::move(crop)), crop_key_(describe(crop_)), resolution_(resolution), bake_id_(std::move(bake_id)),

@@ -18,8 +18,9 @@ namespace vicinity {
 
 class SceneTextures {
  public:
-  // Already loaded (serve --textures, checked against the scene at start).
-  SceneTextures(TextureSet set, Crop crop);
+  // Already loaded (serve --textures, checked against the scene at start; or a converged live
+  // bake's, with the id of the done job it was recorded as, if any).
+  SceneTextures(TextureSet set, Crop crop, std::string bake_id = {});
   // The result file of bake job `bake_id` of `scene`, loaded (and checked against the scene's
   // geometry hash, the crop and the particle count) by the first set() call. `scene` must
   // outlive this object (the catalog keeps both).

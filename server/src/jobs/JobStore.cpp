@@ -199,6 +199,45 @@ JobStore::Submitted JobStore::submit(const JobRequest& request) {
   return {job, false};
 }
 
+JobStore::Submitted JobStore::adopt(const JobRequest& request, const fs::path& file, std::uint64_t particles, std::uint64_t rays) {
+  if (const std::string problem = request.settings.validate(); !problem.empty()) throw InputError("bake params: " + problem);
+  const std::string params = canonical_params(request.settings);
+  const std::string crop = describe(request.crop);
+  const std::string key = job_key(request.scene_hash, crop, params);
+  std::lock_guard lock(mutex_);
+  sqlite::Transaction t(*db_);
+  if (auto done = select_one("key = ?1 AND state = 'done'", key); done && fs::exists(done->result_path)) {
+    std::error_code ec;
+    fs::remove(file, ec);
+    return {*done, true};
+  }
+  const std::int64_t now = now_ms();
+  if (auto queued = select_one("key = ?1 AND state = 'queued'", key)) {
+    fs::rename(file, queued->result_path);
+    sqlite::Statement st(*db_,
+                         "UPDATE jobs SET state = 'done', progress = 1, particles_done = ?2, rays = ?3, started_ms = ?4, "
+                         "finished_ms = ?4 WHERE id = ?1 AND state = 'queued'");
+    st.bind(1, queued->id).bind(2, static_cast<std::int64_t>(particles)).bind(3, static_cast<std::int64_t>(rays)).bind(4, now).run();
+    t.commit();
+    return {*select_one("id = ?1", queued->id), true};
+  }
+  Job job;
+  job.id = new_id();
+  job.key = key;
+  job.scene = request.scene;
+  job.crop = crop;
+  job.params = params;
+  job.result_path = (dir_ / "results" / (job.id + ".exr")).string();
+  fs::rename(file, job.result_path);
+  sqlite::Statement insert(*db_,
+                           "INSERT INTO jobs (id, key, scene, crop, params, state, progress, particles_done, rays, result_path, "
+                           "created_ms, started_ms, finished_ms) VALUES (?1, ?2, ?3, ?4, ?5, 'done', 1, ?6, ?7, ?8, ?9, ?9, ?9)");
+  insert.bind(1, job.id).bind(2, job.key).bind(3, job.scene).bind(4, job.crop).bind(5, job.params);
+  insert.bind(6, static_cast<std::int64_t>(particles)).bind(7, static_cast<std::int64_t>(rays)).bind(8, job.result_path).bind(9, now).run();
+  t.commit();
+  return {*select_one("id = ?1", job.id), false};
+}
+
 std::optional<Job> JobStore::get(const std::string& id) {
   std::lock_guard lock(mutex_);
   return select_one("id = ?1", id);

@@ -95,6 +95,16 @@ class JobStore {
   // queued job, or throws QueueFullError when max_queued jobs are queued.
   Submitted submit(const JobRequest& request);
 
+  // A bake finished elsewhere (a converged live bake, live/LiveBakeService.h) whose file is
+  // `file` (in the state directory's file system, complete): recorded as a done job with the
+  // request's key, the file renamed to the job's result path, in one transaction. An existing
+  // done job with that key (and its file) wins and `file` is removed; a queued one becomes done
+  // with this file. Returns the done job, `existing` when it was not created here.
+  Submitted adopt(const JobRequest& request, const std::filesystem::path& file, std::uint64_t particles, std::uint64_t rays);
+  // Where adopt() wants its files made (then renamed): results/, which recover() cleans of
+  // stray temporaries.
+  std::filesystem::path results_dir() const { return dir_ / "results"; }
+
   std::optional<Job> get(const std::string& id);
   std::vector<Job> list(std::optional<JobState> state = std::nullopt);  // oldest first
   std::optional<Job> find_done(const std::string& key);

@@ -25,6 +25,7 @@ struct Frame {
   std::vector<std::uint8_t> edges;    // per pixel edge coverage 0..255; empty when edges are off
   std::vector<float> linear_rgb;      // 3 floats per pixel, when RenderSettings::keep_linear
   std::vector<std::uint32_t> particles;  // scene index seen at the first sample, when keep_particles
+  std::vector<std::uint32_t> primitives; // BVH primitive seen at the first sample (kNoParticle: none), when keep_primitives
   std::uint64_t primary_rays = 0, shadow_rays = 0;
   FrameTimings timings;
 };

@@ -9,6 +9,7 @@
 #include "edges/Edges.h"
 #include "math/Vec3.h"
 #include "render/ColorMap.h"
+#include "textures/LiveTextures.h"
 #include "textures/TextureSet.h"
 
 namespace vicinity {
@@ -21,6 +22,8 @@ struct ShadingSettings {
   std::optional<Vec3d> light_direction;    // towards the light, world frame; none: from the camera's upper left
   float ambient = 0.3f;                    // times the baked vicinity shading when `textures` is set
   const TextureSet* textures = nullptr;    // baked for the same scene and crop (rows = BVH primitives)
+  // Or, while the crop's live bake runs: its textures so far (used only without `textures`).
+  const LiveTextures* live_textures = nullptr;
   float diffuse = 0.7f;
   bool phong = false;
   float specular = 0.35f, shininess = 40.f;
@@ -42,6 +45,7 @@ struct RenderSettings {
   EdgeSettings edges;
   bool keep_linear = false;     // fill Frame::linear_rgb
   bool keep_particles = false;  // fill Frame::particles
+  bool keep_primitives = false; // fill Frame::primitives (the live bake's view hints)
 };
 
 }  // namespace vicinity

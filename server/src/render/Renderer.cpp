@@ -168,6 +168,13 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
   if (sh.baked_light && (!sh.textures || !sh.textures->has_light()))
     throw InputError(sh.textures ? "render: baked light was asked for, but the textures have no light channel (bake with --light)"
                                  : "render: baked light was asked for, but no textures are given");
+  if (!sh.textures && sh.live_textures && sh.live_textures->size() != bvh.size())
+    throw InputError("render: the live textures hold " + std::to_string(sh.live_textures->size()) + " particles, the crop has " +
+                     std::to_string(bvh.size()));
+  // Fixed for the frame: every pixel sees the live bake's gain as it was when the frame started.
+  const std::optional<LiveTextures::Sampler> live_sampler =
+      !sh.textures && sh.live_textures ? std::optional(sh.live_textures->sampler()) : std::nullopt;
+  const LiveTextures::Sampler* live = live_sampler ? &*live_sampler : nullptr;
   const bool baked_light = sh.baked_light;
   const bool shadow_rays_needed = sh.shadows && !baked_light;  // baked light has its shadows already
   const ColorLut lut(mapping);
@@ -184,6 +191,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
   frame.depth.assign(pixels, kInf);
   if (settings.keep_linear) frame.linear_rgb.assign(3 * pixels, 0.f);
   if (settings.keep_particles) frame.particles.assign(pixels, kNoParticle);
+  if (settings.keep_primitives) frame.primitives.assign(pixels, kNoParticle);
 
   const int k = factor_, per_pixel = k * k;
   const float inv_samples = 1.f / static_cast<float>(per_pixel);
@@ -280,6 +288,9 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
               ambient *= sh.textures->lookup(smp.primitive, uv.u, uv.v);
               // The inner wall (camera inside a sphere) casts no shadow ray and gets no direct light.
               if (baked_light) direct = smp.inside ? 0.f : sh.textures->lookup_light(smp.primitive, uv.u, uv.v);
+            } else if (live) {
+              const Uv<float> uv = uv_of_direction(smp.inside ? -n : n);
+              ambient *= live->lookup(smp.primitive, uv.u, uv.v);
             }
             Vec3f colour = base * (ambient + sh.diffuse * direct);
             if (sh.phong && n_dot_l > 0.f) {
@@ -308,6 +319,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
             const Sample& first = sample_at(x, y, 0);
             frame.particles[p] = first.primitive == kNoParticle ? kNoParticle : bvh.particle(first.primitive);
           }
+          if (settings.keep_primitives) frame.primitives[p] = sample_at(x, y, 0).primitive;
         }
     }
     shadow_rays += rays;

@@ -5,34 +5,16 @@
 #include <memory>
 
 #include "base/Check.h"
+#include "textures/Bilinear.h"
 
 namespace vicinity {
 
 namespace {
 
-// The one bilinear blend, shared by lookup() and the builder's error check so that the error a
-// level is chosen by is the error lookup() will show (the same float operations, in 8-bit units).
-inline float blend(float a, float b, float c, float d, float fx, float fy) {
-  const float top = a + (b - a) * fx, bottom = c + (d - c) * fx;
-  return top + (bottom - top) * fy;
-}
-
-// Where a coordinate (u or v) lands in an r-texel axis: the two texels and the weight of the
-// second. Wraps (u) or clamps (v) like lookup().
-struct Tap {
-  int i0, i1;
-  float w;
-};
-inline Tap tap_wrapped(float u, int r) {
-  const float x = u * r - 0.5f, fx0 = std::floor(x);
-  int i0 = static_cast<int>(fx0) % r;
-  if (i0 < 0) i0 += r;
-  return {i0, i0 + 1 == r ? 0 : i0 + 1, x - fx0};
-}
-inline Tap tap_clamped(float v, int r) {
-  const float y = v * r - 0.5f, fy0 = std::floor(y);
-  return {std::clamp(static_cast<int>(fy0), 0, r - 1), std::clamp(static_cast<int>(fy0) + 1, 0, r - 1), y - fy0};
-}
+using bilinear::blend;
+using bilinear::Tap;
+using bilinear::tap_clamped;
+using bilinear::tap_wrapped;
 
 // Inverts the n x n matrix `a` (row-major) in place; `a` is well conditioned here (a Gram matrix
 // of bilinear hat functions), so Gauss-Jordan with partial pivoting is enough.
@@ -62,23 +44,13 @@ void invert(std::vector<double>& a, int n) {
 
 float TextureSet::lookup(std::size_t index, float u, float v) const {
   const std::uint8_t* t = texels_.data() + block_base_[index >> block_shift_] + relative_[index];
-  const int res = resolution_of_[index];
-  if (res == 1) return t[0] * (1.f / 255.f);
-  // Texel centres at (i + 0.5) / res: positions in texel units from the first centre.
-  const Tap x = tap_wrapped(u, res), y = tap_clamped(v, res);
-  const std::uint8_t* r0 = t + y.i0 * res;
-  const std::uint8_t* r1 = t + y.i1 * res;
-  return blend(r0[x.i0], r0[x.i1], r1[x.i0], r1[x.i1], x.w, y.w) * (1.f / 255.f);
+  return bilinear::lookup8(t, resolution_of_[index], u, v) * (1.f / 255.f);
 }
 
 float TextureSet::lookup_light(std::size_t index, float u, float v) const {
   const int res = resolution_;
   const std::uint8_t* t = light_texels_.data() + index * static_cast<std::size_t>(res) * static_cast<std::size_t>(res);
-  if (res == 1) return t[0] * (light_max_ / 255.f);
-  const Tap x = tap_wrapped(u, res), y = tap_clamped(v, res);
-  const std::uint8_t* r0 = t + y.i0 * res;
-  const std::uint8_t* r1 = t + y.i1 * res;
-  return blend(r0[x.i0], r0[x.i1], r1[x.i0], r1[x.i1], x.w, y.w) * (light_max_ / 255.f);
+  return bilinear::lookup8(t, res, u, v) * (light_max_ / 255.f);
 }
 
 // The reduced level of an R x R texture: its m x m candidates and their error at the R x R texel

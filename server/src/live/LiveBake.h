@@ -1,0 +1,130 @@
+// LiveBake: the vicinity shading of one crop, baked in memory while sessions look at it, in the
+// order their views need it. Shared by every session with the same scene, crop and settings
+// (live/LiveBakeService.h owns them); the renders of those sessions read its LiveTextures.
+//
+// Order (rebuilt whenever a view hint is newer than the order):
+//   1. an estimate (ParticleBaker::estimate: E x E texels of a few rays) for every particle the
+//      last frame hit that has none, most pixels first;
+//   2. the full texture of those particles, most pixels first;
+//   3. the full texture of every other particle, nearest to the camera first.
+// Before the first frame of a crop there is no id buffer: estimates of all particles, nearest
+// first, then (2)-(3) by distance. A particle's full texels are exactly those `vicinity bake`
+// writes for the crop, settings and seed (its rays depend only on seed and source id), and the
+// float rows go to an unlinked spill file as they are baked, so a converged live bake writes the
+// same OpenEXR file as the CLI (write_file()) and builds the TextureSet that file would load as.
+//
+// Threads: step() runs on the service's one bake thread (inside its low-priority arena); hint()
+// and the accessors on any thread.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "bake/BakeProgress.h"
+#include "bake/BakeScheduler.h"
+#include "bake/BakeSettings.h"
+#include "textures/LiveTextures.h"
+#include "math/Vec3.h"
+#include "scene/Crop.h"
+#include "textures/TextureSet.h"
+#include "trace/SphereBvh.h"
+
+namespace vicinity {
+
+struct LiveBakeConfig {
+  int estimate_resolution = 4;   // texels per side of the first estimate
+  int estimate_rays = 9;         // rays per estimate texel (a 3x3 jittered pattern)
+  std::size_t estimate_batch = 1024;  // particles per step() while estimating
+  std::size_t full_batch = 96;        // particles per step() while baking full textures
+  std::filesystem::path spill_dir;    // where the float rows are kept (unlinked file); empty: the temp dir
+};
+
+// One view's hint: the particles its last frame hit, with their pixel counts, and its camera.
+struct ViewHint {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> visible;  // (primitive, pixels)
+  Vec3d eye;
+};
+
+class LiveBake {
+ public:
+  // Throws InputError for settings a live bake cannot use (invalid, or with baked light), and
+  // for a spill file that cannot be created.
+  LiveBake(std::shared_ptr<const SphereBvh> bvh, Crop crop, BakeSettings settings, LiveBakeConfig config);
+  ~LiveBake();
+  LiveBake(const LiveBake&) = delete;
+  LiveBake& operator=(const LiveBake&) = delete;
+
+  // What the memory bound counts for a crop of `particles` (textures, scheduler grid estimate, order).
+  static std::size_t memory_estimate(std::size_t particles, const BakeSettings& settings, const LiveBakeConfig& config);
+  std::size_t memory_bytes() const;
+
+  // Any thread: a view's newest hint replaces that view's older one (views are told apart by `view`).
+  void hint(std::uint64_t view, ViewHint hint);
+  void forget_view(std::uint64_t view);
+
+  // The bake thread: one batch of the current order, stopping between particles once *stop is
+  // set. Returns false when every particle has its full texture.
+  bool step(const std::atomic<bool>* stop);
+  bool converged() const { return full_.load(std::memory_order_acquire) == bvh_->size(); }
+
+  // Once converged: the file `vicinity bake` writes for this crop and settings (atomically), and
+  // the TextureSet loading it would give (at `tolerance`, LoadTextures.h's default).
+  void write_file(const std::string& path) const;
+  TextureSet build_texture_set(int tolerance) const;
+
+  const SphereBvh& bvh() const { return *bvh_; }
+  const std::shared_ptr<const SphereBvh>& bvh_ptr() const { return bvh_; }
+  const Crop& crop() const { return crop_; }
+  const BakeSettings& settings() const { return settings_; }
+  const LiveTextures& textures() const { return textures_; }
+  std::size_t particles() const { return bvh_->size(); }
+  std::uint64_t estimated() const { return estimated_.load(std::memory_order_relaxed); }
+  std::uint64_t full() const { return full_.load(std::memory_order_relaxed); }
+  std::uint64_t rays() const { return progress_.rays.load(std::memory_order_relaxed); }
+  // Particles given their first texture (estimate or full) in the order they got it: the tests
+  // check that a frame's id buffer comes first. Bake thread only, or after it stopped.
+  const std::vector<std::uint32_t>& first_texture_order() const { return first_texture_order_; }
+
+ private:
+  enum class Pass : std::uint8_t { estimate, full };
+  struct Item {
+    std::uint32_t prim;
+    Pass pass;
+    bool seen;  // in a view's last frame (a step never mixes these with the rest)
+  };
+  struct Scratch;
+  void rebuild_order();
+  void write_row(std::uint32_t prim, std::span<const float> ao, std::span<const std::uint8_t> inside);
+
+  std::shared_ptr<const SphereBvh> bvh_;
+  Crop crop_;
+  BakeSettings settings_;
+  LiveBakeConfig config_;
+  std::size_t texels_;
+  BakeScheduler scheduler_;
+  LiveTextures textures_;
+  std::unique_ptr<Scratch> scratch_;
+  int spill_fd_ = -1;
+  BakeProgress progress_;
+  std::atomic<std::uint64_t> estimated_{0}, full_{0};
+  std::atomic<std::uint32_t> ao_max_bits_{0};  // the largest full-texture value (what the file's ao_max is)
+
+  std::mutex hints_mutex_;
+  std::vector<std::pair<std::uint64_t, ViewHint>> hints_;  // per view, the newest
+  std::uint64_t hints_serial_ = 0;
+
+  // Bake thread only.
+  std::uint64_t order_serial_ = ~0ull;
+  std::vector<Item> order_;
+  std::size_t cursor_ = 0;
+  std::vector<std::uint32_t> batch_;
+  std::vector<std::uint32_t> first_texture_order_;
+};
+
+}  // namespace vicinity

@@ -1,0 +1,162 @@
+#include "live/LiveBakeService.h"
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "base/TestFiles.h"
+#include "live/LiveTesting.h"
+#include "textures/LoadTextures.h"
+
+namespace vicinity {
+namespace {
+
+using namespace std::chrono_literals;
+
+class LiveBakeServiceTest : public ::testing::Test {
+ protected:
+  LiveBakeServiceTest() : dir_("live-service"), catalog_(device_, {}), jobs_(dir_.path() / "state") {
+    auto scene = catalog_.make("fireball.ply", testing::live_fireball(3000), Crop{});
+    catalog_.add(scene);
+    scene_ = scene;
+    config_.settings = testing::small_live_settings();
+    config_.notify_interval = 0ms;
+  }
+  LiveAoConfig config_;
+  testing::TempDir dir_;
+  EmbreeDevice device_;
+  SceneCatalog catalog_;
+  JobStore jobs_;
+  std::shared_ptr<const CatalogScene> scene_;
+  std::atomic<int> notified_{0};
+  std::function<void()> count_notifications() {
+    return [this] { notified_.fetch_add(1); };
+  }
+  Crop box_below(double z) {
+    Crop c;
+    c.box = Bounds3d{{-1, -1, -1}, {1, 1, z}};
+    return c;
+  }
+};
+
+TEST_F(LiveBakeServiceTest, AConvergedLiveBakeIsADoneJobWithTheCliFile) {
+  LiveBakeService service(config_, &jobs_, count_notifications());
+  const Crop crop = testing::cut_away();
+  const auto view = service.attach(scene_, crop, describe(crop), testing::looking_at_cut().eye);
+  ASSERT_TRUE(service.wait_idle(120s));
+  const LiveStatus status = view->status();
+  ASSERT_EQ(status.state, LiveStatus::State::converged) << status.message;
+  EXPECT_GT(notified_.load(), 0);
+  EXPECT_EQ(view->bake(), nullptr);  // the live textures are gone: the result replaces them
+  const auto result = view->result();
+  ASSERT_NE(result, nullptr);
+  EXPECT_EQ(result->crop_key(), describe(crop));
+  ASSERT_FALSE(status.bake_id.empty());
+  EXPECT_EQ(result->bake_id(), status.bake_id);
+
+  // The job store has it as done, under the key a REST submission of these parameters makes.
+  const JobStore::Submitted again = jobs_.submit({scene_->id, scene_->hash, crop, config_.settings});
+  EXPECT_TRUE(again.existing);
+  EXPECT_EQ(again.job.id, status.bake_id);
+  EXPECT_EQ(again.job.state, JobState::done);
+
+  // Its file is the CLI's, byte for byte.
+  const std::string cli = (dir_.path() / "cli.exr").string();
+  tbb::task_arena(2).execute([&] {
+    const auto bvh = scene_->bvhs.get(crop, describe(crop));
+    BakeProgress progress;
+    bake_to_file(*bvh, crop, config_.settings, progress, cli);
+  });
+  EXPECT_EQ(testing::file_bytes(again.job.result_path), testing::file_bytes(cli));
+  // No temporaries are left in results/.
+  for (const auto& entry : std::filesystem::directory_iterator(jobs_.results_dir()))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+}
+
+TEST_F(LiveBakeServiceTest, ACropFloodBakesOnlyTheNewestCrop) {
+  config_.settings.samples = 49;  // a crop takes seconds, the flood 1 s
+  config_.settings.resolution = 16;
+  LiveBakeService service(config_, &jobs_, count_notifications());
+  std::shared_ptr<LiveView> view;
+  for (int k = 0; k < 50; ++k) {  // 50 crops a second
+    const Crop crop = box_below(-0.3 + 0.01 * k);
+    view = service.attach(scene_, crop, describe(crop), {0, 0, 5});  // the old view goes as the new one comes
+    std::this_thread::sleep_for(20ms);
+  }
+  const std::uint64_t last = view->status().particles;
+  ASSERT_TRUE(service.wait_idle(300s));
+  const LiveStatus status = view->status();
+  EXPECT_EQ(status.state, LiveStatus::State::converged);
+  // Only the newest crop converged, and the 49 abandoned ones got hardly any full texture: each
+  // was stopped within one task once the next came (without that, the first crop would have
+  // been baked to the end before the second was looked at).
+  for (const Job& job : jobs_.list(JobState::done)) EXPECT_EQ(job.crop, describe(box_below(-0.3 + 0.01 * 49))) << job.particles_done;
+  const LiveBakeService::Stats stats = service.stats();
+  EXPECT_GE(stats.full_textures, status.particles);
+  EXPECT_LT(stats.full_textures - status.particles, 49u * 48) << "full textures of abandoned crops; the last has " << last;
+}
+
+TEST_F(LiveBakeServiceTest, ClosingTheLastViewStopsTheWork) {
+  config_.settings.samples = 49;
+  config_.settings.resolution = 16;
+  LiveBakeService service(config_, &jobs_, count_notifications());
+  const Crop crop = Crop{};
+  auto view = service.attach(scene_, crop, describe(crop), {0, 0, 5});
+  for (int k = 0; k < 400 && view->status().estimated == 0; ++k) std::this_thread::sleep_for(10ms);
+  ASSERT_GT(view->status().estimated, 0u);
+  view.reset();  // the session closed mid-bake
+  ASSERT_TRUE(service.wait_idle(10s));
+  const std::uint64_t steps = service.stats().steps;
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(service.stats().steps, steps);
+  EXPECT_TRUE(jobs_.list(JobState::done).empty());
+  // Looking again resumes it (the bake was kept) and converges.
+  view = service.attach(scene_, crop, describe(crop), {0, 0, 5});
+  ASSERT_TRUE(service.wait_idle(300s));
+  EXPECT_EQ(view->status().state, LiveStatus::State::converged);
+}
+
+TEST_F(LiveBakeServiceTest, ACropAboveTheMemoryLimitIsRefusedWithAMessage) {
+  config_.memory_limit = 64 * 1024;  // 64 KiB: not even the BVH fits
+  LiveBakeService service(config_, &jobs_, count_notifications());
+  const auto view = service.attach(scene_, Crop{}, describe(Crop{}), {0, 0, 5});
+  ASSERT_TRUE(service.wait_idle(30s));
+  const LiveStatus status = view->status();
+  EXPECT_EQ(status.state, LiveStatus::State::unavailable);
+  EXPECT_NE(status.message.find("limit of 1 MiB"), std::string::npos) << status.message;
+  EXPECT_NE(status.message.find("--live-ao-memory"), std::string::npos) << status.message;
+  EXPECT_EQ(view->bake(), nullptr);
+}
+
+TEST_F(LiveBakeServiceTest, ACropThatSelectsNothingIsUnavailable) {
+  LiveBakeService service(config_, &jobs_, count_notifications());
+  Crop crop;
+  crop.box = Bounds3d{{5, 5, 5}, {6, 6, 6}};
+  const auto view = service.attach(scene_, crop, describe(crop), {0, 0, 5});
+  ASSERT_TRUE(service.wait_idle(30s));
+  EXPECT_EQ(view->status().state, LiveStatus::State::unavailable);
+  EXPECT_FALSE(view->status().message.empty());
+}
+
+TEST_F(LiveBakeServiceTest, UnviewedBakesAreDroppedLeastRecentlyUsedFirst) {
+  // Room for one crop of ~half the ball and its BVH, not two.
+  const auto bvh = scene_->bvhs.get(box_below(0.0), describe(box_below(0.0)));
+  const std::size_t one = LiveBake::memory_estimate(bvh->size(), config_.settings, config_.bake) +
+                          static_cast<std::size_t>(bvh->stats().bvh_bytes) + bvh->stats().buffer_bytes;
+  config_.memory_limit = one + one / 2;
+  LiveBakeService service(config_, nullptr, count_notifications());  // no job store: results stay in memory only
+  {
+    const auto a = service.attach(scene_, box_below(0.0), describe(box_below(0.0)), {0, 0, 5});
+    ASSERT_TRUE(service.wait_idle(120s));
+    EXPECT_EQ(a->status().state, LiveStatus::State::converged);
+    EXPECT_TRUE(a->status().bake_id.empty());
+  }
+  const auto b = service.attach(scene_, box_below(0.02), describe(box_below(0.02)), {0, 0, 5});
+  ASSERT_TRUE(service.wait_idle(120s));
+  EXPECT_EQ(b->status().state, LiveStatus::State::converged) << b->status().message;
+  EXPECT_LE(service.stats().charged_bytes, config_.memory_limit);
+  EXPECT_EQ(service.stats().evictions, 1u);  // a's converged textures made room for b's bake
+}
+
+}  // namespace
+}  // namespace vicinity

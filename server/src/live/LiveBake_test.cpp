@@ -1,0 +1,177 @@
+#include "live/LiveBake.h"
+
+#include <gtest/gtest.h>
+
+#include <tbb/task_arena.h>
+
+#include <cmath>
+#include <map>
+
+#include "base/TestFiles.h"
+#include "bake/BakeTesting.h"
+#include "live/LiveTesting.h"
+#include "textures/LoadTextures.h"
+
+namespace vicinity {
+namespace {
+
+using testing::bake_device;
+
+struct Fixture {
+  Scene scene = testing::live_fireball(3000);
+  Crop crop = testing::cut_away();
+  std::shared_ptr<const SphereBvh> bvh = std::make_shared<SphereBvh>(bake_device(), scene, select(scene, crop));
+  BakeSettings settings = testing::small_live_settings();
+};
+
+void run_to_convergence(LiveBake& live) {
+  for (int guard = 0; live.step(nullptr); ++guard) ASSERT_LT(guard, 100000);
+}
+
+// The particles a frame of the crop hits, with their pixel counts.
+ViewHint frame_hint(const SphereBvh& bvh, const CameraParams& camera, int width, int height) {
+  Renderer renderer;
+  RenderSettings rs;
+  rs.width = width;
+  rs.height = height;
+  rs.keep_primitives = true;
+  const Frame frame = renderer.render(bvh, camera, rs);
+  std::map<std::uint32_t, std::uint32_t> pixels;
+  for (const std::uint32_t p : frame.primitives)
+    if (p != kNoParticle) ++pixels[p];
+  ViewHint hint;
+  hint.visible.assign(pixels.begin(), pixels.end());
+  hint.eye = camera.eye - bvh.scene().origin();
+  return hint;
+}
+
+TEST(LiveBake, ConvergesToTheFileBakeByteForByte) {
+  Fixture f;
+  testing::TempDir dir("live-bake");
+  tbb::task_arena arena(2);
+  const std::string cli = (dir.path() / "cli.exr").string(), live_file = (dir.path() / "live.exr").string();
+  arena.execute([&] {
+    BakeProgress progress;
+    bake_to_file(*f.bvh, f.crop, f.settings, progress, cli);
+    LiveBake live(f.bvh, f.crop, f.settings, {});
+    live.hint(1, frame_hint(*f.bvh, testing::looking_at_cut(), 96, 64));
+    run_to_convergence(live);
+    EXPECT_TRUE(live.converged());
+    EXPECT_EQ(live.full(), f.bvh->size());
+    live.write_file(live_file);
+    // The TextureSet a converged live bake hands to sessions is the one loading the file gives.
+    const TextureSet from_file = load_textures_for(cli, f.scene, f.crop, f.bvh->size());
+    const TextureSet from_live = live.build_texture_set(kDefaultTextureTolerance);
+    ASSERT_EQ(from_live.size(), from_file.size());
+    for (std::uint32_t p = 0; p < from_file.size(); p += 7)
+      for (float u : {0.03f, 0.4f, 0.77f})
+        for (float v : {0.01f, 0.5f, 0.93f}) ASSERT_EQ(from_live.lookup(p, u, v), from_file.lookup(p, u, v)) << p;
+  });
+  EXPECT_EQ(testing::file_bytes(live_file), testing::file_bytes(cli));
+}
+
+TEST(LiveBake, TheFramesIdBufferIsScheduledBeforeAnyOtherParticle) {
+  Fixture f;
+  tbb::task_arena arena(2);
+  arena.execute([&] {
+    LiveBakeConfig config;
+    config.estimate_batch = 64;  // many steps, so the order is observed between them
+    config.full_batch = 32;
+    LiveBake live(f.bvh, f.crop, f.settings, config);
+    const ViewHint hint = frame_hint(*f.bvh, testing::looking_at_cut(), 96, 64);
+    ASSERT_GT(hint.visible.size(), 100u);
+    ASSERT_LT(hint.visible.size(), f.bvh->size() / 2);
+    std::vector<std::uint8_t> visible(f.bvh->size(), 0);
+    for (const auto& [p, pixels] : hint.visible) visible[p] = 1;
+    live.hint(1, hint);
+    bool all_visible_estimated = false, all_visible_full = false;
+    int steps = 0;
+    while (!all_visible_full) {
+      ASSERT_TRUE(live.step(nullptr));
+      ++steps;
+      std::size_t visible_estimated = 0, visible_full = 0, others = 0;
+      for (std::uint32_t p = 0; p < f.bvh->size(); ++p) {
+        const LiveTextures::Level level = live.textures().level(p);
+        if (!visible[p]) others += level != LiveTextures::Level::none;
+        else visible_estimated += level != LiveTextures::Level::none, visible_full += level == LiveTextures::Level::full;
+      }
+      // No other particle gets anything before every visible one has its full texture, and no
+      // visible particle gets its full texture before every visible one has an estimate.
+      EXPECT_EQ(others, 0u) << "step " << steps;
+      if (visible_full > 0) {
+        EXPECT_TRUE(all_visible_estimated) << "step " << steps;
+      }
+      all_visible_estimated = visible_estimated == hint.visible.size();
+      all_visible_full = visible_full == hint.visible.size();
+    }
+    EXPECT_GT(steps, 3);
+    // Then the rest, nearest to the camera first: the next step's particles are nearer than
+    // the farthest of the crop.
+    ASSERT_TRUE(live.step(nullptr));
+    const Vec3d eye = hint.eye;
+    double nearest_rest = INFINITY, farthest = 0, nearest_baked = INFINITY;
+    for (std::uint32_t p = 0; p < f.bvh->size(); ++p) {
+      if (visible[p]) continue;
+      const double d = length(Vec3d(f.bvh->centre(p)) - eye);
+      farthest = std::max(farthest, d);
+      nearest_rest = std::min(nearest_rest, d);
+      if (live.textures().level(p) == LiveTextures::Level::full) nearest_baked = std::min(nearest_baked, d);
+    }
+    EXPECT_LT(nearest_baked, 0.5 * (nearest_rest + farthest));
+  });
+}
+
+TEST(LiveBake, EstimatesComeFirstAndAreCloseToTheFullTexture) {
+  Fixture f;
+  tbb::task_arena arena(2);
+  arena.execute([&] {
+    LiveBakeConfig config;
+    config.estimate_batch = 1u << 20;  // every estimate in one step
+    LiveBake live(f.bvh, f.crop, f.settings, config);
+    live.hint(1, ViewHint{{}, testing::looking_at_cut().eye});  // no frame yet: estimates of all, nearest first
+    ASSERT_TRUE(live.step(nullptr));
+    EXPECT_EQ(live.estimated(), f.bvh->size());
+    EXPECT_EQ(live.full(), 0u);
+    std::vector<float> estimate;
+    for (std::uint32_t p = 0; p < f.bvh->size(); ++p) {
+      ASSERT_EQ(live.textures().level(p), LiveTextures::Level::estimate);
+      estimate.push_back(live.textures().sampler().lookup(p, 0.3f, 0.4f));
+    }
+    run_to_convergence(live);
+    const LiveTextures::Sampler full = live.textures().sampler();
+    double error = 0;
+    for (std::uint32_t p = 0; p < f.bvh->size(); ++p) {
+      const float value = full.lookup(p, 0.3f, 0.4f);
+      ASSERT_TRUE(std::isfinite(estimate[p]) && estimate[p] >= 0.f && estimate[p] <= 1.f);
+      error += std::abs(value - estimate[p]);
+    }
+    // A 4x4 estimate of 9 rays a texel against the 8x8 texture of 9 rays: close on average, not equal.
+    EXPECT_LT(error / static_cast<double>(f.bvh->size()), 0.12);
+    EXPECT_GT(error, 0.0);
+  });
+}
+
+TEST(LiveBake, AStopRequestEndsAStepWithinOneTask) {
+  Fixture f;
+  tbb::task_arena arena(2);
+  arena.execute([&] {
+    LiveBake live(f.bvh, f.crop, f.settings, {});
+    std::atomic<bool> stop{true};
+    EXPECT_TRUE(live.step(&stop));
+    EXPECT_EQ(live.estimated(), 0u);
+    EXPECT_EQ(live.rays(), 0u);
+    // The skipped batch is not lost: without the stop the bake still converges to every particle.
+    run_to_convergence(live);
+    EXPECT_EQ(live.full(), f.bvh->size());
+  });
+}
+
+TEST(LiveBake, RefusesBakedLight) {
+  Fixture f;
+  BakeSettings s = f.settings;
+  s.light = BakedLight{};
+  EXPECT_THROW(LiveBake(f.bvh, f.crop, s, {}), InputError);
+}
+
+}  // namespace
+}  // namespace vicinity
