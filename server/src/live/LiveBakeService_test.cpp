@@ -143,7 +143,7 @@ TEST_F(LiveBakeServiceTest, UnviewedBakesAreDroppedLeastRecentlyUsedFirst) {
   const auto bvh = scene_->bvhs.get(box_below(0.0), describe(box_below(0.0)));
   const std::size_t one = LiveBake::memory_estimate(bvh->size(), config_.settings, config_.bake) +
                           static_cast<std::size_t>(bvh->stats().bvh_bytes) + bvh->stats().buffer_bytes;
-  config_.memory_limit = one + one / 2;
+  config_.memory_limit = one + one / 10;  // not enough for a converged set beside a new bake
   LiveBakeService service(config_, nullptr, count_notifications());  // no job store: results stay in memory only
   {
     const auto a = service.attach(scene_, box_below(0.0), describe(box_below(0.0)), {0, 0, 5});
