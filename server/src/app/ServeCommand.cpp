@@ -45,7 +45,7 @@ std::vector<OptionSpec> serve_options() {
       {"data", true, "directory whose particle files POST /api/v1/scenes may load (default: none)"},
       {"state-dir", true, "bake job database and results (default: a temporary directory, removed at exit)"},
       {"max-queued", true, "bake jobs queued at most; more get 429 (default 64)"},
-      {"bake-threads", true, "threads of the low-priority bake arena (default: all cores)"},
+      {"bake-threads", true, "threads of the low-priority bake arenas, of jobs and of live AO (default: all cores)"},
       {"bake-launcher", true, "run each bake job as `CMD vicinity bake --mpi ...` (e.g. \"mpirun -np 64 --hostfile hosts\") "
                               "instead of in this process"},
       {"token", true, "required on every request (Authorization: Bearer T or ?token=T); needed off loopback"},
@@ -54,6 +54,13 @@ std::vector<OptionSpec> serve_options() {
       {"max-viewport", true, "largest viewport WxH (default 3840x2160)"},
       {"max-sessions", true, "most WebSocket sessions at once (default 16)"},
       {"refine-ms", true, "camera rest before an interactive view is refined to lossless (default 150)"},
+      {"live-ao", true, "on | off: bake the AO of a crop without textures in memory while it is viewed (default on)"},
+      {"live-ao-memory", true, "MiB for all live bakes and their BVHs; beyond it the least recently viewed go (default 2048)"},
+      {"live-ao-resolution", true, "texels per side of live textures (default 16)"},
+      {"live-ao-samples", true, "rays per texel of live textures (default 49)"},
+      {"live-ao-probe", true, "hidden-particle probe rays per texel of live bakes (default 4; 0 off)"},
+      {"live-ao-seed", true, "random seed of live bakes (default 0)"},
+      {"live-ao-refresh-ms", true, "how often a view is re-rendered while its live textures improve (default 250)"},
   };
   specs.insert(specs.end(), own.begin(), own.end());
   return specs;
@@ -106,6 +113,23 @@ net::ServerConfig config_from(const Args& args) {
     if (!(*ms >= 0 && *ms <= 60000)) throw UsageError("--refine-ms must be 0..60000");
     c.refine_delay_ms = *ms;
   }
+  if (const auto live = args.value("live-ao")) {
+    if (*live != "on" && *live != "off") throw UsageError("--live-ao must be on or off, got '" + *live + "'");
+    c.live.enabled = *live == "on";
+  }
+  c.live.memory_limit = static_cast<std::size_t>(positive(args, "live-ao-memory", 2048, std::int64_t{1} << 30)) << 20;
+  c.live.settings.resolution = static_cast<int>(positive(args, "live-ao-resolution", c.live.settings.resolution, 64));
+  c.live.settings.samples = static_cast<int>(positive(args, "live-ao-samples", c.live.settings.samples, 65536));
+  if (const auto probe = args.integer("live-ao-probe")) {
+    if (*probe < 0 || *probe > 64) throw UsageError("--live-ao-probe must be 0..64");
+    c.live.settings.hidden_probe = static_cast<int>(*probe);
+  }
+  if (const auto seed = args.integer("live-ao-seed")) {
+    if (*seed < 0) throw UsageError("--live-ao-seed must be >= 0");
+    c.live.settings.seed = static_cast<std::uint64_t>(*seed);
+  }
+  c.live.threads = static_cast<int>(positive(args, "bake-threads", tbb::task_arena::automatic, 4096));  // as the job runner's
+  c.live.notify_interval = std::chrono::milliseconds(positive(args, "live-ao-refresh-ms", c.live.notify_interval.count(), 60000));
   return c;
 }
 

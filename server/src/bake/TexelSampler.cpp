@@ -175,7 +175,7 @@ bool TexelSampler::sample_back_faces(int i, int j, int count, Rng& rng) {
   texel_rays_.generate(i, j, res_, count, rng, background_, false);
   if (with_light_) sample_light(texel, false);
   int back_faces = 0;
-  alignas(64) RTCRayHit16 hits;
+  alignas(64) RTCRayHit16 hits{};  // unused lanes too: see OcclusionPacket
   alignas(64) int valid[kLanes];  // Embree loads the mask as one aligned vector
   for (int first = 0; first < count; first += kLanes) {
     const int n = std::min(kLanes, count - first);

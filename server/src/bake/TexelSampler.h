@@ -25,7 +25,9 @@ namespace vicinity {
 // it escapes, and whether the neighbour test already said blocked (verify mode traces those too).
 struct OcclusionPacket {
   static constexpr int kLanes = 16;
-  alignas(64) RTCRay16 rays;
+  // Value-initialised: Debian's Embree (built with assertions) aborts on garbage in the unused
+  // lanes of a partial packet although they are masked off.
+  alignas(64) RTCRay16 rays{};
   int valid[kLanes];
   int texel[kLanes];
   float value[kLanes];

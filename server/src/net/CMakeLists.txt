@@ -19,7 +19,7 @@ add_library(vicinity_net STATIC
   TokenCheck.cpp
   WelcomeMessage.cpp
   WorkerThreads.cpp)
-target_link_libraries(vicinity_net PUBLIC vicinity_api vicinity_catalog vicinity_render vicinity_codec vicinity_proto TBB::tbb PkgConfig::LWS)
+target_link_libraries(vicinity_net PUBLIC vicinity_api vicinity_catalog vicinity_live vicinity_render vicinity_codec vicinity_proto TBB::tbb PkgConfig::LWS)
 
 if(VICINITY_TESTS)
   vicinity_add_test(net_tests

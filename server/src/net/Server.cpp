@@ -58,6 +58,11 @@ Server::Server(SceneCatalog& scenes, std::shared_ptr<const CatalogScene> initial
   if (port_ <= 0) throw cannot_listen();
   // Two: a slow request (loading a large scene) leaves one for the quick ones.
   rest_workers_ = std::make_unique<WorkerThreads>(2);
+  live_waker_->context = context_->get();
+  if (config_.live.enabled) {
+    live_ = std::make_unique<LiveBakeService>(config_.live, &jobs_, [waker = live_waker_] { waker->wake(); });
+    session_context_.live = live_.get();
+  }
   progress_thread_ = std::thread([this] { watch_progress(); });
 }
 
@@ -71,7 +76,13 @@ Server::~Server() {
   rest_workers_.reset();  // finishes the requests in flight; they wake this context
   for (auto& [wsi, c] : connections_) c.session->closed = true;
   scheduler_.wait();  // a render in flight still calls lws_cancel_service on this context
+  {
+    const std::lock_guard lock(live_waker_->mutex);
+    live_waker_->context = nullptr;
+  }
   context_.reset();
+  connections_.clear();  // the sessions' live views go before the live service
+  live_.reset();
 }
 
 void Server::watch_progress() {
@@ -175,7 +186,10 @@ int Server::on_event(lws* wsi, lws_callback_reasons reason, void* in, std::size_
       // every session with output gets a writable callback, and one whose render produced
       // nothing may start its next.
       deliver_results();
-      for (auto& [w, c] : connections_) pump(w, c);
+      for (auto& [w, c] : connections_) {
+        c.session->on_live_progress(Clock::now());
+        pump(w, c);
+      }
       return 0;
     case LWS_CALLBACK_HTTP:
       return on_http(wsi, static_cast<const char*>(in));

@@ -26,6 +26,7 @@
 #include "api/RestApi.h"
 #include "catalog/SceneCatalog.h"
 #include "jobs/JobStore.h"
+#include "live/LiveBakeService.h"
 
 #include "net/LwsContext.h"
 #include "net/Metrics.h"
@@ -135,6 +136,18 @@ class Server {
   int port_ = 0;
   // Joined by the destructor before the context goes: their tasks wake it.
   std::unique_ptr<WorkerThreads> rest_workers_;
+  // Live AO (config_.live): its bake thread wakes the loop through the waker, which the
+  // destructor clears before the context goes; the service itself goes after the sessions.
+  struct LoopWaker {
+    std::mutex mutex;
+    lws_context* context = nullptr;
+    void wake() {
+      const std::lock_guard lock(mutex);
+      if (context) lws_cancel_service(context);
+    }
+  };
+  std::shared_ptr<LoopWaker> live_waker_ = std::make_shared<LoopWaker>();
+  std::unique_ptr<LiveBakeService> live_;
   // Last member: destroyed first, while the maps its CLOSED callbacks touch still exist.
   std::unique_ptr<LwsContext> context_;
 };

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 
+#include "live/LiveBakeService.h"
+
 namespace vicinity::net {
 
 struct ServerConfig {
@@ -21,6 +23,7 @@ struct ServerConfig {
   double refine_delay_ms = 150;    // INTERACTIVE: camera rest before the lossless refinement
   int zstd_level = 1;
   int default_jpeg_quality = 85;
+  LiveAoConfig live;               // vicinity shading that follows the crop (docs/LIVE_AO.md)
 };
 
 // Loopback addresses, where no token is required: 127.0.0.0/8, ::1 and "localhost".

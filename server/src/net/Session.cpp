@@ -73,7 +73,8 @@ void Session::on_message(std::string_view bytes, Clock::time_point now) {
 bool Session::textures_apply() const { return textures_ && textures_->crop_key() == crop_key_; }
 
 void Session::report_ao() {
-  if (!shading_.ao || textures_apply()) return;
+  // With live AO the crop's live bake takes over (its state goes with every frame).
+  if (!shading_.ao || textures_apply() || context_.live) return;
   v1::ServerMessage m;
   v1::Status* status = m.mutable_status();
   status->set_text(textures_ ? "ao unavailable: the textures were baked for crop '" + textures_->crop_key() +
@@ -117,6 +118,7 @@ void Session::on_select_scene(const v1::SelectScene& select) {
   camera_.reset();             // the new Welcome's default camera frames the new scene
   draft_shown_ = false;
   rendered_ = false;
+  update_live_view();
   send(welcome_message(*scene_, textures_.get(), config_, hello_choice_.viewport));
 }
 
@@ -176,6 +178,8 @@ void Session::handle(const v1::ClientMessage& message, Clock::time_point now) {
       Crop crop = validate_crop(message.crop(), scene_->scene);
       crop_ = std::move(crop);
       crop_key_ = describe(crop_);
+      // Back to the crop of the scene's own textures: they apply again.
+      if (!textures_apply() && scene_->textures && scene_->textures->crop_key() == crop_key_) textures_ = scene_->textures;
       report_ao();
       work = Work::frame;
       break;
@@ -216,8 +220,63 @@ void Session::handle(const v1::ClientMessage& message, Clock::time_point now) {
     default:
       return send_error(v1::UNKNOWN_MESSAGE, "kind", "unknown message type");
   }
+  update_live_view();
   if (!camera_) return;  // nothing is rendered before the first Camera
   request(work);
+}
+
+void Session::update_live_view() {
+  const bool wanted = context_.live && hello_ && camera_ && shading_.ao && !textures_apply();
+  if (!wanted) {
+    live_view_.reset();  // no live bake for a view that does not show AO (or has textures)
+    return;
+  }
+  if (live_view_ && live_scene_ == scene_.get() && live_view_->crop_key() == crop_key_) return;
+  live_view_ = context_.live->attach(scene_, crop_, crop_key_, camera_->eye - scene_->scene.origin());
+  live_scene_ = scene_.get();
+  live_version_seen_ = 0;
+  live_unavailable_reported_ = false;
+  live_waiting_ = true;
+}
+
+void Session::report_live_unavailable(const LiveStatus& status) {
+  live_unavailable_reported_ = true;
+  v1::ServerMessage m;
+  v1::Status* s = m.mutable_status();
+  s->set_text(status.message);
+  const auto field = [&](const char* key, const std::string& value) {
+    v1::StatusField* f = s->add_fields();
+    f->set_key(key);
+    f->set_value(value);
+  };
+  field("ao", "unavailable");
+  field("live_ao", to_string(status.state));
+  field("crop", crop_key_);
+  send(m);
+}
+
+void Session::on_live_progress(Clock::time_point now) {
+  if (!live_view_ || !camera_) return;
+  const std::uint64_t version = live_view_->version();
+  if (version == live_version_seen_) return;
+  const LiveStatus status = live_view_->status();
+  if (status.state == LiveStatus::State::unavailable) {
+    live_version_seen_ = version;
+    if (live_unavailable_reported_) return;
+    report_live_unavailable(status);
+    request(Work::frame);  // once: its LiveAo says so
+    return;
+  }
+  const bool converged = status.state == LiveStatus::State::converged;
+  // A view whose visible particles all have their full textures would show the same pixels.
+  if (!converged && !live_waiting_.load()) return;
+  // At most every notify interval, and at most a fifth of the time spent rendering.
+  const auto gap = std::chrono::duration<double, std::milli>(
+      std::max<double>(static_cast<double>(context_.live->config().notify_interval.count()), 4.0 * last_render_ms_.load()));
+  if (!converged && now - last_live_refresh_ < gap) return;
+  last_live_refresh_ = now;
+  live_version_seen_ = version;
+  request(Work::frame);
 }
 
 void Session::request(Work work) {
@@ -245,7 +304,24 @@ std::optional<RenderJob> Session::take_job(Clock::time_point now) {
   job.settings.height = hello_choice_.viewport.height;
   job.settings.shading = shading_.shading;
   job.settings.edges = edges_;
+  if (shading_.ao && !textures_apply() && live_view_) {
+    if (auto result = live_view_->result()) {
+      // The crop's live bake converged: its textures are those of the bake job it became.
+      textures_ = std::move(result);
+      v1::ServerMessage m;
+      v1::TextureSummary* t = m.mutable_textures();
+      t->set_available(true);
+      t->set_crop(textures_->crop_key());
+      t->set_resolution(static_cast<std::uint32_t>(textures_->resolution()));
+      t->set_bake_id(textures_->bake_id());
+      send(m);
+      live_view_.reset();
+    } else {
+      live_version_seen_ = live_view_->version();
+    }
+  }
   if (shading_.ao && textures_apply()) job.textures = textures_;
+  else if (shading_.ao && live_view_) job.live = live_view_;
   if (work == Work::frame) {
     // A draft while the camera moves (INTERACTIVE, a camera message within the refine delay).
     const double since_camera_ms = std::chrono::duration<double, std::milli>(now - last_camera_).count();
@@ -346,8 +422,18 @@ Outgoing Session::render_frame(const RenderJob& job) {
       textures_error = e.what();  // rendered without them, and said so below
     }
   }
+  std::shared_ptr<const LiveBake> live_bake;
+  std::shared_ptr<const SceneTextures> live_result;  // converged since the job was taken
+  if (job.live && !settings.shading.textures) {
+    live_bake = job.live->bake();
+    if (live_bake && live_bake->particles() == bvh_->size()) settings.shading.live_textures = &live_bake->textures();
+    else live_bake.reset();
+    if (!live_bake && (live_result = job.live->result())) settings.shading.textures = &live_result->set(bvh_->size());
+    settings.keep_primitives = true;  // the bake's view hint
+  }
   const Frame frame = renderer_.render(*bvh_, job.camera, settings);
   metrics_.render_ms.observe_ms(frame.timings.total_ms);
+  last_render_ms_ = frame.timings.total_ms;
   last_frame_id_ = job.frame_id;
   last_width_ = frame.width;
   last_height_ = frame.height;
@@ -362,6 +448,7 @@ Outgoing Session::render_frame(const RenderJob& job) {
   f->set_reduce(static_cast<std::uint32_t>(settings.reduce));
   f->set_final(job.final);
   f->set_codec(job.codec);
+  if (job.live) set_live_ao(job, frame, live_bake.get(), *f);
   std::span<const std::uint8_t> payload;
   if (job.codec == v1::JPEG) {
     payload = jpeg_.encode(frame.rgb, frame.width, frame.height, job.jpeg_quality);
@@ -402,6 +489,24 @@ Outgoing Session::render_frame(const RenderJob& job) {
     out.messages.push_back(s.SerializeAsString());
   }
   return out;
+}
+
+void Session::set_live_ao(const RenderJob& job, const Frame& frame, const LiveBake* bake, v1::Frame& f) {
+  coverage_.measure(frame.primitives, bvh_->size(), bake ? &bake->textures() : nullptr);
+  job.live->hint(ViewHint{coverage_.visible(), job.camera.eye - job.scene->scene.origin()});
+  const LiveStatus status = job.live->status();
+  v1::LiveAo* live = f.mutable_live_ao();
+  live->set_state(to_string(status.state));
+  const bool converged = status.state == LiveStatus::State::converged;
+  live->set_visible_converged(converged ? 1.0 : bake ? coverage_.converged() : 0.0);
+  live->set_visible_estimated(converged ? 1.0 : bake ? coverage_.estimated() : 0.0);
+  live->set_particles(status.particles);
+  live->set_converged(status.full);
+  live->set_seconds(status.seconds);
+  live->set_bake_id(status.bake_id);
+  live->set_message(status.message);
+  const bool baking = status.state == LiveStatus::State::starting || status.state == LiveStatus::State::baking;
+  live_waiting_ = baking && (!bake || coverage_.converged() < 1.0);
 }
 
 Outgoing Session::render_overlay(const RenderJob& job) {

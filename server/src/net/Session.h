@@ -27,6 +27,8 @@
 #include "codec/ZstdCodec.h"
 #include "catalog/SceneCatalog.h"
 #include "jobs/JobStore.h"
+#include "live/LiveBakeService.h"
+#include "live/ViewCoverage.h"
 #include "net/Metrics.h"
 #include "net/MessageValidation.h"
 #include "net/ServerConfig.h"
@@ -44,6 +46,7 @@ struct SessionContext {
   JobStore* jobs;  // bake jobs, for UseTextures; null: none (unit tests)
   const ServerConfig& config;
   Metrics& metrics;
+  LiveBakeService* live = nullptr;  // live AO of crops without baked textures; null: off
 };
 
 // What one render does: a snapshot of the session's state when it started, so later messages
@@ -57,6 +60,7 @@ struct RenderJob {
   Crop crop;
   std::string crop_key;
   std::shared_ptr<const SceneTextures> textures;  // attach these (they match crop_key); null: none
+  std::shared_ptr<LiveView> live;                 // else the crop's live bake (AO on, no textures)
   v1::Codec codec = v1::ZSTD_RGB;
   int jpeg_quality = 85;
   bool final = true;  // full resolution and lossless
@@ -81,6 +85,9 @@ class Session {
   std::optional<std::chrono::microseconds> refine_due(Clock::time_point now) const;
   // The refinement timer fired: requests the lossless frame when the camera has rested.
   void on_timer(Clock::time_point now);
+  // The live bakes made progress (or anything else woke the loop): re-render this view if its
+  // crop's live textures improved where the last frame was still waiting for them.
+  void on_live_progress(Clock::time_point now);
 
   // A message for every session (BakeProgress), queued once this one has had its Welcome.
   void push(const std::string& serialized);
@@ -117,6 +124,9 @@ class Session {
   void on_use_textures(const v1::UseTextures& use);
   bool textures_apply() const;
   void report_ao();
+  void update_live_view();  // attach to the crop's live bake when AO needs it, drop it when not
+  void report_live_unavailable(const LiveStatus& status);
+  void set_live_ao(const RenderJob& job, const Frame& frame, const LiveBake* bake, v1::Frame& f);
   Outgoing render_frame(const RenderJob& job);
   Outgoing render_overlay(const RenderJob& job);
   std::string overlay_message(std::uint64_t frame_id, int width, int height, const std::vector<std::uint8_t>* mask,
@@ -147,10 +157,19 @@ class Session {
   bool snapshot_requested_ = false;  // the next frame also goes out as an OpenEXR file
   std::uint64_t next_frame_id_ = 1;
   std::deque<std::string> control_;  // small replies, bounded (kMaxControl)
+  std::shared_ptr<LiveView> live_view_;          // the crop's live bake, while AO waits for it
+  const CatalogScene* live_scene_ = nullptr;     // the scene live_view_ is of
+  std::uint64_t live_version_seen_ = 0;
+  Clock::time_point last_live_refresh_{};
+  bool live_unavailable_reported_ = false;
 
   // Shared with the render worker.
   std::mutex mutex_;
   SessionState state_;
+  // Written by the render worker, read by the service thread: whether the last live frame still
+  // waited for textures of visible particles, and how long it took to render.
+  std::atomic<bool> live_waiting_{false};
+  std::atomic<double> last_render_ms_{0.0};
 
   // Render worker only (one job at a time).
   Renderer renderer_;
@@ -160,6 +179,7 @@ class Session {
   std::string bvh_key_;  // scene id and crop
   std::uint64_t last_frame_id_ = 0;
   int last_width_ = 0, last_height_ = 0;
+  ViewCoverage coverage_;
 };
 
 }  // namespace vicinity::net

@@ -1,5 +1,7 @@
 #include "net/WelcomeMessage.h"
 
+#include "jobs/JobParams.h"
+
 namespace vicinity::net {
 
 namespace {
@@ -39,6 +41,17 @@ v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures
   l->set_max_viewport_height(config.max_viewport_height);
   l->set_max_message_bytes(config.max_message_bytes);
   l->set_refine_delay_ms(config.refine_delay_ms);
+  v1::LiveAoSummary* live = w->mutable_live_ao();
+  live->set_enabled(config.live.enabled);
+  if (config.live.enabled) {
+    const BakeSettings& s = config.live.settings;
+    live->set_params(canonical_params(s));
+    live->set_memory_limit(config.live.memory_limit);
+    live->set_resolution(static_cast<std::uint32_t>(s.resolution));
+    live->set_samples(static_cast<std::uint32_t>(s.samples));
+    live->set_seed(s.seed);
+    live->set_hidden_probe(static_cast<std::uint32_t>(s.hidden_probe));
+  }
   const CameraParams c = CameraParams::framing(scene.scene.bounds(), static_cast<double>(viewport.width) / viewport.height);
   v1::Camera* cam = w->mutable_default_camera();
   set(cam->mutable_eye(), c.eye);

@@ -1,0 +1,37 @@
+// ViewCoverage: what one frame saw of a crop, for its live bake: the primitives its pixels hit
+// with their pixel counts (the bake's ViewHint) and the share of those pixels whose particle has
+// its full texture or at least an estimate (the frame's LiveAo). One per session, reused frame
+// after frame: O(pixels) per frame, no allocation once warm.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "textures/LiveTextures.h"
+
+namespace vicinity {
+
+class ViewCoverage {
+ public:
+  // `primitives`: per pixel the BVH primitive it shows, or kNoParticle; `particles`: the BVH's
+  // size; `textures`: the live bake's (null: not built yet, nothing converged).
+  void measure(std::span<const std::uint32_t> primitives, std::size_t particles, const LiveTextures* textures);
+
+  const std::vector<std::pair<std::uint32_t, std::uint32_t>>& visible() const { return visible_; }  // (primitive, pixels)
+  std::uint64_t particle_pixels() const { return particle_pixels_; }
+  double converged() const { return fraction(converged_pixels_); }  // 1 for a frame with no particle
+  double estimated() const { return fraction(estimated_pixels_); }
+
+ private:
+  double fraction(std::uint64_t pixels) const {
+    return particle_pixels_ == 0 ? 1.0 : static_cast<double>(pixels) / static_cast<double>(particle_pixels_);
+  }
+  std::vector<std::uint32_t> counts_;  // per primitive, zero between frames
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> visible_;
+  std::vector<std::uint32_t> scratch_;  // the primitives seen, in pixel order
+  std::uint64_t particle_pixels_ = 0, converged_pixels_ = 0, estimated_pixels_ = 0;
+};
+
+}  // namespace vicinity
