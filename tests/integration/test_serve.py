@@ -471,7 +471,9 @@ def test_textures_apply_only_to_their_crop(serve_bin, run, tmp_path):
     assert run("gen", "fireball", "-n", "3000", "-o", scene).returncode == 0
     r = run("bake", scene, "--crop-box", crop_arg, "-o", textures, "--resolution", "4", "--samples", "9")
     assert r.returncode == 0, r.stderr
-    s = ss.ServeProcess(serve_bin, "--scene", scene, "--crop-box", crop_arg, "--textures", textures, "--listen", "127.0.0.1:0")
+    # Without live AO (test_live_ao.py has it): the other crop then has no AO at all.
+    s = ss.ServeProcess(serve_bin, "--scene", scene, "--crop-box", crop_arg, "--textures", textures, "--listen", "127.0.0.1:0",
+                        "--live-ao", "off")
     try:
         async def go():
             c, welcome = await session(s)

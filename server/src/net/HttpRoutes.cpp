@@ -12,6 +12,24 @@
 namespace vicinity::net {
 
 namespace {
+// The live bakes' gauges and counters (LiveBakeService::Stats), after Metrics' own.
+std::string live_metrics_text(const LiveBakeService::Stats& s) {
+  std::string out;
+  const auto metric = [&](const char* name, const char* type, const char* help, std::uint64_t value) {
+    out += std::string("# HELP ") + name + " " + help + "\n# TYPE " + name + " " + type + "\n" + name + " " + std::to_string(value) + "\n";
+  };
+  metric("vicinity_live_bakes", "gauge", "Live AO bakes held (viewed, or kept for reuse).", s.bakes);
+  metric("vicinity_live_bakes_built", "gauge", "Of those, with live or converged textures in memory.", s.built);
+  metric("vicinity_live_bytes", "gauge", "Bytes the live AO memory limit counts now.", s.charged_bytes);
+  metric("vicinity_live_evictions_total", "counter", "Live bakes dropped for the memory limit.", s.evictions);
+  metric("vicinity_live_steps_total", "counter", "Batches of particles baked live.", s.steps);
+  metric("vicinity_live_estimates_total", "counter", "Particles given a first estimate live.", s.estimates);
+  metric("vicinity_live_textures_total", "counter", "Particles given their full texture live.", s.full_textures);
+  return out;
+}
+}  // namespace
+
+namespace {
 
 // Bodies over the API's limit are still read (and dropped) up to this, so the client reads a 413
 // instead of a reset connection; beyond it the connection is closed after the 413.
@@ -128,6 +146,7 @@ int Server::on_http(lws* wsi, const char* uri) {
     api::HttpResponse r;
     r.content_type = "text/plain; version=0.0.4; charset=utf-8";
     r.body = metrics_.text();
+    if (live_) r.body += live_metrics_text(live_->stats());
     reply(wsi, std::move(r));
     return 0;
   }

@@ -234,7 +234,7 @@ void Session::update_live_view() {
   if (live_view_ && live_scene_ == scene_.get() && live_view_->crop_key() == crop_key_) return;
   live_view_ = context_.live->attach(scene_, crop_, crop_key_, camera_->eye - scene_->scene.origin());
   live_scene_ = scene_.get();
-  live_version_seen_ = 0;
+  live_version_checked_ = 0;
   live_unavailable_reported_ = false;
   live_waiting_ = true;
 }
@@ -258,10 +258,10 @@ void Session::report_live_unavailable(const LiveStatus& status) {
 void Session::on_live_progress(Clock::time_point now) {
   if (!live_view_ || !camera_) return;
   const std::uint64_t version = live_view_->version();
-  if (version == live_version_seen_) return;
+  if (version == live_version_checked_) return;
   const LiveStatus status = live_view_->status();
   if (status.state == LiveStatus::State::unavailable) {
-    live_version_seen_ = version;
+    live_version_checked_ = version;
     if (live_unavailable_reported_) return;
     report_live_unavailable(status);
     request(Work::frame);  // once: its LiveAo says so
@@ -269,13 +269,17 @@ void Session::on_live_progress(Clock::time_point now) {
   }
   const bool converged = status.state == LiveStatus::State::converged;
   // A view whose visible particles all have their full textures would show the same pixels.
-  if (!converged && !live_waiting_.load()) return;
-  // At most every notify interval, and at most a fifth of the time spent rendering.
+  if (!converged && !live_waiting_.load()) {
+    live_version_checked_ = version;
+    return;
+  }
+  // At most every notify interval, and at most a fifth of the time spent rendering; too soon:
+  // looked at again at the next wake (the bake notifies while it works).
   const auto gap = std::chrono::duration<double, std::milli>(
       std::max<double>(static_cast<double>(context_.live->config().notify_interval.count()), 4.0 * last_render_ms_.load()));
   if (!converged && now - last_live_refresh_ < gap) return;
   last_live_refresh_ = now;
-  live_version_seen_ = version;
+  live_version_checked_ = version;
   request(Work::frame);
 }
 
@@ -316,8 +320,6 @@ std::optional<RenderJob> Session::take_job(Clock::time_point now) {
       t->set_bake_id(textures_->bake_id());
       send(m);
       live_view_.reset();
-    } else {
-      live_version_seen_ = live_view_->version();
     }
   }
   if (shading_.ao && textures_apply()) job.textures = textures_;

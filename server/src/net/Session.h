@@ -159,7 +159,7 @@ class Session {
   std::deque<std::string> control_;  // small replies, bounded (kMaxControl)
   std::shared_ptr<LiveView> live_view_;          // the crop's live bake, while AO waits for it
   const CatalogScene* live_scene_ = nullptr;     // the scene live_view_ is of
-  std::uint64_t live_version_seen_ = 0;
+  std::uint64_t live_version_checked_ = 0;      // the live bake's version on_live_progress last acted on
   Clock::time_point last_live_refresh_{};
   bool live_unavailable_reported_ = false;
 
