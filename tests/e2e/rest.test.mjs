@@ -21,7 +21,8 @@ describe('bakes and scenes over REST', () => {
   before(async () => {
     scene = makeScene(20000);
     execFileSync(VICINITY, ['gen', 'cylinder', '-n', '8000', '-o', join(scene.dir, 'cylinder.ply')], { stdio: 'pipe' });
-    server = await startServer(['--scene', scene.file, '--data', scene.dir, '--state-dir', join(scene.dir, 'state')]);
+    // Without live AO: these tests are about bake jobs (live.test.mjs has the live bake).
+    server = await startServer(['--scene', scene.file, '--data', scene.dir, '--state-dir', join(scene.dir, 'state'), '--live-ao', 'off']);
     ({ browser, page, problems } = await openBrowser());
     await page.goto(server.url);
     await waitForFinalFrame(page);
@@ -57,7 +58,7 @@ describe('bakes and scenes over REST', () => {
     const after = await viewPixels(page);
     const shaded = changed(before, after);
     assert.ok(shaded > 0.05, `AO with the baked textures changed ${(shaded * 100).toFixed(1)}% of the pixels`);
-    assert.equal(await page.locator('.lil-gui .controller', { hasText: 'AO (baked)' }).locator('input').isChecked(), true);
+    assert.equal(await page.locator('.lil-gui .controller', { hasText: 'AO (vicinity shading)' }).locator('input').isChecked(), true);
     assert.equal(await job.locator('button.use').textContent(), 'In use');
     await screenshot(page, 'rest-3-ao-on');
     assert.deepEqual(problems, []);

@@ -46,7 +46,8 @@ describe('viewer against vicinity serve', () => {
 
   before(async () => {
     scene = makeScene(20000);
-    server = await startServer(['--scene', scene.file]);
+    // Without live AO, so frames come only when the view changes (live.test.mjs has the live bake).
+    server = await startServer(['--scene', scene.file, '--live-ao', 'off']);
     ({ browser, page, problems } = await openBrowser());
   });
 
@@ -207,7 +208,7 @@ describe('viewer against vicinity serve', () => {
     assert.match(await page.locator('.status').textContent(), /server gone/);
     await screenshot(page, '5-server-gone');
     const { framesDrawn } = await stats(page);
-    server = await startServer(['--scene', scene.file], { port });
+    server = await startServer(['--scene', scene.file, '--live-ao', 'off'], { port });
     await waitFor(page, () => window.__vicinity.status === 'live', undefined, { what: 'live again', timeoutMs: 15000 });
     await waitForFinalFrame(page, framesDrawn);
     assert.ok(nonBackground(await viewPixels(page)) > 0.05, 'a frame of the scene again');
@@ -225,7 +226,7 @@ describe('viewer with the scene\'s own baked textures (--crop-box, --textures)',
     const crop = ['--crop-box', '-1,-1,-1,1,1,0.1'];
     const textures = join(scene.dir, 'cut-ao.exr');
     execFileSync(VICINITY, ['bake', scene.file, ...crop, '--resolution', '4', '--samples', '8', '-o', textures], { stdio: 'pipe' });
-    server = await startServer(['--scene', scene.file, ...crop, '--textures', textures]);
+    server = await startServer(['--scene', scene.file, ...crop, '--textures', textures, '--live-ao', 'off']);
     ({ browser, page, problems } = await openBrowser());
   });
 
@@ -242,10 +243,20 @@ describe('viewer with the scene\'s own baked textures (--crop-box, --textures)',
     // The client rebuilt the crop from Welcome.textures.crop and sent it back; the server's
     // canonical text for it must be the textures' own, or it would answer "ao unavailable".
     assert.equal(s.textures.crop, 'box -1,-1,-1..1,1,0.10000000000000001');
+    // AO is on by default where textures apply: the view is shaded as it opens.
+    const ao = page.locator('.lil-gui .controller', { hasText: 'AO (vicinity shading)' }).locator('input');
+    assert.equal(await ao.isChecked(), true, 'AO is on by default');
+    assert.equal((await stats(page)).ao.kind, 'baked');
+    await settle(page);
+    const shaded = await viewPixels(page);
+    let { framesDrawn } = await stats(page);
+    await ao.uncheck();
+    await waitForFinalFrame(page, framesDrawn);
     await settle(page);
     const before = await viewPixels(page);
-    const { framesDrawn } = await stats(page);
-    await page.locator('.lil-gui .controller', { hasText: 'AO (baked)' }).locator('input').check();
+    assert.ok(changed(before, shaded) > 0.05, 'turning AO off changes the shading');
+    ({ framesDrawn } = await stats(page));
+    await ao.check();
     await waitForFinalFrame(page, framesDrawn);
     await settle(page);
     assert.ok(changed(before, await viewPixels(page)) > 0.05, 'AO changes the shading');

@@ -61,7 +61,7 @@ async def until_converged(c, timeout=120):
             textures = m.textures
         elif kind == "frame":
             frames.append(m.frame)
-            if textures is not None and not m.frame.HasField("live_ao"):
+            if textures is not None and m.frame.live_ao.state == "converged":
                 return frames, textures
 
 
@@ -80,13 +80,15 @@ def test_live_ao_converges_to_the_cli_bake_and_becomes_a_done_job(vicinity_bin, 
         assert welcome.live_ao.resolution == 8 and welcome.live_ao.samples == 9 and welcome.live_ao.hidden_probe == 2
         assert "resolution=8 samples=9 seed=0" in welcome.live_ao.params and "probe=2" in welcome.live_ao.params
 
-        live = [f.live_ao for f in frames if f.HasField("live_ao")]
-        assert live, "no frame carried the live bake's state"
+        live = [f.live_ao for f in frames]
+        assert all(f.HasField("live_ao") for f in frames), "every frame carries the live bake's state"
         assert all(l.particles in (0, live[-1].particles) for l in live)
-        # Progress only goes up, and the last live frame shows every visible particle converged.
+        # Progress only goes up, to every visible particle converged; the frame of the converged
+        # bake's textures says 100% and names the job.
         shown = [l.visible_converged for l in live if l.state == "baking"]
         assert shown == sorted(shown), shown
-        assert live[-1].state == "converged" or shown[-1] == 1.0, live[-1]
+        assert live[-1].visible_converged == 1.0 and live[-1].converged == live[-1].particles
+        assert live[-1].bake_id == textures.bake_id
         assert textures.available and textures.crop.startswith("box ") and re.fullmatch(r"[0-9a-f]{16}", textures.bake_id)
 
         # The live bake is a done job whose file is the CLI's, byte for byte ...

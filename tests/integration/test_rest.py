@@ -65,7 +65,8 @@ def files(tmp_path_factory, vicinity_bin):
 
 @pytest.fixture(scope="module")
 def server(vicinity_bin, files):
-    s = rs.RestServer(vicinity_bin, files["small"], files["root"] / "state", *THREADS, data=files["data"])
+    # Without live AO: the WebSocket test's frames show exactly the textures it chose (test_live_ao.py has live AO).
+    s = rs.RestServer(vicinity_bin, files["small"], files["root"] / "state", *THREADS, "--live-ao", "off", data=files["data"])
     yield s
     assert s.stop() == 0, "SIGTERM must shut the server down cleanly (exit 0), bakes or not\n" + s.log()
 

@@ -11,6 +11,7 @@ import {
   fromVec,
   type Outgoing,
   type ServerMessage,
+  type LiveAo,
   type TextureSummary,
   type Welcome,
 } from './protocol';
@@ -24,6 +25,7 @@ import { ScenesPanel } from './ui/ScenesPanel';
 import { CameraInput, SHORTCUTS, type ShortcutAction } from './view/CameraInput';
 import { Hud } from './view/Hud';
 import { type DrawStats, FramePresenter } from './view/FramePresenter';
+import { type AoState, aoOfFrame } from './view/aoState';
 import { download, snapshotPng } from './view/snapshot';
 import { View } from './view/View';
 
@@ -34,6 +36,8 @@ export interface ViewerStats extends DrawStats {
   overlaysReceived: number;
   sceneId: string;
   textures: { available: boolean; crop: string; bakeId: string } | null;
+  /** The last frame's AO: baked, or the live bake's progress for the view. */
+  ao: AoState;
   /** The last camera sent and the scene's bounds: tests predict which side of the view a crop empties. */
   camera: CameraState | null;
   bounds: Bounds | null;
@@ -90,6 +94,7 @@ export class App {
     codecs: { zstd: 0, jpeg: 0 },
     sceneId: '',
     textures: null,
+    ao: { kind: 'off' },
     camera: null,
     bounds: null,
     snapshots: [],
@@ -219,6 +224,7 @@ export class App {
         return this.welcomed(k.value);
       case 'frame':
         this.stats.framesReceived++;
+        this.frameAo(k.value.liveAo);
         this.presenter.received(k.value.frameId, bytes.byteLength);
         return this.decoder.pushFrame(k.value);
       case 'edgeOverlay':
@@ -289,10 +295,20 @@ export class App {
     this.stats.sceneId = w.sceneId;
     this.stats.bounds = this.bounds;
     this.texturesChanged(w.textures);
+    this.bakes.setLiveDefaults(w.liveAo);
     this.updateLegend();
     this.stats.status = 'live';
     this.status.dataset.state = 'live';
     this.status.textContent = 'live';
+  }
+
+  private frameAo(live: LiveAo | undefined): void {
+    const t = this.stats.textures;
+    const applies = t !== null && t.crop === describeCrop(this.controls.cropState());
+    const ao = aoOfFrame(live, this.controls.shading.ao, applies ? t.bakeId : null);
+    this.stats.ao = ao;
+    this.hud.setAo(ao);
+    this.bakes.setLive(ao);
   }
 
   private texturesChanged(t: TextureSummary | undefined): void {

@@ -16,7 +16,7 @@ import type { Vec3 } from './vec3';
 
 export { Codec, Quality };
 export type { ServerMessage };
-export type { BakeProgress, EdgeOverlay, Frame, TextureSummary, Welcome } from './gen/vicinity_pb';
+export type { BakeProgress, EdgeOverlay, Frame, LiveAo, LiveAoSummary, TextureSummary, Welcome } from './gen/vicinity_pb';
 
 export const PROTOCOL_VERSION = 1;
 

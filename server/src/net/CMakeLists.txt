@@ -14,6 +14,7 @@ add_library(vicinity_net STATIC
   Server.cpp
   ServerConfig.cpp
   Session.cpp
+  SessionLiveAo.cpp
   SessionState.cpp
   StaticFiles.cpp
   TokenCheck.cpp

@@ -225,64 +225,6 @@ void Session::handle(const v1::ClientMessage& message, Clock::time_point now) {
   request(work);
 }
 
-void Session::update_live_view() {
-  const bool wanted = context_.live && hello_ && camera_ && shading_.ao && !textures_apply();
-  if (!wanted) {
-    live_view_.reset();  // no live bake for a view that does not show AO (or has textures)
-    return;
-  }
-  if (live_view_ && live_scene_ == scene_.get() && live_view_->crop_key() == crop_key_) return;
-  live_view_ = context_.live->attach(scene_, crop_, crop_key_, camera_->eye - scene_->scene.origin());
-  live_scene_ = scene_.get();
-  live_version_checked_ = 0;
-  live_unavailable_reported_ = false;
-  live_waiting_ = true;
-}
-
-void Session::report_live_unavailable(const LiveStatus& status) {
-  live_unavailable_reported_ = true;
-  v1::ServerMessage m;
-  v1::Status* s = m.mutable_status();
-  s->set_text(status.message);
-  const auto field = [&](const char* key, const std::string& value) {
-    v1::StatusField* f = s->add_fields();
-    f->set_key(key);
-    f->set_value(value);
-  };
-  field("ao", "unavailable");
-  field("live_ao", to_string(status.state));
-  field("crop", crop_key_);
-  send(m);
-}
-
-void Session::on_live_progress(Clock::time_point now) {
-  if (!live_view_ || !camera_) return;
-  const std::uint64_t version = live_view_->version();
-  if (version == live_version_checked_) return;
-  const LiveStatus status = live_view_->status();
-  if (status.state == LiveStatus::State::unavailable) {
-    live_version_checked_ = version;
-    if (live_unavailable_reported_) return;
-    report_live_unavailable(status);
-    request(Work::frame);  // once: its LiveAo says so
-    return;
-  }
-  const bool converged = status.state == LiveStatus::State::converged;
-  // A view whose visible particles all have their full textures would show the same pixels.
-  if (!converged && !live_waiting_.load()) {
-    live_version_checked_ = version;
-    return;
-  }
-  // At most every notify interval, and at most a fifth of the time spent rendering; too soon:
-  // looked at again at the next wake (the bake notifies while it works).
-  const auto gap = std::chrono::duration<double, std::milli>(
-      std::max<double>(static_cast<double>(context_.live->config().notify_interval.count()), 4.0 * last_render_ms_.load()));
-  if (!converged && now - last_live_refresh_ < gap) return;
-  last_live_refresh_ = now;
-  live_version_checked_ = version;
-  request(Work::frame);
-}
-
 void Session::request(Work work) {
   std::lock_guard lock(mutex_);
   const std::uint64_t coalesced = state_.counters().coalesced;
@@ -312,6 +254,7 @@ std::optional<RenderJob> Session::take_job(Clock::time_point now) {
     if (auto result = live_view_->result()) {
       // The crop's live bake converged: its textures are those of the bake job it became.
       textures_ = std::move(result);
+      live_converged_ = live_view_->status();
       v1::ServerMessage m;
       v1::TextureSummary* t = m.mutable_textures();
       t->set_available(true);
@@ -322,8 +265,13 @@ std::optional<RenderJob> Session::take_job(Clock::time_point now) {
       live_view_.reset();
     }
   }
-  if (shading_.ao && textures_apply()) job.textures = textures_;
-  else if (shading_.ao && live_view_) job.live = live_view_;
+  if (shading_.ao && textures_apply()) {
+    job.textures = textures_;
+    // Frames of a converged live bake's textures keep saying so (100%, and the job it became).
+    if (live_converged_ && live_converged_->bake_id == textures_->bake_id()) job.live_converged = live_converged_;
+  } else if (shading_.ao && live_view_) {
+    job.live = live_view_;
+  }
   if (work == Work::frame) {
     // A draft while the camera moves (INTERACTIVE, a camera message within the refine delay).
     const double since_camera_ms = std::chrono::duration<double, std::milli>(now - last_camera_).count();
@@ -451,6 +399,7 @@ Outgoing Session::render_frame(const RenderJob& job) {
   f->set_final(job.final);
   f->set_codec(job.codec);
   if (job.live) set_live_ao(job, frame, live_bake.get(), *f);
+  else if (job.live_converged) set_live_ao(*job.live_converged, 1.0, 1.0, *f);
   std::span<const std::uint8_t> payload;
   if (job.codec == v1::JPEG) {
     payload = jpeg_.encode(frame.rgb, frame.width, frame.height, job.jpeg_quality);
@@ -491,24 +440,6 @@ Outgoing Session::render_frame(const RenderJob& job) {
     out.messages.push_back(s.SerializeAsString());
   }
   return out;
-}
-
-void Session::set_live_ao(const RenderJob& job, const Frame& frame, const LiveBake* bake, v1::Frame& f) {
-  coverage_.measure(frame.primitives, bvh_->size(), bake ? &bake->textures() : nullptr);
-  job.live->hint(ViewHint{coverage_.visible(), job.camera.eye - job.scene->scene.origin()});
-  const LiveStatus status = job.live->status();
-  v1::LiveAo* live = f.mutable_live_ao();
-  live->set_state(to_string(status.state));
-  const bool converged = status.state == LiveStatus::State::converged;
-  live->set_visible_converged(converged ? 1.0 : bake ? coverage_.converged() : 0.0);
-  live->set_visible_estimated(converged ? 1.0 : bake ? coverage_.estimated() : 0.0);
-  live->set_particles(status.particles);
-  live->set_converged(status.full);
-  live->set_seconds(status.seconds);
-  live->set_bake_id(status.bake_id);
-  live->set_message(status.message);
-  const bool baking = status.state == LiveStatus::State::starting || status.state == LiveStatus::State::baking;
-  live_waiting_ = baking && (!bake || coverage_.converged() < 1.0);
 }
 
 Outgoing Session::render_overlay(const RenderJob& job) {

@@ -61,6 +61,7 @@ struct RenderJob {
   std::string crop_key;
   std::shared_ptr<const SceneTextures> textures;  // attach these (they match crop_key); null: none
   std::shared_ptr<LiveView> live;                 // else the crop's live bake (AO on, no textures)
+  std::optional<LiveStatus> live_converged;       // `textures` are the crop's converged live bake: its state
   v1::Codec codec = v1::ZSTD_RGB;
   int jpeg_quality = 85;
   bool final = true;  // full resolution and lossless
@@ -127,6 +128,7 @@ class Session {
   void update_live_view();  // attach to the crop's live bake when AO needs it, drop it when not
   void report_live_unavailable(const LiveStatus& status);
   void set_live_ao(const RenderJob& job, const Frame& frame, const LiveBake* bake, v1::Frame& f);
+  static void set_live_ao(const LiveStatus& status, double visible_converged, double visible_estimated, v1::Frame& f);
   Outgoing render_frame(const RenderJob& job);
   Outgoing render_overlay(const RenderJob& job);
   std::string overlay_message(std::uint64_t frame_id, int width, int height, const std::vector<std::uint8_t>* mask,
@@ -162,6 +164,7 @@ class Session {
   std::uint64_t live_version_checked_ = 0;      // the live bake's version on_live_progress last acted on
   Clock::time_point last_live_refresh_{};
   bool live_unavailable_reported_ = false;
+  std::optional<LiveStatus> live_converged_;     // of the live bake whose result textures_ holds
 
   // Shared with the render worker.
   std::mutex mutex_;

@@ -2,8 +2,11 @@
 // the job list with live progress (ServerMessage.bake_progress pushes, and polling GET /bakes
 // while a job is active in case pushes are not flowing); cancel; "use" for a finished bake of
 // this scene; and the notice, with a one-click re-bake, when the view's crop is not the crop the
-// textures in use were baked for (the 2004 method bakes per crop).
-import type { BakeProgress } from '../protocol';
+// textures in use were baked for (the 2004 method bakes per crop). Above the jobs, the server's
+// live bake of the view's crop (docs/LIVE_AO.md): the form starts with its parameters, so "Save as
+// bake" names the same bake, and is answered at once (an existing done job) once it converged.
+import type { BakeProgress, LiveAoSummary } from '../protocol';
+import { type AoState, percent } from '../view/aoState';
 import { type Bake, type BakeParams, RestClient, RestError } from '../rest';
 import { shortCrop } from '../crop';
 import { el } from './dom';
@@ -28,6 +31,9 @@ export class BakesPanel {
   private pollTimer: ReturnType<typeof setInterval> | null = null;
   private available = true;
   private textures: { crop: string; bakeId: string } | null = null;
+  private readonly liveRow = el('div', { class: 'live-bake', hidden: true });
+  private liveAo: AoState = { kind: 'off' };
+  private liveSeed = 0;
 
   constructor(
     private readonly rest: RestClient,
@@ -49,6 +55,7 @@ export class BakesPanel {
         row('hidden probe', this.form.probe),
         row('baked light', this.form.light),
         el('button', { type: 'button', class: 'submit', onclick: () => void this.submit() }, 'Bake this crop')),
+      this.liveRow,
       this.notice,
       this.message,
       this.list,
@@ -73,6 +80,21 @@ export class BakesPanel {
       error: p.error,
     });
     this.render();
+  }
+
+  /** What the server's live bakes bake (Welcome.live_ao): the form's defaults, so a saved bake is the same. */
+  setLiveDefaults(live: LiveAoSummary | undefined): void {
+    if (!live?.enabled) return;
+    this.form.resolution.value = String(live.resolution);
+    this.form.samples.value = String(live.samples);
+    this.form.probe.value = String(live.hiddenProbe);
+    this.liveSeed = Number(live.seed);
+  }
+
+  /** The last frame's AO; a live bake of the view's crop gets its row. */
+  setLive(ao: AoState): void {
+    this.liveAo = ao;
+    this.renderLive();
   }
 
   /** The textures the session shades with now (null: none), to compare with the view's crop. */
@@ -100,6 +122,7 @@ export class BakesPanel {
       resolution: int(this.form.resolution, 16),
       samples: int(this.form.samples, 49),
       hidden_probe: int(this.form.probe, 0),
+      ...(this.liveSeed !== 0 ? { seed: this.liveSeed } : {}),
       // The renderer's default light comes from the camera's upper left; a baked light needs a
       // world direction, and from above is the one that reads well on most scenes.
       light: this.form.light.checked ? { direction: [0.3, 0.4, 1], intensity: 1 } : null,
@@ -170,7 +193,8 @@ export class BakesPanel {
     if (mismatch) {
       this.notice.replaceChildren(
         el('p', { title: `textures: ${this.textures!.crop}\nview: ${view}` },
-          `The textures were baked for crop “${shortCrop(this.textures!.crop)}”; this view's crop is “${shortCrop(view)}”, so AO is off.`),
+          `The textures were baked for crop “${shortCrop(this.textures!.crop)}”; this view's crop is “${shortCrop(view)}”, ` +
+            (this.liveAo.kind === 'live' && this.liveAo.state !== 'unavailable' ? 'so the server bakes this crop live.' : 'so AO is off.')),
         el('button', { type: 'button', class: 'rebake', onclick: () => void this.submit() }, 'Re-bake for this crop'),
       );
     }
@@ -178,6 +202,29 @@ export class BakesPanel {
     const rows = [...this.jobs.values()].reverse().map((job) => this.row(job, scene, view));
     this.list.replaceChildren(...rows);
     this.ensurePolling();
+  }
+
+  private renderLive(): void {
+    const ao = this.liveAo;
+    this.liveRow.hidden = ao.kind !== 'live';
+    if (ao.kind !== 'live') return;
+    this.liveRow.dataset.state = ao.state;
+    const facts =
+      ao.state === 'unavailable'
+        ? [ao.message]
+        : ao.state === 'converged'
+          ? [`converged in ${formatSeconds(ao.seconds)}`, ao.bakeId ? `saved as ${ao.bakeId.slice(0, 8)}` : 'not saved (no state directory)']
+          : [`view ${percent(ao.visible)}`, `crop ${percent(ao.particles > 0 ? ao.converged / ao.particles : 0)}`, formatSeconds(ao.seconds)];
+    const cropShare = ao.particles > 0 ? ao.converged / ao.particles : 0;
+    this.liveRow.replaceChildren(
+      el('div', { class: 'job-head' },
+        el('strong', {}, 'live'),
+        el('span', { class: 'crop' }, 'this crop'),
+        ...(ao.state === 'baking' || ao.state === 'starting'
+          ? [el('button', { type: 'button', class: 'save', onclick: () => void this.submit() }, 'Save as bake')]
+          : [])),
+      el('progress', { max: 100, value: ao.state === 'converged' ? 100 : Math.floor(cropShare * 100) }),
+      el('div', { class: 'facts' }, [ao.state, ...facts].join(' · ')));
   }
 
   private row(job: Bake, scene: string | null, view: string): HTMLLIElement {

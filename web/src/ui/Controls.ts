@@ -51,7 +51,8 @@ export class Controls {
     hi: 1,
     log: false,
     shadows: true,
-    ao: false,
+    // On by default: baked textures when they match the crop, else the server's live bake of it.
+    ao: true,
     customLight: false,
     azimuth: 135,
     elevation: 45,
@@ -256,7 +257,7 @@ export class Controls {
     );
     f.add(s, 'log').onChange(() => this.host.shading());
     f.add(s, 'shadows').onChange(() => this.host.shading());
-    f.add(s, 'ao').name('AO (baked)').onChange(() => this.host.shading());
+    f.add(s, 'ao').name('AO (vicinity shading)').onChange(() => this.host.shading());
     f.add(s, 'customLight').name('custom light').onChange(() => {
       light.forEach((c) => c.disable(!s.customLight));
       this.host.shading();

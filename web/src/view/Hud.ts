@@ -1,5 +1,8 @@
 // The numbers in the view's corner: fps, motion-to-photon latency, bandwidth, bytes per frame,
-// and the server's render and encode time plus our decode time. Rates are over the last second.
+// the server's render and encode time plus our decode time, and how far the vicinity shading
+// of the view has come (baked, or the live bake's share of visible pixels). Rates are over the
+// last second.
+import { type AoState, describeAo } from './aoState';
 export interface FrameSample {
   at: number; // performance.now() when drawn
   bytes: number; // Frame (+ EdgeOverlay) message bytes
@@ -21,6 +24,7 @@ export class Hud {
   private last: FrameSample | null = null;
   private latencyMs: number | null = null;
   private bytesAt: { at: number; total: number }[] = [];
+  private ao: AoState = { kind: 'off' };
 
   constructor(parent: HTMLElement) {
     this.element.className = 'hud';
@@ -30,6 +34,11 @@ export class Hud {
   frame(sample: FrameSample): void {
     this.samples.push(sample);
     this.last = sample;
+  }
+
+  /** What the last frame's AO was (App derives it from the Frame and the session's textures). */
+  setAo(ao: AoState): void {
+    this.ao = ao;
   }
 
   latency(ms: number): void {
@@ -58,6 +67,7 @@ export class Hud {
       ['render', last ? `${last.renderMs.toFixed(1)} ms` : '-'],
       ['encode', last ? `${last.encodeMs.toFixed(1)} ms` : '-'],
       ['decode', last ? `${last.decodeMs.toFixed(1)} ms` : '-'],
+      ['ao', describeAo(this.ao)],
     ];
     const text = rows.map(([k, v]) => `${k.padEnd(9)} ${v}`).join('\n');
     if (this.element.textContent !== text) this.element.textContent = text;
