@@ -206,7 +206,11 @@ bool LiveBake::step(const std::atomic<bool>* stop) {
     if (!had_texture) estimated_.fetch_add(1, std::memory_order_relaxed);
     full_.fetch_add(1, std::memory_order_release);
   }, progress_, stop);
-  if (!finished) cursor_ = batch_start;  // the batch's rest was skipped: the next step starts it again
+  if (!finished) {
+    cursor_ = batch_start;  // the batch's rest was skipped: the next step starts it again
+  } else if (seen && (cursor_ == order_.size() || order_[cursor_].pass != pass || !order_[cursor_].seen)) {
+    milestones_.fetch_add(1, std::memory_order_relaxed);
+  }
   return !converged();
 }
 

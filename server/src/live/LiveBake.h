@@ -87,6 +87,9 @@ class LiveBake {
   std::uint64_t estimated() const { return estimated_.load(std::memory_order_relaxed); }
   std::uint64_t full() const { return full_.load(std::memory_order_relaxed); }
   std::uint64_t rays() const { return progress_.rays.load(std::memory_order_relaxed); }
+  // Steps that finished what the views' last frames hit: their estimates, then their full
+  // textures (the moments worth a frame at once).
+  std::uint64_t milestones() const { return milestones_.load(std::memory_order_relaxed); }
   // Particles given their first texture (estimate or full) in the order they got it: the tests
   // check that a frame's id buffer comes first. Bake thread only, or after it stopped.
   const std::vector<std::uint32_t>& first_texture_order() const { return first_texture_order_; }
@@ -112,7 +115,7 @@ class LiveBake {
   std::unique_ptr<Scratch> scratch_;
   int spill_fd_ = -1;
   BakeProgress progress_;
-  std::atomic<std::uint64_t> estimated_{0}, full_{0};
+  std::atomic<std::uint64_t> estimated_{0}, full_{0}, milestones_{0};
   std::atomic<std::uint32_t> ao_max_bits_{0};  // the largest full-texture value (what the file's ao_max is)
 
   std::mutex hints_mutex_;

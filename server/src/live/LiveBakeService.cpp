@@ -76,6 +76,7 @@ LiveStatus LiveView::status() const {
     s.estimated = e.bake->estimated();
     s.full = e.bake->full();
     s.rays = e.bake->rays();
+    s.milestones = e.bake->milestones();
     s.seconds = std::chrono::duration<double>(Clock::now() - e.started).count();
   }
   return s;
@@ -313,7 +314,7 @@ void LiveBakeService::run() {
       continue;
     }
     bool more = true;
-    const std::uint64_t estimated_before = bake->estimated(), full_before = bake->full();
+    const std::uint64_t estimated_before = bake->estimated(), full_before = bake->full(), milestones = bake->milestones();
     try {
       arena_.execute([&] { more = bake->step(&preempt_); });
     } catch (const std::exception& e) {
@@ -335,8 +336,8 @@ void LiveBakeService::run() {
       full_textures_ += bake->full() - full_before;
     }
     entry->version.fetch_add(1, std::memory_order_release);
-    if (more) notify(false);
-    else finish(entry);
+    if (!more) finish(entry);
+    else notify(bake->milestones() != milestones);  // the visible particles are done: show it now
   }
 }
 

@@ -64,6 +64,7 @@ struct LiveStatus {
   State state = State::starting;
   std::string message;  // unavailable: why
   std::uint64_t particles = 0, estimated = 0, full = 0, rays = 0;
+  std::uint64_t milestones = 0;  // LiveBake::milestones(): the visible particles' estimates or textures completed
   double seconds = 0;   // since the bake started (to convergence once converged)
   std::string bake_id;  // converged and recorded as a done job
 };

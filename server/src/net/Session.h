@@ -163,6 +163,7 @@ class Session {
   const CatalogScene* live_scene_ = nullptr;     // the scene live_view_ is of
   std::uint64_t live_version_checked_ = 0;      // the live bake's version on_live_progress last acted on
   Clock::time_point last_live_refresh_{};
+  std::uint64_t live_milestones_seen_ = 0;
   bool live_unavailable_reported_ = false;
   std::optional<LiveStatus> live_converged_;     // of the live bake whose result textures_ holds
 

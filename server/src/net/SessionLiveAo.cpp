@@ -15,6 +15,7 @@ void Session::update_live_view() {
   live_view_ = context_.live->attach(scene_, crop_, crop_key_, camera_->eye - scene_->scene.origin());
   live_scene_ = scene_.get();
   live_version_checked_ = 0;
+  live_milestones_seen_ = 0;
   live_unavailable_reported_ = false;
   live_waiting_ = true;
 }
@@ -53,11 +54,14 @@ void Session::on_live_progress(Clock::time_point now) {
     live_version_checked_ = version;
     return;
   }
-  // At most every notify interval, and at most a fifth of the time spent rendering; too soon:
+  // At most every notify interval, and at most a fifth of the time spent rendering (but at once
+  // when the visible particles got all their estimates or textures); too soon:
   // looked at again at the next wake (the bake notifies while it works).
   const auto gap = std::chrono::duration<double, std::milli>(
       std::max<double>(static_cast<double>(context_.live->config().notify_interval.count()), 4.0 * last_render_ms_.load()));
-  if (!converged && now - last_live_refresh_ < gap) return;
+  const bool milestone = status.milestones != live_milestones_seen_;  // shown at once
+  if (!converged && !milestone && now - last_live_refresh_ < gap) return;
+  live_milestones_seen_ = status.milestones;
   last_live_refresh_ = now;
   live_version_checked_ = version;
   request(Work::frame);

@@ -1,0 +1,262 @@
+#!/usr/bin/python3
+"""bench_live_ao: vicinity shading that follows the crop (docs/LIVE_AO.md), against a full re-bake
+of the same crop measured in the same run. Not a test: the figures depend on the machine.
+
+Per scene (`vicinity gen KIND -n N`, the crop keeps z <= the middle: a half-space cut):
+
+  baseline  `vicinity bake` of the crop with the live bake's settings (16x16, S=49, probe 4), timed.
+  live      `vicinity serve` (2 render threads), one WebSocket session at STILL quality, 1280x720,
+            uniform particle colour, looking at the cut face. AO off and a first frame, then the
+            crop and AO on in one go (t = 0): every Frame is recorded with its LiveAo until the bake
+            converged and the session switched to its textures.
+
+Reported: when the first frame with an estimate on every visible particle arrived, when the
+visible particles converged (every visible pixel's particle has its full texture), when the
+whole crop converged, each also as a fraction of the baseline; the RMSE of the frame shown at
+0.25, 0.5, 1, 2, 4, 8, ... s against the converged frame (8-bit sRGB steps over the pixels that
+show particles: with one particle colour and the same light, only the ambient term differs);
+the bytes per particle the live bake held (/metrics vicinity_live_bytes); and interactive frame
+times of a second session orbiting while the live bake runs against the same orbit idle (the
+issue's target: within 1.2x).
+
+Usage: bench_live_ao.py VICINITY_BIN DATA_DIR [--scene KIND:N ...] [--no-orbit] [--plot PNG]
+"""
+import argparse
+import asyncio
+import json
+import math
+import pathlib
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import zstandard
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tests" / "integration"))
+import rest_support as rs  # noqa: E402
+import serve_support as ss  # noqa: E402
+
+W, H = 1280, 720
+TIMES = (0.25, 0.5, 1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024)
+
+
+def rgb(frame):
+    """The frame's pixels (H x W x 3 uint8); the server's default row filter is 'up'."""
+    residual = np.frombuffer(zstandard.ZstdDecompressor().decompress(frame.payload), dtype=np.uint8)
+    residual = residual.reshape(frame.height, frame.width * 3)
+    assert frame.filter == 2, f"row filter {frame.filter}: only 'up' is decoded here"
+    return (np.cumsum(residual, axis=0, dtype=np.uint64) % 256).astype(np.uint8).reshape(frame.height, frame.width, 3)
+
+
+def views(welcome):
+    """The crop (z <= middle) and a camera that looks at its cut face from above and aside."""
+    b = welcome.bounds
+    lo, hi = (b.min.x, b.min.y, b.min.z), (b.max.x, b.max.y, b.max.z)
+    centre = tuple((l + h) / 2 for l, h in zip(lo, hi))
+    size = max(h - l for l, h in zip(lo, hi))
+    crop = (lo, (hi[0], hi[1], centre[2]))
+    eye = (centre[0] + 0.9 * size, centre[1] - 1.2 * size, centre[2] + 1.3 * size)
+    return crop, eye, centre
+
+
+def metric(server, name):
+    m = re.search(rf"^{name} (\d+)$", server.get("/metrics").body.decode(), re.M)
+    return int(m.group(1)) if m else 0
+
+
+async def live_session(server, timeout):
+    c = await ss.Client.connect(server.ws)
+    await c.send(ss.hello(W, H))
+    welcome = await c.recv_kind("welcome")
+    crop, eye, target = views(welcome)
+    await c.send(ss.quality(True))
+    await c.send(ss.shading(ao=False))
+    await c.send(ss.camera(1, eye, target))
+    await c.recv_kind("frame", predicate=lambda f: f.camera_seq == 1, timeout=120)
+    t0 = time.perf_counter()
+    await c.send(ss.crop(box=crop))
+    await c.send(ss.shading(ao=True))
+    frames, peak_bytes = [], 0
+    while True:
+        m = await c.recv(timeout)
+        if m.WhichOneof("kind") != "frame":
+            continue
+        f = m.frame
+        frames.append((time.perf_counter() - t0, f.live_ao, rgb(f)))
+        peak_bytes = max(peak_bytes, metric(server, "vicinity_live_bytes"))
+        if f.live_ao.state == "converged":
+            break
+        if f.live_ao.state == "unavailable":
+            raise RuntimeError(f"live AO unavailable: {f.live_ao.message}")
+    await c.close()
+    return welcome, crop, frames, peak_bytes
+
+
+async def orbit_times(server, welcome, count):
+    """render_ms of `count` STILL frames of a second session orbiting the crop (closed loop)."""
+    crop, _, centre = views(welcome)
+    c = await ss.Client.connect(server.ws)
+    await c.send(ss.hello(W, H))
+    await c.recv_kind("welcome")
+    await c.send(ss.quality(True))
+    await c.send(ss.shading(ao=False))  # its own frames start no bake
+    await c.send(ss.crop(box=crop))
+    size = max(welcome.bounds.max.x - welcome.bounds.min.x, welcome.bounds.max.z - welcome.bounds.min.z)
+    times = []
+    for i in range(count + 2):
+        a = 2 * math.pi * i / 40
+        eye = (centre[0] + 2 * size * math.cos(a), centre[1] + 2 * size * math.sin(a), centre[2] + size)
+        await c.send(ss.camera(i + 1, eye, centre))
+        f = await c.recv_kind("frame", predicate=lambda f, s=i + 1: f.camera_seq == s, timeout=120)
+        if i >= 2:
+            times.append(f.timings.render_ms)
+    await c.close()
+    return times
+
+
+def rmse_table(frames):
+    converged = frames[-1][2]
+    reference = converged.astype(np.float64)
+    covered = np.any(converged != converged[0, 0], axis=2)  # the corner shows the background
+    rows = []
+    for t in TIMES:
+        shown = [f for f in frames if f[0] <= t]
+        if not shown:
+            rows.append((t, None))
+            continue
+        diff = shown[-1][2].astype(np.float64) - reference
+        rows.append((t, math.sqrt(float(np.mean(diff[covered] ** 2)))))
+        if shown[-1] is frames[-1]:
+            break
+    return rows
+
+
+def bench_scene(binary, data, kind, n, orbit_frames):
+    scene = data / f"live-{kind}-{n}.ply"
+    if not scene.exists():
+        subprocess.run([binary, "gen", kind, "-n", str(n), "-o", str(scene)], check=True, capture_output=True)
+    with tempfile.TemporaryDirectory(prefix="bench-live-") as tmp:
+        tmp = pathlib.Path(tmp)
+        server = rs.RestServer(binary, scene, tmp / "state", "--threads", "2")
+        try:
+            welcome, crop, frames, peak_bytes = asyncio.run(live_session(server, timeout=3600))
+            idle = asyncio.run(orbit_times(server, welcome, orbit_frames)) if orbit_frames else []
+        finally:
+            server.stop()
+        # The baseline after the live run, on the same quiet machine: the CLI's bake of the crop.
+        box = ",".join(repr(float(v)) for v in (*crop[0], *crop[1]))
+        t = time.perf_counter()
+        out = subprocess.run([binary, "bake", str(scene), "--crop-box", box, "--hidden-probe", "4", "-o", str(tmp / "cli.exr"),
+                              "--threads", "2", "--quiet"], check=True, capture_output=True, text=True).stdout
+        full = time.perf_counter() - t
+        particles = int(re.search(r"baked (\d+) particles", out).group(1))
+        # Frame priority: the orbit again while a live bake of another crop (the other half) runs.
+        baking = []
+        if orbit_frames:
+            server = rs.RestServer(binary, scene, tmp / "state2", "--threads", "2")
+            try:
+                async def during():
+                    c = await ss.Client.connect(server.ws)
+                    await c.send(ss.hello(W, H))
+                    w = await c.recv_kind("welcome")
+                    b = w.bounds
+                    await c.send(ss.crop(box=((b.min.x, b.min.y, (b.min.z + b.max.z) / 2), (b.max.x, b.max.y, b.max.z))))
+                    await c.send(ss.shading(ao=True))
+                    await c.send(ss.camera(1, *views(w)[1:]))
+                    await c.recv_kind("frame", timeout=120)  # the live bake of that crop starts
+                    times = await orbit_times(server, w, orbit_frames)
+                    state = metric(server, "vicinity_live_steps_total")
+                    await c.close()
+                    return times, state
+                baking, steps = asyncio.run(during())
+                assert steps > 0, "no live bake ran during the orbit"
+            finally:
+                server.stop()
+    first_all = next((f[0] for f in frames if f[1].visible_estimated >= 1.0), None)
+    visible = next((f[0] for f in frames if f[1].visible_converged >= 1.0), None)
+    converged = frames[-1][1].seconds
+    return {
+        "scene": f"{kind} {n}", "particles": particles, "full_s": full, "first_all_visible_s": first_all,
+        "visible_converged_s": visible, "crop_converged_s": converged, "frames": len(frames),
+        "bytes_per_particle": peak_bytes / max(particles, 1), "rmse": rmse_table(frames),
+        "idle_ms": statistics.median(idle) if idle else None, "baking_ms": statistics.median(baking) if baking else None,
+    }
+
+
+def print_results(results):
+    print("| scene | particles in crop | full re-bake | first frame, every visible particle estimated | visible converged | "
+          "whole crop converged | live bake memory |")
+    print("|---|---|---|---|---|---|---|")
+    for r in results:
+        f = r["full_s"]
+        cell = lambda t: "-" if t is None else f"{t:.2f} s ({t / f:.3f}x)"
+        print(f"| {r['scene']} | {r['particles']} | {f:.1f} s | {cell(r['first_all_visible_s'])} | {cell(r['visible_converged_s'])} | "
+              f"{cell(r['crop_converged_s'])} | {r['bytes_per_particle']:.0f} B/particle |")
+    print()
+    print("RMSE of the frame shown at time t against the converged frame (8-bit sRGB steps, particle pixels):")
+    print()
+    print("| t (s) | " + " | ".join(r["scene"] for r in results) + " |")
+    print("|---|" + "---|" * len(results))
+    for i, t in enumerate(TIMES):
+        cells = []
+        for r in results:
+            row = r["rmse"][i] if i < len(r["rmse"]) else None
+            cells.append("-" if row is None or row[1] is None else f"{row[1]:.2f}")
+        if all(c == "-" for c in cells):
+            break
+        print(f"| {t:g} | " + " | ".join(cells) + " |")
+    print()
+    for r in results:
+        if r["idle_ms"] is not None:
+            print(f"{r['scene']}: interactive 1280x720 frames (render_ms p50) idle {r['idle_ms']:.1f} ms, during a live bake "
+                  f"{r['baking_ms']:.1f} ms ({r['baking_ms'] / r['idle_ms']:.2f}x)")
+
+
+def plot(results, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for r in results:
+        pts = [(t, e) for t, e in r["rmse"] if e is not None]
+        ax.plot([p[0] for p in pts], [max(p[1], 1e-3) for p in pts], marker="o", label=f"{r['scene']} (full re-bake {r['full_s']:.0f} s)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("seconds after the crop")
+    ax.set_ylabel("RMSE vs converged frame (8-bit steps)")
+    ax.set_title("Live AO: error against time (2 cores)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("binary")
+    parser.add_argument("data", type=pathlib.Path)
+    parser.add_argument("--scene", action="append", help="KIND:N (default: fireball:200000 cylinder:100000 random:50000)")
+    parser.add_argument("--orbit", type=int, default=20, help="frames per orbit for the frame-priority check (0: skip)")
+    parser.add_argument("--plot", type=pathlib.Path)
+    parser.add_argument("--json", type=pathlib.Path)
+    args = parser.parse_args()
+    args.data.mkdir(parents=True, exist_ok=True)
+    scenes = args.scene or ["fireball:200000", "cylinder:100000", "random:50000"]
+    results = []
+    for i, spec in enumerate(scenes):
+        kind, n = spec.split(":")
+        results.append(bench_scene(args.binary, args.data, kind, int(n), args.orbit if i == 0 else 0))
+    print_results(results)
+    if args.plot:
+        plot(results, args.plot)
+        print(f"plot: {args.plot}")
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    main()
