@@ -60,6 +60,8 @@ std::vector<OptionSpec> serve_options() {
       {"live-ao-samples", true, "rays per texel of live textures (default 49)"},
       {"live-ao-probe", true, "hidden-particle probe rays per texel of live bakes (default 4; 0 off)"},
       {"live-ao-seed", true, "random seed of live bakes (default 0)"},
+      {"live-ao-max-distance", true, "rays of live bakes stop after this many radii (default: unbounded); bounded, a crop "
+                                     "change keeps the textures it provably did not change"},
       {"live-ao-refresh-ms", true, "how often a view is re-rendered while its live textures improve (default 250)"},
   };
   specs.insert(specs.end(), own.begin(), own.end());
@@ -127,6 +129,10 @@ net::ServerConfig config_from(const Args& args) {
   if (const auto seed = args.integer("live-ao-seed")) {
     if (*seed < 0) throw UsageError("--live-ao-seed must be >= 0");
     c.live.settings.seed = static_cast<std::uint64_t>(*seed);
+  }
+  if (const auto d = args.number("live-ao-max-distance")) {
+    if (!(*d > 0 && *d <= 1e6)) throw UsageError("--live-ao-max-distance must be > 0 (radii)");
+    c.live.settings.max_distance = static_cast<float>(*d);
   }
   c.live.threads = static_cast<int>(positive(args, "bake-threads", tbb::task_arena::automatic, 4096));  // as the job runner's
   c.live.notify_interval = std::chrono::milliseconds(positive(args, "live-ao-refresh-ms", c.live.notify_interval.count(), 60000));

@@ -1,7 +1,7 @@
 # live: vicinity shading that follows the crop: in-memory, visible-first, progressive bakes of the
 # crops sessions look at (LiveBake), shared between sessions and bounded in memory by the server's
 # LiveBakeService, which also turns a converged bake into a done job (docs/LIVE_AO.md).
-add_library(vicinity_live STATIC LiveBake.cpp LiveBakeService.cpp ViewCoverage.cpp)
+add_library(vicinity_live STATIC LiveBake.cpp LiveBakeService.cpp Reuse.cpp RowSpill.cpp ViewCoverage.cpp)
 target_link_libraries(vicinity_live PUBLIC vicinity_bake vicinity_catalog vicinity_jobs vicinity_render vicinity_textures TBB::tbb)
 
 if(VICINITY_TESTS)

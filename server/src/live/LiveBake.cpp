@@ -1,8 +1,5 @@
 #include "live/LiveBake.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
@@ -31,20 +28,12 @@ void atomic_max(std::atomic<std::uint32_t>& bits, float value) {
   }
 }
 
-int open_spill(const std::filesystem::path& dir) {
-  std::string templ = ((dir.empty() ? std::filesystem::temp_directory_path() : dir) / "vicinity-live-XXXXXX").string();
-  const int fd = ::mkstemp(templ.data());
-  if (fd < 0) throw InputError("live bake: cannot create a spill file in " + templ + ": " + std::strerror(errno));
-  ::unlink(templ.c_str());  // gone with the process, whatever happens
-  return fd;
-}
-
 }  // namespace
 
 struct LiveBake::Scratch {
   struct Rows {
     std::vector<float> ao, estimate;
-    std::vector<std::uint8_t> inside, bytes;
+    std::vector<std::uint8_t> inside;
   };
   tbb::enumerable_thread_specific<Rows> local;
 };
@@ -55,12 +44,10 @@ LiveBake::LiveBake(std::shared_ptr<const SphereBvh> bvh, Crop crop, BakeSettings
       textures_(bvh_->size(), settings_.resolution, config_.estimate_resolution, settings_.gamma, background_bound(settings_.background)),
       scratch_(std::make_unique<Scratch>()) {
   if (settings_.light) throw InputError("live bake: baked light is not supported live (bake it as a job)");
-  spill_fd_ = open_spill(config_.spill_dir);
+  rows_ = std::make_shared<RowSpill>(bvh_->size(), texels_, config_.spill_dir);
 }
 
-LiveBake::~LiveBake() {
-  if (spill_fd_ >= 0) ::close(spill_fd_);
-}
+LiveBake::~LiveBake() = default;
 
 std::size_t LiveBake::memory_estimate(std::size_t particles, const BakeSettings& settings, const LiveBakeConfig& config) {
   // Textures, the order (8 B an item, at most two items a particle) and the sphere grid (about
@@ -146,21 +133,6 @@ void LiveBake::rebuild_order() {
   cursor_ = 0;
 }
 
-void LiveBake::write_row(std::uint32_t prim, std::span<const float> ao, std::span<const std::uint8_t> inside) {
-  Scratch::Rows& rows = scratch_->local.local();
-  const std::size_t row_bytes = texels_ * (sizeof(float) + 1);
-  rows.bytes.resize(row_bytes);
-  std::memcpy(rows.bytes.data(), ao.data(), texels_ * sizeof(float));
-  std::memcpy(rows.bytes.data() + texels_ * sizeof(float), inside.data(), texels_);
-  const auto offset = static_cast<off_t>(prim) * static_cast<off_t>(row_bytes);
-  for (std::size_t done = 0; done < row_bytes;) {
-    const ssize_t w = ::pwrite(spill_fd_, rows.bytes.data() + done, row_bytes - done, offset + static_cast<off_t>(done));
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) throw InputError(std::string("live bake: writing the spill file failed: ") + std::strerror(errno));
-    done += static_cast<std::size_t>(w);
-  }
-}
-
 bool LiveBake::step(const std::atomic<bool>* stop) {
   if (converged()) return false;
   {
@@ -199,7 +171,7 @@ bool LiveBake::step(const std::atomic<bool>* stop) {
     std::uint64_t inside_count = 0;
     if (!baker.bake(prim, ParticleRows{rows.ao, rows.inside, {}}, inside_count))
       progress_.hidden_particles.fetch_add(1, std::memory_order_relaxed);
-    write_row(prim, rows.ao, rows.inside);
+    rows_->write(prim, rows.ao, rows.inside);
     for (const float v : rows.ao) atomic_max(ao_max_bits_, v);
     const bool had_texture = textures_.level(prim) != LiveTextures::Level::none;
     textures_.publish_full(prim, rows.ao);
@@ -214,37 +186,28 @@ bool LiveBake::step(const std::atomic<bool>* stop) {
   return !converged();
 }
 
-namespace {
-// Reads the spill's rows in order, in chunks, as TextureFile's readers hand them out.
-template <typename Rows>
-void read_spill(int fd, std::size_t particles, std::size_t texels, Rows rows) {
-  constexpr std::size_t kChunk = 2048;
-  const std::size_t row_bytes = texels * (sizeof(float) + 1);
-  std::vector<std::uint8_t> bytes(kChunk * row_bytes);
-  std::vector<float> ao(kChunk * texels);
-  std::vector<std::uint8_t> inside(kChunk * texels);
-  for (std::size_t first = 0; first < particles; first += kChunk) {
-    const std::size_t count = std::min(kChunk, particles - first);
-    const std::size_t want = count * row_bytes;
-    for (std::size_t done = 0; done < want;) {
-      const ssize_t r = ::pread(fd, bytes.data() + done, want - done, static_cast<off_t>(first * row_bytes + done));
-      if (r < 0 && errno == EINTR) continue;
-      if (r <= 0) throw InputError(std::string("live bake: reading the spill file failed: ") + (r < 0 ? std::strerror(errno) : "short file"));
-      done += static_cast<std::size_t>(r);
-    }
-    for (std::size_t k = 0; k < count; ++k) {
-      std::memcpy(ao.data() + k * texels, bytes.data() + k * row_bytes, texels * sizeof(float));
-      std::memcpy(inside.data() + k * texels, bytes.data() + k * row_bytes + texels * sizeof(float), texels);
-    }
-    rows(std::span<const float>(ao.data(), count * texels), std::span<const std::uint8_t>(inside.data(), count * texels));
+std::size_t LiveBake::take_rows(const RowSpill& donor, std::span<const ReusePair> pairs) {
+  std::vector<float> ao(texels_);
+  std::vector<std::uint8_t> inside(texels_);
+  std::size_t taken = 0;
+  for (const ReusePair& pair : pairs) {
+    if (!donor.has(pair.donor) || textures_.level(pair.target) == LiveTextures::Level::full) continue;
+    donor.read(pair.donor, ao, inside);
+    rows_->write(pair.target, ao, inside);
+    for (const float v : ao) atomic_max(ao_max_bits_, v);
+    if (textures_.level(pair.target) == LiveTextures::Level::none) estimated_.fetch_add(1, std::memory_order_relaxed);
+    textures_.publish_full(pair.target, ao);
+    full_.fetch_add(1, std::memory_order_release);
+    ++taken;
   }
+  reused_ += taken;
+  return taken;
 }
-}  // namespace
 
 void LiveBake::write_file(const std::string& path) const {
   VICINITY_CHECK(converged());
   TextureFileWriter writer(path, bake_file_info(*bvh_, crop_, settings_));
-  read_spill(spill_fd_, bvh_->size(), texels_, [&](std::span<const float> ao, std::span<const std::uint8_t> inside) { writer.append(ao, inside); });
+  rows_->read_all([&](std::span<const float> ao, std::span<const std::uint8_t> inside) { writer.append(ao, inside); });
   writer.commit();
 }
 
@@ -252,7 +215,7 @@ TextureSet LiveBake::build_texture_set(int tolerance) const {
   VICINITY_CHECK(converged());
   const float ao_max = std::bit_cast<float>(ao_max_bits_.load());
   TextureSet::Builder builder(settings_.resolution, bvh_->size(), settings_.gamma, ao_max, tolerance);
-  read_spill(spill_fd_, bvh_->size(), texels_, [&](std::span<const float> ao, std::span<const std::uint8_t>) { builder.add_rows(ao); });
+  rows_->read_all([&](std::span<const float> ao, std::span<const std::uint8_t>) { builder.add_rows(ao); });
   return std::move(builder).finish();
 }
 

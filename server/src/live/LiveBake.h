@@ -29,9 +29,11 @@
 #include "bake/BakeProgress.h"
 #include "bake/BakeScheduler.h"
 #include "bake/BakeSettings.h"
-#include "textures/LiveTextures.h"
+#include "live/Reuse.h"
+#include "live/RowSpill.h"
 #include "math/Vec3.h"
 #include "scene/Crop.h"
+#include "textures/LiveTextures.h"
 #include "textures/TextureSet.h"
 #include "trace/SphereBvh.h"
 
@@ -78,6 +80,12 @@ class LiveBake {
   void write_file(const std::string& path) const;
   TextureSet build_texture_set(int tolerance) const;
 
+  // Takes the rows `pairs` names from another crop's bake (exact_reuse(): the same texels bit for
+  // bit) as full textures, before the first step. Returns how many it took.
+  std::size_t take_rows(const RowSpill& donor, std::span<const ReusePair> pairs);
+  std::uint64_t reused() const { return reused_; }
+  const std::shared_ptr<RowSpill>& rows() const { return rows_; }
+
   const SphereBvh& bvh() const { return *bvh_; }
   const std::shared_ptr<const SphereBvh>& bvh_ptr() const { return bvh_; }
   const Crop& crop() const { return crop_; }
@@ -103,7 +111,6 @@ class LiveBake {
   };
   struct Scratch;
   void rebuild_order();
-  void write_row(std::uint32_t prim, std::span<const float> ao, std::span<const std::uint8_t> inside);
 
   std::shared_ptr<const SphereBvh> bvh_;
   Crop crop_;
@@ -113,10 +120,11 @@ class LiveBake {
   BakeScheduler scheduler_;
   LiveTextures textures_;
   std::unique_ptr<Scratch> scratch_;
-  int spill_fd_ = -1;
+  std::shared_ptr<RowSpill> rows_;  // the float rows of every full texture, in primitive order
   BakeProgress progress_;
   std::atomic<std::uint64_t> estimated_{0}, full_{0}, milestones_{0};
-  std::atomic<std::uint32_t> ao_max_bits_{0};  // the largest full-texture value (what the file's ao_max is)
+  std::atomic<std::uint32_t> ao_max_bits_{0};
+  std::uint64_t reused_ = 0;  // the largest full-texture value (what the file's ao_max is)
 
   std::mutex hints_mutex_;
   std::vector<std::pair<std::uint64_t, ViewHint>> hints_;  // per view, the newest

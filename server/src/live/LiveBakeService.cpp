@@ -36,7 +36,11 @@ struct LiveView::Entry {
   std::size_t views = 0;
   std::uint64_t last_active = 0;
   std::size_t charged = 0;                        // bytes counted against the memory limit
-  std::uint64_t particles = 0, rays = 0;
+  std::uint64_t particles = 0, rays = 0, reused = 0;
+  // What a later crop's bake may take rows from (live/Reuse.h), kept past convergence: the
+  // float rows on disk and the scene index of each primitive.
+  std::shared_ptr<const RowSpill> rows;
+  std::shared_ptr<const std::vector<std::uint32_t>> selection;
   Clock::time_point started{};
   double seconds = 0;
   std::atomic<std::uint64_t> version{0};
@@ -63,6 +67,7 @@ LiveStatus LiveView::status() const {
   LiveStatus s;
   s.particles = e.particles;
   s.bake_id = e.bake_id;
+  s.reused = e.reused;
   if (!e.unavailable.empty()) {
     s.state = LiveStatus::State::unavailable;
     s.message = e.unavailable;
@@ -228,13 +233,19 @@ void LiveBakeService::build(const std::shared_ptr<Entry>& entry) {
     entry->particles = n;
   }
   std::shared_ptr<LiveBake> bake;
+  auto selection = std::make_shared<std::vector<std::uint32_t>>(n);
+  for (std::uint32_t p = 0; p < n; ++p) (*selection)[p] = bvh->particle(p);
   try {
     arena_.execute([&] { bake = std::make_shared<LiveBake>(bvh, entry->crop, config_.settings, config_.bake); });
+    reuse(*entry, *bake, *selection);
   } catch (const std::exception& e) {
     return give_up(std::string("live ao unavailable: ") + e.what());
   }
   {
     std::lock_guard lock(mutex_);
+    entry->rows = bake->rows();
+    entry->selection = std::move(selection);
+    entry->reused = bake->reused();
     for (auto& [view, hint] : entry->pending) bake->hint(view, std::move(hint));
     entry->pending.clear();
     entry->bake = std::move(bake);
@@ -242,6 +253,24 @@ void LiveBakeService::build(const std::shared_ptr<Entry>& entry) {
   }
   entry->version.fetch_add(1, std::memory_order_release);
   notify(false);
+}
+
+void LiveBakeService::reuse(const Entry& entry, LiveBake& bake, const std::vector<std::uint32_t>& selection) {
+  if (!config_.settings.max_distance) return;  // unbounded rays: nothing is provably unchanged
+  std::shared_ptr<const RowSpill> rows;
+  std::shared_ptr<const std::vector<std::uint32_t>> donor;
+  {
+    std::lock_guard lock(mutex_);
+    std::uint64_t newest = 0;
+    for (const auto& [key, e] : entries_)
+      if (e.get() != &entry && e->scene == entry.scene && e->rows && e->selection && e->last_active >= newest) {
+        newest = e->last_active;
+        rows = e->rows;
+        donor = e->selection;
+      }
+  }
+  if (!rows) return;
+  bake.take_rows(*rows, exact_reuse(entry.scene->scene, *donor, selection, config_.settings));
 }
 
 void LiveBakeService::finish(const std::shared_ptr<Entry>& entry) {
@@ -276,7 +305,7 @@ void LiveBakeService::finish(const std::shared_ptr<Entry>& entry) {
     if (textures) {
       entry->result = textures;
       entry->bake_id = bake_id;
-      entry->charged = textures->set(bake->particles()).memory_bytes();
+      entry->charged = textures->set(bake->particles()).memory_bytes() + entry->selection->size() * sizeof(std::uint32_t);
       charged_ += entry->charged;
     } else {
       entry->unavailable = failure;

@@ -64,7 +64,8 @@ struct LiveStatus {
   State state = State::starting;
   std::string message;  // unavailable: why
   std::uint64_t particles = 0, estimated = 0, full = 0, rays = 0;
-  std::uint64_t milestones = 0;  // LiveBake::milestones(): the visible particles' estimates or textures completed
+  std::uint64_t milestones = 0;
+  std::uint64_t reused = 0;  // full textures taken from another crop's bake (exact: bounded rays only)  // LiveBake::milestones(): the visible particles' estimates or textures completed
   double seconds = 0;   // since the bake started (to convergence once converged)
   std::string bake_id;  // converged and recorded as a done job
 };
@@ -135,6 +136,8 @@ class LiveBakeService {
   void run();
   void build(const std::shared_ptr<Entry>& entry);
   void finish(const std::shared_ptr<Entry>& entry);
+  // Before a new bake's first step: the rows it provably shares with the newest other bake of the scene.
+  void reuse(const Entry& entry, LiveBake& bake, const std::vector<std::uint32_t>& selection);
   void detach(Entry& entry, std::uint64_t view);
   void touched(Entry& entry);  // mutex_ held: entry's views were active now
   std::shared_ptr<Entry> pick_locked() const;

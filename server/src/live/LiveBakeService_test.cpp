@@ -73,6 +73,33 @@ TEST_F(LiveBakeServiceTest, AConvergedLiveBakeIsADoneJobWithTheCliFile) {
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
 }
 
+TEST_F(LiveBakeServiceTest, ACropChangeKeepsTheTexturesItCannotHaveChanged) {
+  config_.settings.max_distance = 1.5f;  // bounded rays: reuse is exact
+  LiveBakeService service(config_, &jobs_, count_notifications());
+  const Crop first = testing::cut_away();
+  Crop second = first;
+  second.box->lo.x = -0.2;
+  auto view = service.attach(scene_, first, describe(first), {0, 0, 5});
+  ASSERT_TRUE(service.wait_idle(120s));
+  EXPECT_EQ(view->status().reused, 0u);
+  view = service.attach(scene_, second, describe(second), {0, 0, 5});
+  ASSERT_TRUE(service.wait_idle(120s));
+  const LiveStatus status = view->status();
+  ASSERT_EQ(status.state, LiveStatus::State::converged);
+  EXPECT_GT(status.reused, status.particles / 3);
+  EXPECT_LT(status.reused, status.particles);
+  // Fewer particles baked than the crop has: the reused ones were not baked again ...
+  EXPECT_EQ(service.stats().full_textures, view->status().particles - status.reused + jobs_.get(jobs_.list(JobState::done)[0].id)->particles_done);
+  // ... and the file is still the CLI's.
+  const std::string cli = (dir_.path() / "cli.exr").string();
+  tbb::task_arena(2).execute([&] {
+    const auto bvh = scene_->bvhs.get(second, describe(second));
+    BakeProgress progress;
+    bake_to_file(*bvh, second, config_.settings, progress, cli);
+  });
+  EXPECT_EQ(testing::file_bytes(jobs_.get(status.bake_id)->result_path), testing::file_bytes(cli));
+}
+
 TEST_F(LiveBakeServiceTest, ACropFloodBakesOnlyTheNewestCrop) {
   config_.settings.samples = 49;  // a crop takes seconds, the flood 1 s
   config_.settings.resolution = 16;

@@ -166,6 +166,58 @@ TEST(LiveBake, AStopRequestEndsAStepWithinOneTask) {
   });
 }
 
+std::vector<std::uint32_t> particles_of(const SphereBvh& bvh) {
+  std::vector<std::uint32_t> out(bvh.size());
+  for (std::uint32_t p = 0; p < bvh.size(); ++p) out[p] = bvh.particle(p);
+  return out;
+}
+
+// The texels a bounded-ray bake of one crop gave a particle, reused for another crop where no
+// added or removed particle is within reach, are exactly a fresh bake's: the reused bake writes
+// the CLI's file of the new crop byte for byte, in both directions (particles removed, added).
+TEST(LiveBake, BoundedReuseIsExact) {
+  Fixture f;
+  f.settings.max_distance = 1.5f;
+  Crop narrower = f.crop;
+  narrower.box->lo.x = -0.2;  // a slab less on the -x side
+  const auto other = std::make_shared<SphereBvh>(bake_device(), f.scene, select(f.scene, narrower));
+  testing::TempDir dir("live-reuse");
+  tbb::task_arena arena(2);
+  for (const bool removing : {true, false}) {
+    const auto& from = removing ? f.bvh : other;
+    const auto& to = removing ? other : f.bvh;
+    const Crop& to_crop = removing ? narrower : f.crop;
+    arena.execute([&] {
+      LiveBake donor(from, removing ? f.crop : narrower, f.settings, {});
+      run_to_convergence(donor);
+      const std::vector<ReusePair> pairs = exact_reuse(f.scene, particles_of(*from), particles_of(*to), f.settings);
+      EXPECT_GT(pairs.size(), to->size() / 3) << "most particles are far from the slab";
+      EXPECT_LT(pairs.size(), std::min(from->size(), to->size()));
+      LiveBake reused(to, to_crop, f.settings, {});
+      EXPECT_EQ(reused.take_rows(*donor.rows(), pairs), pairs.size());
+      EXPECT_EQ(reused.full(), pairs.size());
+      run_to_convergence(reused);
+      const std::string cli = (dir.path() / "cli.exr").string(), live = (dir.path() / "live.exr").string();
+      BakeProgress progress;
+      bake_to_file(*to, to_crop, f.settings, progress, cli);
+      reused.write_file(live);
+      EXPECT_EQ(testing::file_bytes(live), testing::file_bytes(cli)) << (removing ? "removing" : "adding") << " particles";
+    });
+  }
+}
+
+TEST(LiveBake, UnboundedRaysReuseNothing) {
+  Fixture f;
+  Crop narrower = f.crop;
+  narrower.box->lo.x = -0.2;
+  const SphereBvh other(bake_device(), f.scene, select(f.scene, narrower));
+  EXPECT_TRUE(exact_reuse(f.scene, particles_of(*f.bvh), particles_of(other), f.settings).empty());
+  // The same crop again: everything is the same with any rays.
+  BakeSettings bounded = f.settings;
+  bounded.max_distance = 4.f;
+  EXPECT_EQ(exact_reuse(f.scene, particles_of(*f.bvh), particles_of(*f.bvh), bounded).size(), f.bvh->size());
+}
+
 TEST(LiveBake, RefusesBakedLight) {
   Fixture f;
   BakeSettings s = f.settings;

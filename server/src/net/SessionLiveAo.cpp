@@ -87,6 +87,7 @@ void Session::set_live_ao(const LiveStatus& status, double visible_converged, do
   live->set_seconds(status.seconds);
   live->set_bake_id(status.bake_id);
   live->set_message(status.message);
+  live->set_reused(status.reused);
 }
 
 }  // namespace vicinity::net

@@ -51,6 +51,7 @@ v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures
     live->set_samples(static_cast<std::uint32_t>(s.samples));
     live->set_seed(s.seed);
     live->set_hidden_probe(static_cast<std::uint32_t>(s.hidden_probe));
+    live->set_max_distance(s.max_distance ? *s.max_distance : 0.0);
   }
   const CameraParams c = CameraParams::framing(scene.scene.bounds(), static_cast<double>(viewport.width) / viewport.height);
   v1::Camera* cam = w->mutable_default_camera();

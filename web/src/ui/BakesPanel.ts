@@ -34,6 +34,7 @@ export class BakesPanel {
   private readonly liveRow = el('div', { class: 'live-bake', hidden: true });
   private liveAo: AoState = { kind: 'off' };
   private liveSeed = 0;
+  private liveMaxDistance: number | null = null;
 
   constructor(
     private readonly rest: RestClient,
@@ -89,6 +90,7 @@ export class BakesPanel {
     this.form.samples.value = String(live.samples);
     this.form.probe.value = String(live.hiddenProbe);
     this.liveSeed = Number(live.seed);
+    this.liveMaxDistance = live.maxDistance > 0 ? live.maxDistance : null;
   }
 
   /** The last frame's AO; a live bake of the view's crop gets its row. */
@@ -123,6 +125,7 @@ export class BakesPanel {
       samples: int(this.form.samples, 49),
       hidden_probe: int(this.form.probe, 0),
       ...(this.liveSeed !== 0 ? { seed: this.liveSeed } : {}),
+      ...(this.liveMaxDistance !== null ? { max_distance: this.liveMaxDistance } : {}),
       // The renderer's default light comes from the camera's upper left; a baked light needs a
       // world direction, and from above is the one that reads well on most scenes.
       light: this.form.light.checked ? { direction: [0.3, 0.4, 1], intensity: 1 } : null,

@@ -1,0 +1,33 @@
+// exact_reuse: which particles of a new crop keep, bit for bit, the texture they got in a bake of
+// another crop of the same scene, so a crop change re-bakes only what it can have changed.
+//
+// A particle's texels depend on its seed and source id (the same in every crop) and on the
+// spheres its rays, its inside test and its neighbour culling can meet. With rays bounded to
+// D radii (settings.max_distance) that is the ball of radius (1 + 1e-3 + max(D, reach)) r around
+// its centre (the rays' origins lie 1e-3 r off the surface; `reach` is the culling's neighbour
+// reach, whose float test could round differently at its edge). A particle present in both crops
+// is taken when no particle present in only one of them comes within that ball (its sphere
+// included), with a relative margin of 1e-4 against rounding. Unbounded rays can meet any
+// sphere: nothing is provably unchanged, and the list is empty (docs/LIVE_AO.md measures how
+// much changes with distance instead). live/LiveBake_test.cpp checks the claim against a fresh bake.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "bake/BakeSettings.h"
+#include "scene/Scene.h"
+
+namespace vicinity {
+
+struct ReusePair {
+  std::uint32_t target, donor;  // the particle's index (BVH primitive) in the new crop and in the old
+};
+
+// `donor` and `target`: the scene indices of each crop's particles, per primitive, ascending (as
+// CropSelection keeps them).
+std::vector<ReusePair> exact_reuse(const Scene& scene, std::span<const std::uint32_t> donor, std::span<const std::uint32_t> target,
+                                   const BakeSettings& settings);
+
+}  // namespace vicinity
