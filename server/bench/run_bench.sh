@@ -53,6 +53,13 @@ echo "## serve: loopback motion-to-photon latency and delivered fps at 1280x720 
 echo "## serve while baking: interactive frame times idle and during a REST bake job (demo fireball 200k)"
 /usr/bin/python3 "$(dirname "$0")/bench_serve_bake.py" "$bin/vicinity" "$data"
 
+echo "## live AO (docs/LIVE_AO.md): a crop's vicinity shading baked while it is viewed, against a full re-bake in the same run"
+/usr/bin/python3 "$(dirname "$0")/bench_live_ao.py" "$bin/vicinity" "$data" --scene fireball:200000 --scene cylinder:100000 \
+  --scene random:30000 --plot "$data/live-ao-error-vs-time.png"
+echo "plot: $data/live-ao-error-vs-time.png (copy to docs/ to update the one docs/LIVE_AO.md shows)"
+echo "## live AO across crop changes: texels changed by a cut, by distance from it (unbounded rays, and bounded to 4 radii)"
+"$bin/bench_reuse" --n 20000 --samples 16
+
 echo "## memory per particle (docs/SCALING.md): peak RSS of info, render, bake, serve on the 1M fireball vs 1k"
 /usr/bin/python3 "$(dirname "$0")/bench_memory.py" "$bin/vicinity" "$data"
 
@@ -80,4 +87,6 @@ fi
 if [ "${VICINITY_BENCH_FULL:-0}" = 1 ]; then
   echo "## bake: the 955k fireball, 16x16, S=49, full and with leave-outs"
   "$bin/bench_bake" --fireball-full 955464
+  echo "## live AO on the 955k fireball: half-space cut, 1280x720 (the issue's targets)"
+  /usr/bin/python3 "$(dirname "$0")/bench_live_ao.py" "$bin/vicinity" "$data" --scene fireball:955464
 fi
