@@ -6,14 +6,8 @@ import assert from 'node:assert/strict';
 import { join } from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import {
-  changed, makeScene, nonBackground, openBrowser, screenshot, startServer, stats, viewPixels, waitFor, waitForFinalFrame,
+  changed, makeScene, nonBackground, openBrowser, screenshot, setControl, startServer, stats, viewPixels, waitFor, waitForFinalFrame,
 } from './support.mjs';
-
-async function setControl(page, label, value) {
-  const input = page.locator('.lil-gui .controller', { has: page.locator('.name', { hasText: new RegExp(`^${label}$`) }) }).locator('input');
-  await input.fill(String(value));
-  await input.press('Enter');
-}
 
 describe('live AO: cropping shows vicinity shading converge', () => {
   let scene, server, browser, page, problems;

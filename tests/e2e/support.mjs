@@ -89,6 +89,13 @@ export async function waitFor(page, fn, arg, { timeoutMs = 30000, what = 'condit
 }
 
 /** The viewer's counters (window.__vicinity). */
+/** Sets a lil-gui number controller (by its label) as a user typing a value would. */
+export async function setControl(page, label, value) {
+  const input = page.locator('.lil-gui .controller', { has: page.locator('.name', { hasText: new RegExp(`^${label}$`) }) }).locator('input');
+  await input.fill(String(value));
+  await input.press('Enter');
+}
+
 export const stats = (page) => page.evaluate(() => ({ ...window.__vicinity }));
 
 /** Waits until a final (full-resolution, lossless) frame newer than `after` frames is drawn, and the view rests. */

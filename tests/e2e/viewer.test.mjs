@@ -7,15 +7,9 @@ import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import {
-  ARTIFACTS, VICINITY, changed, makeScene, nonBackground, openBrowser, screenshot, startServer, stats, viewPixels, waitFor, waitForFinalFrame,
+  ARTIFACTS, VICINITY, changed, makeScene, nonBackground, openBrowser, screenshot, setControl, startServer, stats, viewPixels, waitFor,
+  waitForFinalFrame,
 } from './support.mjs';
-
-/** Sets a lil-gui number controller (by its label) as a user typing a value would. */
-async function setControl(page, label, value) {
-  const input = page.locator('.lil-gui .controller', { has: page.locator('.name', { hasText: new RegExp(`^${label}$`) }) }).locator('input');
-  await input.fill(String(value));
-  await input.press('Enter');
-}
 
 /** Waits until no frame or overlay has arrived for quietMs (the server has nothing in flight). */
 async function settle(page, quietMs = 500) {

@@ -157,6 +157,17 @@ def parse(data):
     return m
 
 
+def render_cli(run, scene, out, size, eye, target, up, fov, *extra):
+    """RGB bytes of `vicinity render` of the same view a session shows (for byte-for-byte checks)."""
+    from PIL import Image
+    args = ["render", scene, "-o", out, "--size", f"{size[0]}x{size[1]}", "--eye", ",".join(map(repr, map(float, eye))),
+            "--look-at", ",".join(map(repr, map(float, target))), "--up", ",".join(map(repr, map(float, up))),
+            "--fov", repr(float(fov)), *extra]
+    r = run(*args)
+    assert r.returncode == 0, r.stderr
+    return Image.open(out).convert("RGB").tobytes()
+
+
 # ---- decoding ----
 
 def _paeth(a, b, c):

@@ -28,13 +28,7 @@ def scene(tmp_path_factory, vicinity_bin):
 
 
 def render_cli(run, scene, out, *extra):
-    from PIL import Image
-    args = ["render", scene, "-o", out, "--size", f"{W}x{H}", "--eye", ",".join(map(repr, map(float, EYE))),
-            "--look-at", ",".join(map(repr, map(float, TARGET))), "--up", ",".join(map(repr, map(float, UP))),
-            "--fov", repr(FOV), *extra]
-    r = run(*args)
-    assert r.returncode == 0, r.stderr
-    return Image.open(out).convert("RGB").tobytes()
+    return ss.render_cli(run, scene, out, (W, H), EYE, TARGET, UP, FOV, *extra)
 
 
 async def look_at_cut(server, ao=True):

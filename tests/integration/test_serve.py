@@ -49,13 +49,7 @@ def run(coro):
 
 
 def render_cli(run_cli, scene, tmp_path, *extra, name="cli.png"):
-    out = tmp_path / name
-    args = ["render", scene, "-o", out, "--size", f"{W}x{H}", "--eye", ",".join(map(repr, map(float, EYE))),
-            "--look-at", ",".join(map(repr, map(float, TARGET))), "--up", ",".join(map(repr, map(float, UP))),
-            "--fov", repr(FOV), *extra]
-    r = run_cli(*args)
-    assert r.returncode == 0, r.stderr
-    return Image.open(out).convert("RGB").tobytes()
+    return ss.render_cli(run_cli, scene, tmp_path / name, (W, H), EYE, TARGET, UP, FOV, *extra)
 
 
 async def session(server, still=True, width=W, height=H):

@@ -164,11 +164,9 @@ std::optional<Job> JobStore::select_one(const char* where, const std::string& va
 }
 
 JobStore::Submitted JobStore::submit(const JobRequest& request) {
-  if (const std::string problem = request.settings.validate(); !problem.empty()) throw InputError("bake params: " + problem);
+  Job job = new_job(request);  // validates the settings first
   if (request.scene.empty()) throw InputError(InputLocation{"bake request", std::nullopt, std::nullopt, "scene"}, "must not be empty");
-  const std::string params = canonical_params(request.settings);
-  const std::string crop = describe(request.crop);
-  const std::string key = job_key(request.scene_hash, crop, params);
+  const std::string& key = job.key;
 
   std::lock_guard lock(mutex_);
   sqlite::Transaction t(*db_);
@@ -182,12 +180,7 @@ JobStore::Submitted JobStore::submit(const JobRequest& request) {
       throw QueueFullError("the bake queue is full: " + std::to_string(queued) + " jobs are queued (at most " +
                            std::to_string(limits_.max_queued) + "); retry when some have finished");
   }
-  Job job;
   job.id = new_id();
-  job.key = key;
-  job.scene = request.scene;
-  job.crop = crop;
-  job.params = params;
   job.result_path = (dir_ / "results" / (job.id + ".exr")).string();
   job.created_ms = now_ms();
   sqlite::Statement insert(*db_,
@@ -199,11 +192,19 @@ JobStore::Submitted JobStore::submit(const JobRequest& request) {
   return {job, false};
 }
 
-JobStore::Submitted JobStore::adopt(const JobRequest& request, const fs::path& file, std::uint64_t particles, std::uint64_t rays) {
+Job JobStore::new_job(const JobRequest& request) {
   if (const std::string problem = request.settings.validate(); !problem.empty()) throw InputError("bake params: " + problem);
-  const std::string params = canonical_params(request.settings);
-  const std::string crop = describe(request.crop);
-  const std::string key = job_key(request.scene_hash, crop, params);
+  Job job;
+  job.scene = request.scene;
+  job.crop = describe(request.crop);
+  job.params = canonical_params(request.settings);
+  job.key = job_key(request.scene_hash, job.crop, job.params);
+  return job;
+}
+
+JobStore::Submitted JobStore::adopt(const JobRequest& request, const fs::path& file, std::uint64_t particles, std::uint64_t rays) {
+  Job job = new_job(request);
+  const std::string& key = job.key;
   std::lock_guard lock(mutex_);
   sqlite::Transaction t(*db_);
   if (auto done = select_one("key = ?1 AND state = 'done'", key); done && fs::exists(done->result_path)) {
@@ -221,12 +222,7 @@ JobStore::Submitted JobStore::adopt(const JobRequest& request, const fs::path& f
     t.commit();
     return {*select_one("id = ?1", queued->id), true};
   }
-  Job job;
   job.id = new_id();
-  job.key = key;
-  job.scene = request.scene;
-  job.crop = crop;
-  job.params = params;
   job.result_path = (dir_ / "results" / (job.id + ".exr")).string();
   fs::rename(file, job.result_path);
   sqlite::Statement insert(*db_,

@@ -140,6 +140,8 @@ class JobStore {
   void migrate();
   void transition(const std::string& id, std::initializer_list<JobState> from, JobState to, const std::string& error = {});
   std::optional<Job> select_one(const char* where, const std::string& value);
+  // The key, scene, crop and params of a request's job (validated; InputError naming the field).
+  static Job new_job(const JobRequest& request);
   std::string new_id();
 
   std::filesystem::path dir_;
