@@ -13,10 +13,11 @@ DEMO     := $(BUILD)/demo/fireball.ply
 # Debian's interpreter, which has the python3-* packages of deps/ (not whatever python3 is first on PATH).
 PYTHON   := /usr/bin/python3
 # Built with AddressSanitizer + UBSan: the suites that parse untrusted input (loaders, image,
-# texture and frame readers, client messages, REST bodies and paths, the job queue's SQLite and threads) and the
-# hand-vectorised edge and codec loops.
+# texture and frame readers, client messages, REST bodies and paths, the job queue's SQLite and threads), the
+# hand-vectorised edge and codec loops, and the live bakes (threads, spill files, lock-free textures).
 ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_tests src/edges/edges_tests src/codec/codec_tests \
-              src/textures/textures_tests src/net/net_tests src/jobs/jobs_tests src/catalog/catalog_tests src/api/api_tests
+              src/textures/textures_tests src/net/net_tests src/jobs/jobs_tests src/catalog/catalog_tests src/api/api_tests \
+              src/live/live_tests
 
 .PHONY: deps build web venv run test test-unit test-asan test-integration test-web test-e2e bench clean
 

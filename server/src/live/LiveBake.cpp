@@ -61,13 +61,16 @@ std::size_t LiveBake::memory_bytes() const {
 
 void LiveBake::hint(std::uint64_t view, ViewHint hint) {
   std::lock_guard lock(hints_mutex_);
-  ++hints_serial_;
   for (auto& [id, h] : hints_)
     if (id == view) {
+      // A resting view sends the same hint with every frame: the order stands (no re-sort).
+      if (h.eye == hint.eye && h.visible == hint.visible) return;
       h = std::move(hint);
+      ++hints_serial_;
       return;
     }
   hints_.emplace_back(view, std::move(hint));
+  ++hints_serial_;
 }
 
 void LiveBake::forget_view(std::uint64_t view) {
