@@ -117,34 +117,38 @@ TEST(Baker, OverlappingSpheresClassifyAndDilateInsideTexels) {
 TEST(Baker, BackFaceInsideTestAgreesWithTheExactOneAwayFromTheIntersectionCircle) {
   const double distance = 1.2;
   const Scene scene = scene_of({{0, 0, 0, 1}, {distance, 0, 0, 1}});
-  BakeSettings s;
-  s.samples = 49;
-  s.inside_test = InsideTest::back_faces;
-  const Baked b = bake_all(scene, s);
-  int inside = 0, checked = 0;
-  for (int j = 0; j < 16; ++j)
-    for (int i = 0; i < 16; ++i) {
-      // Fully inside or fully outside: all four corners of the texel on the same side.
-      int corners_inside = 0;
-      for (int c = 0; c < 4; ++c)
-        corners_inside += length(direction_of_uv(static_cast<double>(i + c % 2) / 16, static_cast<double>(j + c / 2) / 16) -
-                                 Vec3d(distance, 0, 0)) < 1.0;
-      if (corners_inside % 4 != 0) continue;
-      ++checked;
-      const std::size_t k = static_cast<std::size_t>(j * 16 + i);
-      EXPECT_EQ(b.inside[k], corners_inside == 4 ? 1 : 0) << i << "," << j;
-      inside += corners_inside == 4;
+  // 9 rays: fewer than a packet's 16 lanes (Debian's Embree aborted on the unused lanes' garbage).
+  for (const int samples : {49, 9}) {
+    SCOPED_TRACE(samples);
+    BakeSettings s;
+    s.samples = samples;
+    s.inside_test = InsideTest::back_faces;
+    const Baked b = bake_all(scene, s);
+    int inside = 0, checked = 0;
+    for (int j = 0; j < 16; ++j)
+      for (int i = 0; i < 16; ++i) {
+        // Fully inside or fully outside: all four corners of the texel on the same side.
+        int corners_inside = 0;
+        for (int c = 0; c < 4; ++c)
+          corners_inside += length(direction_of_uv(static_cast<double>(i + c % 2) / 16, static_cast<double>(j + c / 2) / 16) -
+                                   Vec3d(distance, 0, 0)) < 1.0;
+        if (corners_inside % 4 != 0) continue;
+        ++checked;
+        const std::size_t k = static_cast<std::size_t>(j * 16 + i);
+        EXPECT_EQ(b.inside[k], corners_inside == 4 ? 1 : 0) << i << "," << j;
+        inside += corners_inside == 4;
+      }
+    EXPECT_GT(inside, 4);
+    EXPECT_GT(checked, 200);
+    for (std::size_t k = 0; k < 256; ++k) {
+      EXPECT_TRUE(std::isfinite(b.ao[k]));
+      if (b.inside[k]) {
+        EXPECT_GT(b.ao[k], 0.1f) << k;  // dilated
+      }
     }
-  EXPECT_GT(inside, 4);
-  EXPECT_GT(checked, 200);
-  for (std::size_t k = 0; k < 256; ++k) {
-    EXPECT_TRUE(std::isfinite(b.ao[k]));
-    if (b.inside[k]) {
-      EXPECT_GT(b.ao[k], 0.1f) << k;  // dilated
-    }
+    // Far from the other sphere (its antipode, u = 0.5 on the equator) nothing is occluded.
+    EXPECT_NEAR(b.ao[8 * 16 + 8], 1.f, 1e-6f);
   }
-  // Far from the other sphere (its antipode, u = 0.5 on the equator) nothing is occluded.
-  EXPECT_NEAR(b.ao[8 * 16 + 8], 1.f, 1e-6f);
 }
 
 TEST(Baker, SameResultOnOneAndTwoThreadsAndForAnyChunking) {
