@@ -155,6 +155,42 @@ TEST_F(LiveBakeServiceTest, ACropAboveTheMemoryLimitIsRefusedWithAMessage) {
   EXPECT_EQ(view->bake(), nullptr);
 }
 
+TEST_F(LiveBakeServiceTest, SixteenViewsOfSixteenCropsStayWithinTheMemoryLimit) {
+  // Room for about four of the crops below: the viewed ones are never dropped, the others are
+  // refused with a message, and what is held never exceeds the limit.
+  const Crop probe = box_below(0.0);
+  const auto bvh = scene_->bvhs.get(probe, describe(probe));
+  config_.memory_limit = 4 * (LiveBake::memory_estimate(bvh->size(), config_.settings, config_.bake) +
+                              static_cast<std::size_t>(bvh->stats().bvh_bytes) + bvh->stats().buffer_bytes);
+  LiveBakeService service(config_, nullptr, count_notifications());
+  std::vector<std::shared_ptr<LiveView>> views;
+  for (int k = 0; k < 16; ++k) {
+    const Crop crop = box_below(-0.02 + 0.01 * k);
+    views.push_back(service.attach(scene_, crop, describe(crop), {0, 0, 5}));
+    EXPECT_LE(service.stats().charged_bytes, config_.memory_limit);
+  }
+  ASSERT_TRUE(service.wait_idle(300s));
+  EXPECT_LE(service.stats().charged_bytes, config_.memory_limit);
+  int converged = 0, refused = 0;
+  for (const auto& view : views) {
+    const LiveStatus status = view->status();
+    converged += status.state == LiveStatus::State::converged;
+    if (status.state == LiveStatus::State::unavailable) {
+      ++refused;
+      EXPECT_NE(status.message.find("beyond what other views leave"), std::string::npos) << status.message;
+    }
+  }
+  EXPECT_GE(converged, 3);
+  EXPECT_GT(refused, 0);
+  EXPECT_EQ(converged + refused, 16);
+  // Once those views go, the memory is there for a new crop.
+  views.clear();
+  const Crop last = box_below(0.3);
+  const auto view = service.attach(scene_, last, describe(last), {0, 0, 5});
+  ASSERT_TRUE(service.wait_idle(120s));
+  EXPECT_EQ(view->status().state, LiveStatus::State::converged) << view->status().message;
+}
+
 TEST_F(LiveBakeServiceTest, ACropThatSelectsNothingIsUnavailable) {
   LiveBakeService service(config_, &jobs_, count_notifications());
   Crop crop;
