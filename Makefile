@@ -18,7 +18,7 @@ PYTHON   := /usr/bin/python3
 ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_tests src/edges/edges_tests src/codec/codec_tests \
               src/textures/textures_tests src/net/net_tests src/jobs/jobs_tests src/catalog/catalog_tests src/api/api_tests
 
-.PHONY: deps build web venv run test test-unit test-asan test-integration test-web test-e2e bench clean
+.PHONY: deps build web venv run test test-unit test-asan test-integration test-web test-e2e test-load loadtest bench clean
 
 deps:
 	@deps/install.sh
@@ -64,7 +64,7 @@ run: build
 	@$(VICINITY) serve --scene $(DEMO) $(DEMO_CROP) --textures $(DEMO_TEXTURES) --listen $(SERVE_LISTEN) \
 	  --data $(dir $(DEMO)) --state-dir $(BUILD)/demo-state
 
-test: test-unit test-asan test-integration test-web test-e2e
+test: test-unit test-asan test-integration test-web test-e2e test-load
 	@echo "make test: all suites passed"
 
 test-unit: build
@@ -105,6 +105,21 @@ test-web: $(WEB_MODULES)
 E2E_SPECS := tests/e2e/viewer.test.mjs tests/e2e/rest.test.mjs
 test-e2e: build
 	@VICINITY_BIN=$(abspath $(VICINITY)) node --test $(E2E_SPECS)
+
+# Load tests (tests/load/, docs/LOADTEST.md): Locust (Debian's python3-locust) users against
+# `vicinity serve` on a generated fireball, headless, with the report under build/loadtest/PROFILE/
+# and a non-zero exit when an objective of tests/load/slo.toml is missed.
+# PROFILE=smoke|standard|soak|stress; WORKERS=N drives it from a Locust master and N workers.
+PROFILE ?= smoke
+WORKERS ?= 0
+loadtest: build
+	@$(PYTHON) tests/load/run_profile.py --profile $(PROFILE) --workers $(WORKERS) --bin $(abspath $(VICINITY))
+
+# In `make test` (about a minute): the load suite's unit tests, its SLO check against a server
+# throttled to one render thread, then the smoke profile.
+test-load: build
+	@VICINITY_BIN=$(abspath $(VICINITY)) $(PYTHON) -m pytest -q tests/load
+	@$(PYTHON) tests/load/run_profile.py --profile smoke --bin $(abspath $(VICINITY))
 
 bench: build
 	@server/bench/run_bench.sh $(RELEASE) $(BUILD)/bench

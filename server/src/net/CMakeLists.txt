@@ -10,10 +10,12 @@ add_library(vicinity_net STATIC
   LwsContext.cpp
   MessageValidation.cpp
   Metrics.cpp
+  ProcessMetrics.cpp
   RenderScheduler.cpp
   Server.cpp
   ServerConfig.cpp
   Session.cpp
+  SessionFrames.cpp
   SessionState.cpp
   StaticFiles.cpp
   TokenCheck.cpp
@@ -24,5 +26,6 @@ target_link_libraries(vicinity_net PUBLIC vicinity_api vicinity_catalog vicinity
 if(VICINITY_TESTS)
   vicinity_add_test(net_tests
     SOURCES BakeProgressFeed_test.cpp SessionState_test.cpp Session_test.cpp MessageValidation_test.cpp StaticFiles_test.cpp TokenCheck_test.cpp Metrics_test.cpp
+            ProcessMetrics_test.cpp SessionFrames_test.cpp RenderScheduler_test.cpp
     LIBS vicinity_net vicinity_imageio)
 endif()

@@ -4,8 +4,11 @@
 // Every response goes out in writable callbacks: its headers in one, its body in the next (or a
 // file, which lws streams). Service thread only.
 #include <cstring>
+#include <vector>
 
+#include "net/ProcessMetrics.h"
 #include "net/Server.h"
+#include "net/SessionFrames.h"
 #include "net/StaticFiles.h"
 #include "net/TokenCheck.h"
 
@@ -114,6 +117,24 @@ int Server::on_http_writable(lws* wsi) {
   return close_after || lws_http_transaction_completed(wsi) ? -1 : 0;
 }
 
+std::string Server::metrics_text() {
+  std::string out = metrics_.text();
+  out += "# HELP vicinity_render_queue_depth Render tasks submitted and not finished (queued or rendering).\n"
+         "# TYPE vicinity_render_queue_depth gauge\n"
+         "vicinity_render_queue_depth " + std::to_string(scheduler_.depth()) + "\n"
+         "# HELP vicinity_render_threads Render worker threads.\n"
+         "# TYPE vicinity_render_threads gauge\n"
+         "vicinity_render_threads " + std::to_string(scheduler_.threads()) + "\n";
+  const Clock::time_point now = Clock::now();
+  std::vector<SessionFrameSample> sessions;
+  sessions.reserve(connections_.size());
+  for (const auto& [wsi, c] : connections_)
+    sessions.push_back({c.session->frames_sent(), std::chrono::duration<double>(now - c.session->opened()).count()});
+  out += session_frames_text(sessions);
+  out += process_metrics_text(read_process_sample());
+  return out;
+}
+
 int Server::on_http(lws* wsi, const char* uri) {
   const std::string path = uri ? uri : "/";
   if (!request_authorized(wsi)) {
@@ -127,7 +148,7 @@ int Server::on_http(lws* wsi, const char* uri) {
   if (path == "/metrics") {
     api::HttpResponse r;
     r.content_type = "text/plain; version=0.0.4; charset=utf-8";
-    r.body = metrics_.text();
+    r.body = metrics_text();
     reply(wsi, std::move(r));
     return 0;
   }

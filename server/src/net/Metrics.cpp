@@ -58,6 +58,8 @@ std::string Metrics::text() const {
   out += metric("vicinity_errors_sent_total", "counter", "Error messages sent to clients.", u(errors_sent));
   out += render_ms.text("vicinity_render_seconds", "Renderer time per frame (trace, shade, edges).");
   out += encode_ms.text("vicinity_encode_seconds", "Codec time per frame (zstd or JPEG, and the overlay).");
+  out += motion_to_photon_ms.text("vicinity_motion_to_photon_seconds",
+                                  "Camera message received to the last fragment of its first frame sent.");
   return out;
 }
 

@@ -1,6 +1,8 @@
 // Metrics: the server's counters and time histograms, and their Prometheus text exposition
 // (format 0.0.4) for GET /metrics. Updated with relaxed atomics from the service thread (bytes,
-// frames sent) and render workers (render and encode times); read by the service thread.
+// frames sent, motion-to-photon) and render workers (render and encode times); read by the
+// service thread. Gauges read at scrape time (queue depth, per-session frames, process CPU and
+// RSS) are in SessionFrames.h and ProcessMetrics.h.
 #pragma once
 
 #include <array>
@@ -35,6 +37,9 @@ struct Metrics {
   std::atomic<std::uint64_t> messages_received{0};
   std::atomic<std::uint64_t> errors_sent{0};
   Histogram render_ms, encode_ms;
+  // Camera message received to the last fragment of the first frame showing it handed to lws
+  // (refinements of a camera already shown are not counted again).
+  Histogram motion_to_photon_ms;
 
   std::string text() const;
 };

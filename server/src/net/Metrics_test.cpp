@@ -25,6 +25,8 @@ TEST(Metrics, PrometheusTextFormat) {
   EXPECT_NE(text.find("vicinity_render_seconds_bucket{le=\"+Inf\"} 2\n"), std::string::npos);
   EXPECT_NE(text.find("vicinity_render_seconds_count 2\n"), std::string::npos);
   EXPECT_NE(text.find("vicinity_render_seconds_sum 0.703\n"), std::string::npos);
+  EXPECT_NE(text.find("# TYPE vicinity_motion_to_photon_seconds histogram\n"), std::string::npos);
+  EXPECT_NE(text.find("vicinity_motion_to_photon_seconds_count 0\n"), std::string::npos);
   // Every line is a comment or "name[{labels}] value".
   std::istringstream lines(text);
   std::string line;

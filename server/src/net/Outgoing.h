@@ -5,8 +5,10 @@
 // thread owns the write position once writing has started.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,9 @@ inline constexpr std::size_t kFragmentBytes = 64 * 1024;
 struct Outgoing {
   std::vector<std::string> messages;  // serialized ServerMessages, sent in order
   bool is_frame = false;              // counts as a frame in the metrics (not only an overlay)
+  // When the camera this frame is the first to show was received: the motion-to-photon
+  // histogram gets the time to its last fragment. Unset for overlays and refinements.
+  std::optional<std::chrono::steady_clock::time_point> camera_received;
   std::size_t message = 0;            // the message being written
   std::size_t offset = 0;             // bytes of it already handed to lws
 

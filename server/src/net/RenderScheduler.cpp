@@ -31,6 +31,11 @@ void RenderScheduler::submit(std::function<void()> task) {
   });
 }
 
+int RenderScheduler::depth() {
+  const std::lock_guard lock(mutex_);
+  return running_;
+}
+
 void RenderScheduler::wait() {
   std::unique_lock lock(mutex_);
   idle_.wait(lock, [this] { return running_ == 0; });

@@ -27,6 +27,8 @@ class RenderScheduler {
   // Blocks until every submitted task has finished.
   void wait();
   int threads() const { return threads_; }
+  // Tasks submitted and not finished (queued or rendering); any thread.
+  int depth();
 
  private:
   int threads_;

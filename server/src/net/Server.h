@@ -102,6 +102,8 @@ class Server {
   void reply(lws* wsi, api::HttpResponse response, bool close_after = false);
   // Results of the REST workers and the progress thread (EVENT_WAIT_CANCELLED).
   void deliver_results();
+  // GET /metrics: the counters, and the gauges read now (queue depth, sessions' frames, process).
+  std::string metrics_text();
   void watch_progress();  // the progress thread
 
   SceneCatalog& scenes_;

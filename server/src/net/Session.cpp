@@ -169,6 +169,7 @@ void Session::handle(const v1::ClientMessage& message, Clock::time_point now) {
       camera_ = validate_camera(message.camera());
       camera_seq_ = message.camera().seq();
       last_camera_ = now;
+      ++cameras_received_;
       work = Work::frame;
       break;
     }
@@ -255,6 +256,8 @@ std::optional<RenderJob> Session::take_job(Clock::time_point now) {
     job.codec = moving ? hello_choice_.codec : v1::ZSTD_RGB;
     job.jpeg_quality = hello_choice_.jpeg_quality;
     job.frame_id = next_frame_id_++;
+    if (cameras_framed_ != cameras_received_) job.camera_received = last_camera_;
+    cameras_framed_ = cameras_received_;
     job.snapshot = snapshot_requested_;
     job.settings.keep_linear = snapshot_requested_;
     snapshot_requested_ = false;
@@ -288,7 +291,7 @@ std::optional<Session::Write> Session::next_write() {
   return Write{std::string_view(f.data, f.size), f.first, f.last, false};
 }
 
-void Session::wrote(const Write& w) {
+void Session::wrote(const Write& w, Clock::time_point now) {
   metrics_.bytes_sent.fetch_add(w.data.size(), std::memory_order_relaxed);
   if (w.control) {
     control_.pop_front();
@@ -300,6 +303,9 @@ void Session::wrote(const Write& w) {
   o->advance({w.data.data(), w.data.size(), w.first, w.last});
   if (o->done()) {
     (o->is_frame ? metrics_.frames_sent : metrics_.overlays_sent).fetch_add(1, std::memory_order_relaxed);
+    if (o->is_frame) ++frames_sent_;
+    if (o->camera_received)
+      metrics_.motion_to_photon_ms.observe_ms(std::chrono::duration<double, std::milli>(now - *o->camera_received).count());
     state_.sent();
   }
 }
@@ -372,6 +378,7 @@ Outgoing Session::render_frame(const RenderJob& job) {
   f->set_payload(payload.data(), payload.size());
   Outgoing out;
   out.is_frame = true;
+  out.camera_received = job.camera_received;
   if (!textures_error.empty()) {
     v1::ServerMessage e;
     e.mutable_error()->set_code(v1::UNAVAILABLE);

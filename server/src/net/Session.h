@@ -61,6 +61,8 @@ struct RenderJob {
   int jpeg_quality = 85;
   bool final = true;  // full resolution and lossless
   bool snapshot = false;  // also send the frame as an OpenEXR SnapshotFile
+  // Set when this frame is the first to show its camera: when that camera message arrived.
+  std::optional<Clock::time_point> camera_received;
 };
 
 class Session {
@@ -93,8 +95,8 @@ class Session {
     bool control = false;
   };
   std::optional<Write> next_write();
-  // The Write from next_write() was handed to lws.
-  void wrote(const Write& w);
+  // The Write from next_write() was handed to lws (at `now`, for the motion-to-photon histogram).
+  void wrote(const Write& w, Clock::time_point now = Clock::now());
   bool has_output();
   // Close once the control queue is flushed (protocol version mismatch).
   bool close_after_flush() const { return close_after_flush_; }
@@ -105,6 +107,9 @@ class Session {
 
   std::uint64_t id() const { return id_; }
   SessionCounters counters();
+  // Frames (not overlays) completely handed to lws, and when the session opened (GET /metrics).
+  std::uint64_t frames_sent() const { return frames_sent_; }
+  Clock::time_point opened() const { return opened_; }
   std::atomic<bool> closed{false};
 
  private:
@@ -146,6 +151,9 @@ class Session {
   bool rendered_ = false;     // a frame was started: the Renderer will have a depth buffer
   bool snapshot_requested_ = false;  // the next frame also goes out as an OpenEXR file
   std::uint64_t next_frame_id_ = 1;
+  std::uint64_t cameras_received_ = 0, cameras_framed_ = 0;  // Camera messages; the newest one a frame showed
+  std::uint64_t frames_sent_ = 0;
+  const Clock::time_point opened_ = Clock::now();
   std::deque<std::string> control_;  // small replies, bounded (kMaxControl)
 
   // Shared with the render worker.

@@ -76,7 +76,7 @@ class SessionTest : public ::testing::Test {
     std::string message;
     while (const auto w = session_.next_write()) {
       message.append(w->data);
-      session_.wrote(*w);
+      session_.wrote(*w, now_);
       if (w->last) {
         out.emplace_back().ParseFromString(message);
         message.clear();
@@ -217,6 +217,37 @@ TEST_F(SessionTest, InteractiveDraftThenRefinementWhenTheCameraRests) {
   EXPECT_EQ(out[0].frame().reduce(), 1u);
   EXPECT_TRUE(out[0].frame().final());
   EXPECT_FALSE(session_.refine_due(now_));
+}
+
+TEST_F(SessionTest, MotionToPhotonCountsEachCameraOnceFromReceiptToTheLastFragment) {
+  hello(64, 48);
+  drain();
+  camera(1);  // received at now_
+  render();
+  now_ += std::chrono::milliseconds(30);
+  drain();  // its draft's last fragment goes out 30 ms later
+  EXPECT_EQ(session_.frames_sent(), 1u);
+  // The refinement shows the same camera: a frame, but no second latency.
+  now_ += std::chrono::milliseconds(200);
+  session_.on_timer(now_);
+  render();
+  drain();
+  EXPECT_EQ(session_.frames_sent(), 2u);
+  // A threshold change sends only an overlay: no frame, no latency.
+  edges(2);
+  render();
+  drain();
+  EXPECT_EQ(session_.frames_sent(), 2u);
+  camera(2);
+  render();
+  now_ += std::chrono::milliseconds(700);
+  drain();
+  const std::string text = metrics_.text();
+  EXPECT_NE(text.find("vicinity_motion_to_photon_seconds_count 2\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("vicinity_motion_to_photon_seconds_sum 0.73\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("vicinity_motion_to_photon_seconds_bucket{le=\"0.05\"} 1\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("vicinity_motion_to_photon_seconds_bucket{le=\"1\"} 2\n"), std::string::npos) << text;
+  EXPECT_EQ(metrics_.frames_sent.load(), 3u);
 }
 
 TEST_F(SessionTest, ProtocolVersionMismatchClosesAfterTheError) {
