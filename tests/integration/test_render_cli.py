@@ -102,6 +102,19 @@ def test_render_crop_and_colouring(run, tmp_path):
     assert "1 of 2 particles" in result.stdout
 
 
+def test_render_shadows_of_a_cut_away_ball_do_not_abort(run, tmp_path):
+    """Found by the load test (tests/load): shadow rays of a cut-away 200k fireball aborted in
+    Debian's Embree on garbage in a partial packet's unused lanes (assertion in occluded)."""
+    scene = tmp_path / "fireball.ply"
+    assert run("gen", "fireball", "-n", "200000", "-o", scene).returncode == 0
+    for top in ("0.1517", "0.3034"):
+        out = tmp_path / f"cut-{top}.png"
+        result = run("render", scene, "-o", out, "--size", "640x360", "--shadows",
+                     "--crop-box", f"-0.5054,-0.5064,-0.5058,0.5061,0.5061,{top}")
+        assert result.returncode == 0, result.stderr
+        assert out.stat().st_size > 0
+
+
 @pytest.mark.parametrize("args,message", [
     (["--size", "0x10"], "image size"),
     (["--size", "big"], "--size needs WxH"),

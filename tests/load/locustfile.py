@@ -254,11 +254,13 @@ class Baker(HttpUser):
         box = ([v - d for v, d in zip(c, h)], [v + d for v, d in zip(c, h)])
         bake_id = self._submit(box, {"resolution": 4, "samples": 8, "seed": random.randrange(1 << 30)})
         if bake_id is None:
+            gevent.sleep(1)  # a failing server is not hammered
             return
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
             job = self._status(bake_id)
             if job is None:
+                gevent.sleep(1)
                 return
             if job["state"] == "done":
                 with self.client.get(f"/api/v1/bakes/{bake_id}/result", name="bake result", catch_response=True) as r:
@@ -278,6 +280,7 @@ class Baker(HttpUser):
         bake_id = self._submit((lo, hi), {"resolution": 16, "samples": 49,
                                                             "seed": random.randrange(1 << 30)})
         if bake_id is None:
+            gevent.sleep(1)
             return
         gevent.sleep(0.5)
         with self.client.delete(f"/api/v1/bakes/{bake_id}", name="bake cancel", catch_response=True) as r:

@@ -197,7 +197,10 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
     std::vector<std::uint8_t>& lit = lit_scratch.local();
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    alignas(64) RTCRay16 shadow;
+    // Value-initialised: a partial packet's unused lanes are masked off, yet Debian's Embree
+    // (built with assertions) still aborts on garbage in them (Assertion `all(valid,
+    // ray.valid())` in occluded, seen under load with shadows on cut-away crops).
+    alignas(64) RTCRay16 shadow{};
     alignas(64) int valid[kLanes];
     int slot_of_lane[kLanes];
     std::uint64_t rays = 0;
