@@ -16,7 +16,15 @@ import sys
 import time
 
 import locust  # first: its gevent monkey patching makes the sockets below cooperative
+import locust.runners
 from locust import HttpUser, LoadTestShape, User, constant, events, task
+
+# Debian's python3-locust 2.12.1-1 ships an empty version string (locust/_version.py; its
+# metadata says 0.0.0), and a master refuses every worker whose client_ready carries an empty
+# version as "pre 2.0". Master and workers both import this file before their runner starts,
+# so both send and expect the same stand-in.
+if not locust.runners.__version__:
+    locust.runners.__version__ = "2.12.1"
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import gevent  # noqa: E402

@@ -76,7 +76,10 @@ def summarize(stats, records, before, after, timeline, duration_s, cores, profil
         row = stats[n]
         latency[n] = {"count": int(row["Request Count"]), "failures": int(row["Failure Count"]),
                       "p50_ms": _pct(row, "50%"), "p95_ms": _pct(row, "95%"), "p99_ms": _pct(row, "99%")}
-    client_frames = sum(count(f"{t} {k}") for t in SESSION_TYPES for k in FRAME_KINDS)
+    # The users' own counts when there are records: with workers, Locust's statistics lack each
+    # worker's last reporting interval (up to 3 s), the records do not.
+    client_frames = (sum(r.get("frames", 0) for r in records) if any("frames" in r for r in records)
+                     else sum(count(f"{t} {k}") for t in SESSION_TYPES for k in FRAME_KINDS))
     failures = {n: v["failures"] for n, v in latency.items() if v["failures"]}
     malformed_names = [n for n in names if n.startswith("malformed ")]
     malformed_replies = sum(latency[n]["count"] - latency[n]["failures"] for n in malformed_names
@@ -217,6 +220,7 @@ def markdown(figures, checks, command, machine, date):
              f"{_fmt(f['rss_mib']['end'])} |",
              f"| server CPU (cores busy, of {f['cores']}) | {_fmt(f['server_cpu_cores'])} "
              f"({_fmt(round(100 * f['server_cpu_utilisation'], 1) if f['server_cpu_utilisation'] is not None else None)} %) |",
+             f"| load generator CPU (cores busy: Locust processes) | {_fmt(f.get('load_generator_cpu_cores'))} |",
              f"| render queue depth mean / max | {_fmt(f['render_queue_depth']['mean'])} / {_fmt(f['render_queue_depth']['max'])} |",
              f"| REST p95 submit / status ms | {_fmt(f['rest_p95_ms']['submit'])} / {_fmt(f['rest_p95_ms']['status'])} |"]
     if "rss_drift_mib_per_min" in f:

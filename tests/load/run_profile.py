@@ -125,7 +125,7 @@ def run_locust(profile, server, out, workers, timeout_s):
     if workers:
         port = free_port()
         cmd += ["--master", "--master-bind-host", "127.0.0.1", "--master-bind-port", str(port),
-                "--expect-workers", str(workers)]
+                "--expect-workers", str(workers), "--expect-workers-max-wait", "60"]
     log = open(out / "locust.log", "w")
     master = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, cwd=HERE)
     for i in range(workers):

@@ -67,7 +67,7 @@ def figures(**kw):
 def test_summary_joins_client_and_server_figures():
     f = figures()
     assert f["total_fps"] == 20.0            # 1200 frames in 60 s, from the server's counter
-    assert f["client_fps"] == pytest.approx(18.3, abs=0.05)  # 1100 viewer frames and refinements
+    assert f["client_fps"] == pytest.approx(18.3, abs=0.05)  # 1100 viewer frames and refinements (no records)
     assert f["fairness"] == pytest.approx(0.8)  # 8 / mean(8, 12); the idler is not a viewer
     assert f["server_fairness_gauge"] == pytest.approx(0.85)
     assert f["server_cpu_cores"] == 1.0 and f["server_cpu_utilisation"] == 0.5
@@ -79,6 +79,13 @@ def test_summary_joins_client_and_server_figures():
 
 SLO = {"failures_outside_malformed": 0, "min_malformed_replies": 10, "errors_only_malformed": True,
        "viewer_p95_ms": 200, "inspector_p95_ms": 500, "min_fairness": 0.5, "min_total_fps": 10, "rest_p95_ms": 100}
+
+
+def test_client_frames_come_from_the_records_when_they_count_frames():
+    records = [{"type": "viewer", "fps": 10.0, "seconds": 60.0, "frames": 600},
+               {"type": "viewer", "fps": 10.0, "seconds": 60.0, "frames": 600}]
+    f = report.summarize(stats(), records, prometheus.parse(BEFORE), prometheus.parse(AFTER), TIMELINE, 60.0, 2, PROFILE)
+    assert f["client_fps"] == 20.0
 
 
 def test_every_objective_met():
