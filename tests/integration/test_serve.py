@@ -422,16 +422,24 @@ def test_api_placeholder_and_metrics(server):
     values = {}
     for line in body.decode().splitlines():
         if line.startswith("#"):
-            assert re.match(r"^# (HELP|TYPE) vicinity_\w+ ", line), line
+            assert re.match(r"^# (HELP|TYPE) (vicinity|process)_\w+ ", line), line
             continue
-        m = re.match(r'^(vicinity_\w+)(\{le="([^"]+)"\})? (\S+)$', line)
+        m = re.match(r'^((?:vicinity|process)_\w+)(\{(le|quantile)="([^"]+)"\})? (\S+)$', line)
         assert m, line
-        values[m.group(1) + (m.group(2) or "")] = float(m.group(4))
+        values[m.group(1) + (m.group(2) or "")] = float(m.group(5))
     assert values["vicinity_frames_sent_total"] >= 1
     assert values["vicinity_bytes_sent_total"] > 0
     buckets = [v for k, v in values.items() if k.startswith("vicinity_render_seconds_bucket")]
     assert buckets == sorted(buckets) and buckets[-1] == values["vicinity_render_seconds_count"] >= 1
     assert "vicinity_encode_seconds_count" in values and "vicinity_sessions" in values
+    # What a load test reads (tests/load): the session's camera-to-frame latency, the scrape-time
+    # gauges and the process' own CPU and memory.
+    assert values["vicinity_motion_to_photon_seconds_count"] >= 1
+    assert values["vicinity_render_queue_depth"] >= 0 and values["vicinity_render_threads"] >= 1
+    assert "vicinity_session_frames_count" in values and "vicinity_session_fps_fairness" in values
+    assert values["process_cpu_seconds_total"] > 0
+    assert values["process_resident_memory_bytes"] >= 10 * 2**20  # the scene and its BVH at least
+    assert values["vicinity_peak_resident_memory_bytes"] >= values["process_resident_memory_bytes"]
 
 
 def test_token_is_enforced(serve_bin, scene):
