@@ -73,7 +73,8 @@ void Session::on_message(std::string_view bytes, Clock::time_point now) {
 bool Session::textures_apply() const { return textures_ && textures_->crop_key() == crop_key_; }
 
 void Session::report_ao() {
-  if (!shading_.ao || textures_apply()) return;
+  // With live AO the crop's live bake takes over (its state goes with every frame).
+  if (!shading_.ao || textures_apply() || context_.live) return;
   v1::ServerMessage m;
   v1::Status* status = m.mutable_status();
   status->set_text(textures_ ? "ao unavailable: the textures were baked for crop '" + textures_->crop_key() +
@@ -117,6 +118,7 @@ void Session::on_select_scene(const v1::SelectScene& select) {
   camera_.reset();             // the new Welcome's default camera frames the new scene
   draft_shown_ = false;
   rendered_ = false;
+  update_live_view();
   send(welcome_message(*scene_, textures_.get(), config_, hello_choice_.viewport));
 }
 
@@ -177,6 +179,8 @@ void Session::handle(const v1::ClientMessage& message, Clock::time_point now) {
       Crop crop = validate_crop(message.crop(), scene_->scene);
       crop_ = std::move(crop);
       crop_key_ = describe(crop_);
+      // Back to the crop of the scene's own textures: they apply again.
+      if (!textures_apply() && scene_->textures && scene_->textures->crop_key() == crop_key_) textures_ = scene_->textures;
       report_ao();
       work = Work::frame;
       break;
@@ -217,6 +221,7 @@ void Session::handle(const v1::ClientMessage& message, Clock::time_point now) {
     default:
       return send_error(v1::UNKNOWN_MESSAGE, "kind", "unknown message type");
   }
+  update_live_view();
   if (!camera_) return;  // nothing is rendered before the first Camera
   request(work);
 }
@@ -246,7 +251,28 @@ std::optional<RenderJob> Session::take_job(Clock::time_point now) {
   job.settings.height = hello_choice_.viewport.height;
   job.settings.shading = shading_.shading;
   job.settings.edges = edges_;
-  if (shading_.ao && textures_apply()) job.textures = textures_;
+  if (shading_.ao && !textures_apply() && live_view_) {
+    if (auto result = live_view_->result()) {
+      // The crop's live bake converged: its textures are those of the bake job it became.
+      textures_ = std::move(result);
+      live_converged_ = live_view_->status();
+      v1::ServerMessage m;
+      v1::TextureSummary* t = m.mutable_textures();
+      t->set_available(true);
+      t->set_crop(textures_->crop_key());
+      t->set_resolution(static_cast<std::uint32_t>(textures_->resolution()));
+      t->set_bake_id(textures_->bake_id());
+      send(m);
+      live_view_.reset();
+    }
+  }
+  if (shading_.ao && textures_apply()) {
+    job.textures = textures_;
+    // Frames of a converged live bake's textures keep saying so (100%, and the job it became).
+    if (live_converged_ && live_converged_->bake_id == textures_->bake_id()) job.live_converged = live_converged_;
+  } else if (shading_.ao && live_view_) {
+    job.live = live_view_;
+  }
   if (work == Work::frame) {
     // A draft while the camera moves (INTERACTIVE, a camera message within the refine delay).
     const double since_camera_ms = std::chrono::duration<double, std::milli>(now - last_camera_).count();
@@ -352,8 +378,18 @@ Outgoing Session::render_frame(const RenderJob& job) {
       textures_error = e.what();  // rendered without them, and said so below
     }
   }
+  std::shared_ptr<const LiveBake> live_bake;
+  std::shared_ptr<const SceneTextures> live_result;  // converged since the job was taken
+  if (job.live && !settings.shading.textures) {
+    live_bake = job.live->bake();
+    if (live_bake && live_bake->particles() == bvh_->size()) settings.shading.live_textures = &live_bake->textures();
+    else live_bake.reset();
+    if (!live_bake && (live_result = job.live->result())) settings.shading.textures = &live_result->set(bvh_->size());
+    settings.keep_primitives = true;  // the bake's view hint
+  }
   const Frame frame = renderer_.render(*bvh_, job.camera, settings);
   metrics_.render_ms.observe_ms(frame.timings.total_ms);
+  last_render_ms_ = frame.timings.total_ms;
   last_frame_id_ = job.frame_id;
   last_width_ = frame.width;
   last_height_ = frame.height;
@@ -368,6 +404,8 @@ Outgoing Session::render_frame(const RenderJob& job) {
   f->set_reduce(static_cast<std::uint32_t>(settings.reduce));
   f->set_final(job.final);
   f->set_codec(job.codec);
+  if (job.live) set_live_ao(job, frame, live_bake.get(), *f);
+  else if (job.live_converged) set_live_ao(*job.live_converged, 1.0, 1.0, *f);
   std::span<const std::uint8_t> payload;
   if (job.codec == v1::JPEG) {
     payload = jpeg_.encode(frame.rgb, frame.width, frame.height, job.jpeg_quality);
