@@ -25,6 +25,7 @@ import argparse
 import asyncio
 import json
 import math
+import resource
 import pathlib
 import re
 import statistics
@@ -64,8 +65,8 @@ def views(welcome):
 
 
 def metric(server, name):
-    m = re.search(rf"^{name} (\d+)$", server.get("/metrics").body.decode(), re.M)
-    return int(m.group(1)) if m else 0
+    m = re.search(rf"^{name} ([0-9.eE+-]+)$", server.get("/metrics").body.decode(), re.M)
+    return float(m.group(1)) if m else 0.0
 
 
 async def live_session(server, timeout):
@@ -77,10 +78,11 @@ async def live_session(server, timeout):
     await c.send(ss.shading(ao=False))
     await c.send(ss.camera(1, eye, target))
     await c.recv_kind("frame", predicate=lambda f: f.camera_seq == 1, timeout=120)
+    cpu0 = metric(server, "process_cpu_seconds_total")
     t0 = time.perf_counter()
     await c.send(ss.crop(box=crop))
     await c.send(ss.shading(ao=True))
-    frames, peak_bytes = [], 0
+    frames, peak_bytes, cpu_visible = [], 0, None
     while True:
         m = await c.recv(timeout)
         if m.WhichOneof("kind") != "frame":
@@ -88,12 +90,15 @@ async def live_session(server, timeout):
         f = m.frame
         frames.append((time.perf_counter() - t0, f.live_ao, rgb(f)))
         peak_bytes = max(peak_bytes, metric(server, "vicinity_live_bytes"))
+        if cpu_visible is None and f.live_ao.visible_converged >= 1.0:
+            cpu_visible = metric(server, "process_cpu_seconds_total") - cpu0
         if f.live_ao.state == "converged":
             break
         if f.live_ao.state == "unavailable":
             raise RuntimeError(f"live AO unavailable: {f.live_ao.message}")
+    cpu = metric(server, "process_cpu_seconds_total") - cpu0
     await c.close()
-    return welcome, crop, frames, peak_bytes
+    return welcome, crop, frames, peak_bytes, (cpu_visible, cpu)
 
 
 async def orbit_times(server, welcome, count):
@@ -143,16 +148,19 @@ def bench_scene(binary, data, kind, n, orbit_frames):
         tmp = pathlib.Path(tmp)
         server = rs.RestServer(binary, scene, tmp / "state", "--threads", "2")
         try:
-            welcome, crop, frames, peak_bytes = asyncio.run(live_session(server, timeout=3600))
+            welcome, crop, frames, peak_bytes, cpu = asyncio.run(live_session(server, timeout=7200))
             idle = asyncio.run(orbit_times(server, welcome, orbit_frames)) if orbit_frames else []
         finally:
             server.stop()
         # The baseline after the live run, on the same quiet machine: the CLI's bake of the crop.
         box = ",".join(repr(float(v)) for v in (*crop[0], *crop[1]))
         t = time.perf_counter()
+        children = resource.getrusage(resource.RUSAGE_CHILDREN)
         out = subprocess.run([binary, "bake", str(scene), "--crop-box", box, "--hidden-probe", "4", "-o", str(tmp / "cli.exr"),
                               "--threads", "2", "--quiet"], check=True, capture_output=True, text=True).stdout
         full = time.perf_counter() - t
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        full_cpu = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime)
         particles = int(re.search(r"baked (\d+) particles", out).group(1))
         # Frame priority: the orbit again while a live bake of another crop (the other half) runs.
         baking = []
@@ -183,6 +191,7 @@ def bench_scene(binary, data, kind, n, orbit_frames):
         "scene": f"{kind} {n}", "particles": particles, "full_s": full, "first_all_visible_s": first_all,
         "visible_converged_s": visible, "crop_converged_s": converged, "frames": len(frames),
         "bytes_per_particle": peak_bytes / max(particles, 1), "rmse": rmse_table(frames),
+        "full_cpu_s": full_cpu, "visible_cpu_s": cpu[0], "crop_cpu_s": cpu[1],
         "idle_ms": statistics.median(idle) if idle else None, "baking_ms": statistics.median(baking) if baking else None,
     }
 
@@ -197,6 +206,16 @@ def print_results(results):
         print(f"| {r['scene']} | {r['particles']} | {f:.1f} s | {cell(r['first_all_visible_s'])} | {cell(r['visible_converged_s'])} | "
               f"{cell(r['crop_converged_s'])} | {r['bytes_per_particle']:.0f} B/particle |")
     print()
+    print("CPU seconds (all threads; the server's from /metrics process_cpu_seconds_total, renders included): "
+          "robust where other load shares the machine")
+    print()
+    print("| scene | full re-bake | live: visible converged | live: whole crop converged |")
+    print("|---|---|---|---|")
+    for r in results:
+        f = r["full_cpu_s"]
+        cell = lambda t: "-" if t is None else f"{t:.1f} s ({t / f:.3f}x)"
+        print(f"| {r['scene']} | {f:.1f} s | {cell(r['visible_cpu_s'])} | {cell(r['crop_cpu_s'])} |")
+    print()
     print("RMSE of the frame shown at time t against the converged frame (8-bit sRGB steps, particle pixels):")
     print()
     print("| t (s) | " + " | ".join(r["scene"] for r in results) + " |")
@@ -207,6 +226,8 @@ def print_results(results):
             row = r["rmse"][i] if i < len(r["rmse"]) else None
             cells.append("-" if row is None or row[1] is None else f"{row[1]:.2f}")
         if all(c == "-" for c in cells):
+            if any(len(r["rmse"]) > i + 1 for r in results):
+                continue  # before the first frame arrived
             break
         print(f"| {t:g} | " + " | ".join(cells) + " |")
     print()
