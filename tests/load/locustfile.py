@@ -92,7 +92,9 @@ class SessionUser(User):
         s = getattr(self, "session", None)
         if s is None:
             return
-        self.environment.vicinity_records.append(s.acc.record(self.user_type))
+        # With the Errors it received: a worker's Locust statistics lack its last reporting
+        # interval, the records do not (report.py compares them with the server's count).
+        self.environment.vicinity_records.append({**s.acc.record(self.user_type), "errors": len(s.errors)})
         s.close()
         self.session = None
 

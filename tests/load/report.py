@@ -82,8 +82,9 @@ def summarize(stats, records, before, after, timeline, duration_s, cores, profil
                      else sum(count(f"{t} {k}") for t in SESSION_TYPES for k in FRAME_KINDS))
     failures = {n: v["failures"] for n, v in latency.items() if v["failures"]}
     malformed_names = [n for n in names if n.startswith("malformed ")]
-    malformed_replies = sum(latency[n]["count"] - latency[n]["failures"] for n in malformed_names
-                            if n != "malformed connect")
+    malformed_records = [r for r in records if r["type"] == "malformed" and "errors" in r]
+    malformed_replies = (sum(r["errors"] for r in malformed_records) if malformed_records
+                         else sum(latency[n]["count"] - latency[n]["failures"] for n in malformed_names if n != "malformed connect"))
     m = lambda samples, name: prometheus.value(samples, name)  # noqa: E731
 
     def delta(name):  # None when the server does not export it
