@@ -20,7 +20,8 @@ bool loadable_extension(const fs::path& path) {
   std::string ext = path.extension().string();
   if (!ext.empty()) ext.erase(0, 1);
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext == "txt" || format_from_name(ext).has_value() || path.filename().string().rfind("dump.", 0) == 0;
+  const std::string name = path.filename().string();
+  return ext == "txt" || format_from_name(ext).has_value() || name.rfind("dump.", 0) == 0 || name.rfind("data.", 0) == 0;
 }
 
 SceneCatalog::SceneCatalog(EmbreeDevice& device, fs::path data_dir) : device_(device) {

@@ -1,12 +1,15 @@
-# scene: the Scene (SoA particles relative to a double origin), its loaders (csv, ply, lammps,
-# xyz), writers, generators and statistics. The first stage of the data's path.
+# scene: the Scene (SoA particles relative to a double origin), its loaders (csv, ply, lammps
+# dump and data, xyz), writers, generators and statistics. The first stage of the data's path.
 add_library(vicinity_scene STATIC
   ColumnNames.cpp
   Crop.cpp
   CsvLoader.cpp
+  ElementMasses.cpp
   ElementRadii.cpp
   FileReader.cpp
   Generators.cpp
+  LammpsAtomStyles.cpp
+  LammpsDataLoader.cpp
   LammpsLoader.cpp
   Loader.cpp
   PlyLoader.cpp
@@ -25,6 +28,7 @@ if(VICINITY_TESTS)
       CsvLoader_test.cpp
       Crop_test.cpp
       Generators_test.cpp
+      LammpsDataLoader_test.cpp
       LammpsLoader_test.cpp
       LoaderRobustness_test.cpp
       PlyLoader_test.cpp

@@ -39,6 +39,9 @@ class LineReader {
   std::uint64_t skip(std::uint64_t n);
 
   std::uint64_t line_number() const { return line_number_; }       // of the last line returned
+  // For a reader opened at a start_offset: the number of the line before that offset, so the
+  // lines it returns are numbered as in the whole file.
+  void continue_line_numbers_after(std::uint64_t line) { line_number_ = line; }
   std::uint64_t line_offset() const { return line_offset_; }       // its first byte in the file
   std::uint64_t offset_after_line() const { return next_offset_; }  // first byte after it
   const std::string& path() const { return path_; }

@@ -13,6 +13,7 @@ namespace vicinity {
 Scene load_csv(const std::string& path, const LoadOptions& options);
 Scene load_ply(const std::string& path, const LoadOptions& options);
 Scene load_lammps_dump(const std::string& path, const LoadOptions& options);
+Scene load_lammps_data(const std::string& path, const LoadOptions& options);
 Scene load_xyz(const std::string& path, const LoadOptions& options);
 
 }  // namespace vicinity

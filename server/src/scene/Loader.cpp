@@ -14,6 +14,7 @@ std::optional<Format> format_from_name(std::string_view name) {
   if (iequals(name, "csv")) return Format::Csv;
   if (iequals(name, "ply")) return Format::Ply;
   if (iequals(name, "lammps") || iequals(name, "lammpstrj") || iequals(name, "dump")) return Format::Lammps;
+  if (iequals(name, "lammps-data") || iequals(name, "data") || iequals(name, "lmp")) return Format::LammpsData;
   if (iequals(name, "xyz") || iequals(name, "extxyz")) return Format::Xyz;
   return std::nullopt;
 }
@@ -24,6 +25,7 @@ std::string_view format_name(Format format) {
     case Format::Csv: return "csv";
     case Format::Ply: return "ply";
     case Format::Lammps: return "lammps";
+    case Format::LammpsData: return "lammps-data";
     case Format::Xyz: return "xyz";
   }
   return "?";
@@ -33,16 +35,22 @@ Format detect_format(const std::string& path) {
   const std::filesystem::path p(path);
   std::string ext = p.extension().string();
   if (!ext.empty()) ext.erase(0, 1);
-  if (iequals(ext, "txt")) return Format::Csv;
-  if (auto f = format_from_name(ext)) return *f;
-  if (p.filename().string().rfind("dump.", 0) == 0) return Format::Lammps;
   std::ifstream in(path, std::ios::binary);
-  char head[6] = {};
+  char head[256] = {};
   in.read(head, sizeof head);
   const std::string_view start(head, static_cast<std::size_t>(in.gcount()));
+  const bool dump_content = start.substr(0, 5) == "ITEM:";
+  if (iequals(ext, "txt")) return Format::Csv;
+  if (auto f = format_from_name(ext)) {
+    // ".data" is also a common name for dumps: their first line tells them apart.
+    return *f == Format::LammpsData && dump_content ? Format::Lammps : *f;
+  }
+  if (p.filename().string().rfind("dump.", 0) == 0) return Format::Lammps;
+  if (p.filename().string().rfind("data.", 0) == 0) return dump_content ? Format::Lammps : Format::LammpsData;  // data.peptide
   if (start.substr(0, 4) == "ply\n" || start.substr(0, 5) == "ply\r\n") return Format::Ply;
-  if (start.substr(0, 5) == "ITEM:") return Format::Lammps;
-  throw InputError(path + ": cannot tell the format from the name; use --format csv|ply|lammps|xyz");
+  if (dump_content) return Format::Lammps;
+  if (start.substr(0, start.find('\n')).find("LAMMPS data file") != std::string_view::npos) return Format::LammpsData;
+  throw InputError(path + ": cannot tell the format from the name; use --format csv|ply|lammps|lammps-data|xyz");
 }
 
 Scene load_scene(const std::string& path, const LoadOptions& options) {
@@ -54,6 +62,7 @@ Scene load_scene(const std::string& path, const LoadOptions& options) {
     case Format::Csv: return load_csv(path, options);
     case Format::Ply: return load_ply(path, options);
     case Format::Lammps: return load_lammps_dump(path, options);
+    case Format::LammpsData: return load_lammps_data(path, options);
     case Format::Xyz: return load_xyz(path, options);
     case Format::Auto: break;
   }

@@ -3,6 +3,7 @@
 //   .csv .txt                      CSV with a header row
 //   .ply                           PLY (ascii, binary little or big endian)
 //   .lammpstrj .dump .lammps dump.* LAMMPS text dump
+//   .data .lmp data.*               LAMMPS data file (write_data)
 //   .xyz .extxyz                    XYZ / extended XYZ
 // Throws InputError (naming file, line or byte, field) for anything it cannot load.
 #pragma once

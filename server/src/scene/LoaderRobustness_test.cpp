@@ -50,6 +50,23 @@ std::string lammps_sample() {
   return out;
 }
 
+// Both paths of the data loader: a full-style triclinic file with Masses first, and a file whose
+// Masses come after Atoms (read in a second pass), with type labels.
+std::string lammps_data_sample(bool masses_last) {
+  std::string out = "LAMMPS data file via write_data, version 2 Aug 2023, timestep = 0, units = real\n\n"
+                    "6 atoms\n2 atom types\n\n0 12.5 xlo xhi\n-1 11 ylo yhi\n0 10 zlo zhi\n2.5 0 -1 xy xz yz\n\n";
+  const std::string masses = "Masses\n\n1 15.9994\n2 1.008\n\n";
+  if (!masses_last) out += masses + "Pair Coeffs # lj/cut\n\n1 0.1 3.1\n2 0 0\n\n";
+  else out += "Atom Type Labels\n\n1 O\n2 H\n\n";
+  out += "Atoms # full\n\n";
+  for (int i = 0; i < 6; ++i)
+    out += std::to_string(6 - i) + " 1 " + (i % 2 ? "2" : (masses_last ? "O" : "1")) + " -0.4 " + std::to_string(i) +
+           ".5 2.25 3 " + (i == 2 ? "-1 0 1" : "0 0 0") + "\n";
+  out += "\nVelocities\n\n1 0 0 0\n2 0 0 0\n\nBonds\n\n1 1 1 2\n\n";
+  if (masses_last) out += masses;
+  return out;
+}
+
 std::string xyz_sample() {
   return "5\nProperties=species:S:1:pos:R:3:vel:R:3 Lattice=\"10 0 0 0 10 0 0 0 10\"\n"
          "O 0 0 0 1 2 3\nH 0.9 0 0 1 2 3\nH -0.3 0.9 0 1 2 3\nC 5 5 5 0 0 0\nN 6 5 5 0 0 0\n";
@@ -105,6 +122,8 @@ TEST(LoaderRobustness, PlyBinaryLittleEndianMutations) { mutate_and_load(sample_
 TEST(LoaderRobustness, PlyBinaryBigEndianMutations) { mutate_and_load(sample_file("fuzz-be.ply"), "fuzz-be.ply", 3); }
 TEST(LoaderRobustness, PlyAsciiMutations) { mutate_and_load(sample_file("fuzz-ascii.ply"), "fuzz-ascii.ply", 4); }
 TEST(LoaderRobustness, LammpsMutations) { mutate_and_load(lammps_sample(), "fuzz.lammpstrj", 5); }
+TEST(LoaderRobustness, LammpsDataMutations) { mutate_and_load(lammps_data_sample(false), "fuzz.data", 7); }
+TEST(LoaderRobustness, LammpsDataMassesLastMutations) { mutate_and_load(lammps_data_sample(true), "fuzz2.data", 8); }
 TEST(LoaderRobustness, XyzMutations) { mutate_and_load(xyz_sample(), "fuzz.xyz", 6); }
 
 TEST(LoaderRobustness, BinaryGarbageWithPlyExtension) {
@@ -125,6 +144,7 @@ TEST(LoaderRobustness, HugeDeclaredCountsFailFastWithoutAllocating) {
                               "huge-list.ply", {});
   expect_loads_or_input_error("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n999999999999\nITEM: ATOMS x y z\n1 2 3\n", "huge.lammpstrj", {});
   expect_loads_or_input_error("999999999999\n\nC 1 2 3\n", "huge.xyz", {});
+  expect_loads_or_input_error("title\n\n999999999999 atoms\n\nAtoms # atomic\n\n1 1 0 0 0\n", "huge.data", {});
 }
 
 }  // namespace

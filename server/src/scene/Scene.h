@@ -3,12 +3,14 @@
 // Structure of arrays: x, y, z as float32 *relative to a double-precision origin* (the centre of
 // the bounds), so a data set at 1e6 + 0.001 keeps the relative precision of one near zero; a
 // radius per particle or one global radius; any number of named float32 attributes. Particle ids
-// are the index of the record in the source file; they are stored only when records were dropped.
+// are the index of the record in the source file, or the file's own atom ids where it has them
+// (LAMMPS data files); they are stored only when they differ from the index.
 // Crops and other subsets are index lists over a Scene, never copies of its data.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -23,6 +25,13 @@ struct Attribute {
   std::vector<float> values;
 };
 
+// The periodic cell a file declares (LAMMPS box, .gro box line, PDB CRYST1): the corner `origin`
+// and the edge vectors a, b, c, absolute. Informational: rendering never clips to it.
+struct SimulationBox {
+  Vec3d origin;
+  Vec3d a, b, c;
+};
+
 // The plain data a Scene is made of. Filled by SceneBuilder (loaders, generators).
 struct SceneData {
   std::string source;                   // file name or generator description
@@ -34,6 +43,7 @@ struct SceneData {
   std::vector<Attribute> attributes;    // each with one value per particle
   std::vector<std::uint32_t> source_ids;  // empty: id == index
   Bounds3d bounds;                      // of the spheres (centre +- radius), absolute
+  std::optional<SimulationBox> box;     // the file's periodic cell, if it declares one
   std::vector<std::string> notes;       // what loading decided: estimates, dropped records, ...
 };
 
@@ -69,6 +79,7 @@ class Scene {
     return data_.source_ids.empty() ? static_cast<std::uint32_t>(i) : data_.source_ids[i];
   }
   const Bounds3d& bounds() const { return data_.bounds; }
+  const std::optional<SimulationBox>& box() const { return data_.box; }
   Bounds3f local_bounds() const;  // bounds relative to origin
 
   // Bytes held by the particle arrays (what a user pays in memory for this scene).

@@ -47,7 +47,12 @@ void SceneBuilder::declare_count(std::uint64_t count, std::uint64_t max_plausibl
 }
 
 bool SceneBuilder::add(const double position[3], double radius, const float* attributes, RecordRef where) {
-  const std::uint64_t id = records_seen_++;
+  return add(position, radius, attributes, where, static_cast<std::uint32_t>(records_seen_));
+}
+
+bool SceneBuilder::add(const double position[3], double radius, const float* attributes, RecordRef where,
+                       std::uint32_t id) {
+  ++records_seen_;
   const bool use_file_radius = layout_.has_radius && !options_.radius;
   for (int axis = 0; axis < 3; ++axis) {
     if (!(std::abs(position[axis]) <= kMaxCoordinate)) {
@@ -56,7 +61,6 @@ bool SceneBuilder::add(const double position[3], double radius, const float* att
                std::isfinite(position[axis]) ? "position " + format_number(position[axis]) + " is beyond +-1e30"
                                              : "position is " + format_number(position[axis]));
       ++dropped_;
-      ids_needed_ = true;
       return false;
     }
   }
@@ -67,7 +71,6 @@ bool SceneBuilder::add(const double position[3], double radius, const float* att
              : radius > 0.0         ? "radius " + format_number(radius) + " is beyond 1e30"
                                     : "radius must be positive, got " + format_number(radius));
     ++dropped_;
-    ids_needed_ = true;
     return false;
   }
   if (x_.size() >= options_.max_particles)
@@ -95,9 +98,13 @@ bool SceneBuilder::add(const double position[3], double radius, const float* att
   }
   for (std::size_t a = 0; a < attributes_.size(); ++a) attributes_[a].push_back(attributes[a]);
 
-  if (ids_needed_ && ids_.size() == 0)  // first drop: ids stop being the index; backfill
+  // The first id that is not its index (after a drop, or a file's own ids): until then every id
+  // was its index, so backfill those and store ids from here on.
+  if (!ids_needed_ && id != x_.size() - 1) {
+    ids_needed_ = true;
     for (std::size_t i = 0; i + 1 < x_.size(); ++i) ids_.push_back(static_cast<std::uint32_t>(i));
-  if (ids_needed_) ids_.push_back(static_cast<std::uint32_t>(id));
+  }
+  if (ids_needed_) ids_.push_back(id);
   return true;
 }
 
@@ -154,6 +161,7 @@ Scene SceneBuilder::finish() && {
   for (std::size_t a = 0; a < attributes_.size(); ++a)
     data.attributes.push_back({layout_.attribute_names[a], attributes_[a].take()});
   if (ids_needed_) data.source_ids = ids_.take();
+  data.box = box_;
   return Scene(std::move(data));
 }
 

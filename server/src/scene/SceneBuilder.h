@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,8 @@ class SceneBuilder {
   // Adds one record; `attributes` holds layout.attribute_names.size() values. Returns false when
   // the record was invalid and dropped (--drop-invalid); throws InputError when it is rejected.
   bool add(const double position[3], double radius, const float* attributes, RecordRef where);
+  // The same with the file's own id for the particle (LAMMPS atom ids) instead of its index.
+  bool add(const double position[3], double radius, const float* attributes, RecordRef where, std::uint32_t id);
 
   // For formats that declare their count up front: fails early beyond --max-particles, and
   // otherwise reserves the final arrays (at most `max_plausible`, a bound the caller derives from
@@ -50,6 +53,7 @@ class SceneBuilder {
   std::uint64_t records_seen() const { return records_seen_; }
   std::size_t size() const { return x_.size(); }
   void add_note(std::string note) { notes_.push_back(std::move(note)); }
+  void set_box(const SimulationBox& box) { box_ = box; }
   InputLocation location(RecordRef where, std::string field = {}) const;
 
   // Throws InputError when no particle was kept.
@@ -75,6 +79,7 @@ class SceneBuilder {
   bool ids_needed_ = false;
   std::uint64_t records_seen_ = 0, dropped_ = 0;
   std::vector<std::string> notes_;
+  std::optional<SimulationBox> box_;
 };
 
 }  // namespace vicinity
