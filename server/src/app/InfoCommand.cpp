@@ -1,5 +1,5 @@
-// vicinity info FILE [--json]: what a file holds: count, bounds, radii, attributes (min, max,
-// NaN/Inf counts), memory, and the notes of what loading decided.
+// vicinity info FILE [--json]: what a file holds: count, bounds, radii, the periodic box, attributes
+// (min, max, NaN/Inf counts), memory, and the notes of what loading decided.
 #include <cinttypes>
 #include <cstdio>
 #include <string>
@@ -59,6 +59,11 @@ void print_json(const Scene& scene, const SceneStats& stats) {
     out += std::string(i ? ", " : "") + "{\"name\": " + json_string(stats.attributes[i].first) + ", \"stats\": " +
            json_stats(stats.attributes[i].second) + "}";
   out += "],\n";
+  if (const auto& box = scene.box())
+    out += "  \"box\": {\"origin\": " + json_vec(box->origin) + ", \"a\": " + json_vec(box->a) + ", \"b\": " + json_vec(box->b) +
+           ", \"c\": " + json_vec(box->c) + "},\n";
+  else
+    out += "  \"box\": null,\n";
   out += "  \"memory_bytes\": " + std::to_string(scene.memory_bytes()) + ",\n";
   out += "  \"notes\": [";
   for (std::size_t i = 0; i < scene.notes().size(); ++i) out += std::string(i ? ", " : "") + json_string(scene.notes()[i]);
@@ -77,6 +82,10 @@ void print_text(const Scene& scene, const SceneStats& stats) {
     std::printf("radius      per particle: min %.6g, max %.6g, mean %.6g\n", stats.radius.min, stats.radius.max, stats.radius.mean);
   else
     std::printf("radius      %.6g for every particle\n", static_cast<double>(scene.global_radius()));
+  if (const auto& box = scene.box())
+    std::printf("box         origin [%.9g, %.9g, %.9g], a [%.9g, %.9g, %.9g], b [%.9g, %.9g, %.9g], c [%.9g, %.9g, %.9g]\n",
+                box->origin.x, box->origin.y, box->origin.z, box->a.x, box->a.y, box->a.z, box->b.x, box->b.y, box->b.z,
+                box->c.x, box->c.y, box->c.z);
   std::printf("attributes  %zu\n", stats.attributes.size());
   for (const auto& [name, s] : stats.attributes) {
     std::printf("  %-16s min %-12.6g max %-12.6g mean %-12.6g", name.c_str(), s.min, s.max, s.mean);

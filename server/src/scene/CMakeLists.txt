@@ -1,5 +1,5 @@
 # scene: the Scene (SoA particles relative to a double origin), its loaders (csv, ply, lammps
-# dump and data, xyz), writers, generators and statistics. The first stage of the data's path.
+# dump and data, xyz, gro), writers, generators and statistics. The first stage of the data's path.
 add_library(vicinity_scene STATIC
   ColumnNames.cpp
   Crop.cpp
@@ -8,6 +8,7 @@ add_library(vicinity_scene STATIC
   ElementRadii.cpp
   FileReader.cpp
   Generators.cpp
+  GroLoader.cpp
   LammpsAtomStyles.cpp
   LammpsDataLoader.cpp
   LammpsLoader.cpp
@@ -28,6 +29,7 @@ if(VICINITY_TESTS)
       CsvLoader_test.cpp
       Crop_test.cpp
       Generators_test.cpp
+      GroLoader_test.cpp
       LammpsDataLoader_test.cpp
       LammpsLoader_test.cpp
       LoaderRobustness_test.cpp

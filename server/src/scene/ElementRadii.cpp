@@ -37,3 +37,26 @@ std::optional<double> van_der_waals_radius(std::string_view element) {
 }
 
 }  // namespace vicinity
+
+namespace vicinity {
+
+std::string guess_element_from_atom_name(std::string_view atom_name, std::string_view residue_name) {
+  const auto upper = [](std::string_view in) {
+    std::string out(trim(in));
+    for (char& c : out)
+      if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
+    return out;
+  };
+  const std::string name = upper(atom_name), residue = upper(residue_name);
+  if (!name.empty() && name == residue && name.size() <= 2 && name[0] >= 'A' && name[0] <= 'Z' && van_der_waals_radius(name)) {
+    std::string symbol = name;
+    if (symbol.size() == 2 && symbol[1] >= 'A' && symbol[1] <= 'Z') symbol[1] = static_cast<char>(symbol[1] - 'A' + 'a');
+    return symbol;
+  }
+  std::size_t i = 0;
+  while (i < name.size() && name[i] >= '0' && name[i] <= '9') ++i;
+  if (i < name.size() && std::string_view("HCNOSP").find(name[i]) != std::string_view::npos) return std::string(1, name[i]);
+  return "X";
+}
+
+}  // namespace vicinity

@@ -6,11 +6,18 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace vicinity {
 
 // `element` is a symbol ("C", "cl", "Cl") or an atomic number ("6").
 std::optional<double> van_der_waals_radius(std::string_view element);
+
+// The element of an atom name from a format without an element column (.gro), as molecular
+// viewers guess it: an ion whose residue is named like the atom (NA/NA, CL/CL, CA/CA) is that
+// element; otherwise the first letter of the name, leading digits skipped ("1HB" is H), when it
+// is H, C, N, O, S or P (so a protein's "CA" is an alpha carbon, not calcium). "X" otherwise.
+std::string guess_element_from_atom_name(std::string_view atom_name, std::string_view residue_name);
 
 }  // namespace vicinity

@@ -15,5 +15,6 @@ Scene load_ply(const std::string& path, const LoadOptions& options);
 Scene load_lammps_dump(const std::string& path, const LoadOptions& options);
 Scene load_lammps_data(const std::string& path, const LoadOptions& options);
 Scene load_xyz(const std::string& path, const LoadOptions& options);
+Scene load_gro(const std::string& path, const LoadOptions& options);
 
 }  // namespace vicinity

@@ -16,6 +16,7 @@ std::optional<Format> format_from_name(std::string_view name) {
   if (iequals(name, "lammps") || iequals(name, "lammpstrj") || iequals(name, "dump")) return Format::Lammps;
   if (iequals(name, "lammps-data") || iequals(name, "data") || iequals(name, "lmp")) return Format::LammpsData;
   if (iequals(name, "xyz") || iequals(name, "extxyz")) return Format::Xyz;
+  if (iequals(name, "gro")) return Format::Gro;
   return std::nullopt;
 }
 
@@ -27,6 +28,7 @@ std::string_view format_name(Format format) {
     case Format::Lammps: return "lammps";
     case Format::LammpsData: return "lammps-data";
     case Format::Xyz: return "xyz";
+    case Format::Gro: return "gro";
   }
   return "?";
 }
@@ -50,7 +52,7 @@ Format detect_format(const std::string& path) {
   if (start.substr(0, 4) == "ply\n" || start.substr(0, 5) == "ply\r\n") return Format::Ply;
   if (dump_content) return Format::Lammps;
   if (start.substr(0, start.find('\n')).find("LAMMPS data file") != std::string_view::npos) return Format::LammpsData;
-  throw InputError(path + ": cannot tell the format from the name; use --format csv|ply|lammps|lammps-data|xyz");
+  throw InputError(path + ": cannot tell the format from the name; use --format csv|ply|lammps|lammps-data|xyz|gro");
 }
 
 Scene load_scene(const std::string& path, const LoadOptions& options) {
@@ -58,12 +60,14 @@ Scene load_scene(const std::string& path, const LoadOptions& options) {
     throw InputError("--radius must be a positive number");
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
   const Format format = options.format == Format::Auto ? detect_format(path) : options.format;
+  if (options.frame && format != Format::Gro) throw InputError(path + ": --frame applies to .gro files (LAMMPS dumps take --timestep)");
   switch (format) {
     case Format::Csv: return load_csv(path, options);
     case Format::Ply: return load_ply(path, options);
     case Format::Lammps: return load_lammps_dump(path, options);
     case Format::LammpsData: return load_lammps_data(path, options);
     case Format::Xyz: return load_xyz(path, options);
+    case Format::Gro: return load_gro(path, options);
     case Format::Auto: break;
   }
   throw InputError(path + ": unknown format");

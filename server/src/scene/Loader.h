@@ -5,6 +5,7 @@
 //   .lammpstrj .dump .lammps dump.* LAMMPS text dump
 //   .data .lmp data.*               LAMMPS data file (write_data)
 //   .xyz .extxyz                    XYZ / extended XYZ
+//   .gro                            GROMACS .gro
 // Throws InputError (naming file, line or byte, field) for anything it cannot load.
 #pragma once
 

@@ -67,6 +67,19 @@ std::string lammps_data_sample(bool masses_last) {
   return out;
 }
 
+std::string gro_sample() {
+  std::string out;
+  for (int frame = 0; frame < 2; ++frame) {
+    out += "Water t= " + std::to_string(frame) + ".0 step= " + std::to_string(frame * 10) + "\n    4\n";
+    out += "    1SOL     OW    1   0.126   1.624   1.679 -0.2000  0.5000 -0.0123\n"
+           "    1SOL    HW1    2   0.190   1.661   1.747 -0.1000  0.5000 -0.0123\n"
+           "    2NA      NA    3   1.000   1.100   1.200  0.1000  0.5000 -0.0123\n"
+           "    3CL      CL    4  -0.500   2.000   0.250  0.2000  0.5000 -0.0123\n"
+           "   3.01000   3.02000   3.03000   0.00000   0.00000   1.00000   0.00000   0.50000   0.25000\n";
+  }
+  return out;
+}
+
 std::string xyz_sample() {
   return "5\nProperties=species:S:1:pos:R:3:vel:R:3 Lattice=\"10 0 0 0 10 0 0 0 10\"\n"
          "O 0 0 0 1 2 3\nH 0.9 0 0 1 2 3\nH -0.3 0.9 0 1 2 3\nC 5 5 5 0 0 0\nN 6 5 5 0 0 0\n";
@@ -124,6 +137,7 @@ TEST(LoaderRobustness, PlyAsciiMutations) { mutate_and_load(sample_file("fuzz-as
 TEST(LoaderRobustness, LammpsMutations) { mutate_and_load(lammps_sample(), "fuzz.lammpstrj", 5); }
 TEST(LoaderRobustness, LammpsDataMutations) { mutate_and_load(lammps_data_sample(false), "fuzz.data", 7); }
 TEST(LoaderRobustness, LammpsDataMassesLastMutations) { mutate_and_load(lammps_data_sample(true), "fuzz2.data", 8); }
+TEST(LoaderRobustness, GroMutations) { mutate_and_load(gro_sample(), "fuzz.gro", 10); }
 TEST(LoaderRobustness, XyzMutations) { mutate_and_load(xyz_sample(), "fuzz.xyz", 6); }
 
 TEST(LoaderRobustness, BinaryGarbageWithPlyExtension) {
@@ -144,6 +158,7 @@ TEST(LoaderRobustness, HugeDeclaredCountsFailFastWithoutAllocating) {
                               "huge-list.ply", {});
   expect_loads_or_input_error("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n999999999999\nITEM: ATOMS x y z\n1 2 3\n", "huge.lammpstrj", {});
   expect_loads_or_input_error("999999999999\n\nC 1 2 3\n", "huge.xyz", {});
+  expect_loads_or_input_error("t\n999999999999\n    1SOL     OW    1   0.126   1.624   1.679\n", "huge.gro", {});
   expect_loads_or_input_error("title\n\n999999999999 atoms\n\nAtoms # atomic\n\n1 1 0 0 0\n", "huge.data", {});
 }
 

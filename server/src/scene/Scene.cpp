@@ -13,6 +13,12 @@ Scene::Scene(SceneData data) : data_(std::move(data)) {
   for (const Attribute& a : data_.attributes) VICINITY_CHECK_EQ(a.values.size(), n);
 }
 
+int Attribute::label_index(std::string_view label) const {
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] == label) return static_cast<int>(i);
+  return -1;
+}
+
 const Attribute* Scene::find_attribute(std::string_view name) const {
   for (const Attribute& a : data_.attributes)
     if (a.name == name) return &a;

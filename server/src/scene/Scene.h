@@ -20,9 +20,16 @@
 
 namespace vicinity {
 
+// A named per-particle value. A categorical attribute (element, residue name, chain) has
+// labels: its values are small integers, indices into `labels` (exact in float32), so colour
+// maps, statistics and range crops work on it unchanged and label crops map names to indices.
 struct Attribute {
   std::string name;
   std::vector<float> values;
+  std::vector<std::string> labels;  // empty: numeric
+  bool categorical() const { return !labels.empty(); }
+  // The index of `label`, or -1.
+  int label_index(std::string_view label) const;
 };
 
 // The periodic cell a file declares (LAMMPS box, .gro box line, PDB CRYST1): the corner `origin`

@@ -21,9 +21,26 @@ std::string format_number(double v) {
 
 }  // namespace
 
+float LabelTable::index(std::string_view label, const InputLocation& where) {
+  if (last_index_ >= 0.f && label == last_) return last_index_;
+  const std::string key(label);
+  auto it = index_.find(key);
+  if (it == index_.end()) {
+    if (labels_.size() >= kMaxLabels)
+      throw InputError(where, "more than " + std::to_string(kMaxLabels) + " distinct labels");
+    it = index_.emplace(key, static_cast<std::uint32_t>(labels_.size())).first;
+    labels_.push_back(key);
+  }
+  last_ = key;
+  last_index_ = static_cast<float>(it->second);
+  return last_index_;
+}
+
 SceneBuilder::SceneBuilder(std::string source, std::string format, const LoadOptions& options, ColumnLayout layout)
     : source_(std::move(source)), format_(std::move(format)), options_(options), layout_(std::move(layout)),
-      attributes_(layout_.attribute_names.size()) {}
+      attributes_(layout_.attribute_names.size()), labels_(layout_.attribute_names.size()) {
+  layout_.categorical.resize(layout_.attribute_names.size(), false);
+}
 
 InputLocation SceneBuilder::location(RecordRef where, std::string field) const {
   return where.is_byte_offset ? InputLocation::at_byte(source_, where.value, std::move(field))
@@ -108,6 +125,13 @@ bool SceneBuilder::add(const double position[3], double radius, const float* att
   return true;
 }
 
+Scene SceneBuilder::finish_estimating_radius() && {
+  layout_.has_radius = false;
+  radii_vary_ = false;
+  (void)radii_.take();
+  return std::move(*this).finish();
+}
+
 Scene SceneBuilder::finish() && {
   if (x_.size() == 0) {
     if (dropped_ > 0)
@@ -159,7 +183,8 @@ Scene SceneBuilder::finish() && {
   data.bounds = bounds;
   data.attributes.reserve(attributes_.size());
   for (std::size_t a = 0; a < attributes_.size(); ++a)
-    data.attributes.push_back({layout_.attribute_names[a], attributes_[a].take()});
+    data.attributes.push_back({layout_.attribute_names[a], attributes_[a].take(),
+                               layout_.categorical[a] ? labels_[a].take() : std::vector<std::string>{}});
   if (ids_needed_) data.source_ids = ids_.take();
   data.box = box_;
   return Scene(std::move(data));

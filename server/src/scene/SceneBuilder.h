@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "base/InputError.h"
@@ -33,6 +35,22 @@ struct ColumnLayout {
   bool has_radius = false;                           // the file gives a radius per record
   std::string radius_field = "radius";
   std::vector<std::string> attribute_names;
+  std::vector<bool> categorical;  // per attribute (empty: none): values come from label()
+};
+
+// The labels of one categorical attribute in order of first appearance, each interned once.
+class LabelTable {
+ public:
+  // The label's index as an attribute value; throws InputError (at `where`) past kMaxLabels.
+  float index(std::string_view label, const InputLocation& where);
+  std::vector<std::string> take() { return std::move(labels_); }
+  static constexpr std::size_t kMaxLabels = 1u << 16;
+
+ private:
+  std::vector<std::string> labels_;
+  std::unordered_map<std::string, std::uint32_t> index_;
+  std::string last_;  // consecutive records usually repeat a label (one residue's atoms)
+  float last_index_ = -1.f;
 };
 
 class SceneBuilder {
@@ -50,6 +68,11 @@ class SceneBuilder {
   // the file's size, so a lying header cannot reserve more than the file could hold).
   void declare_count(std::uint64_t count, std::uint64_t max_plausible, RecordRef where);
 
+  // The value of a categorical attribute for `label` (ColumnLayout::categorical), interning it.
+  float label(std::size_t attribute, std::string_view label, RecordRef where) {
+    return labels_[attribute].index(label, location(where, layout_.attribute_names[attribute]));
+  }
+
   std::uint64_t records_seen() const { return records_seen_; }
   std::size_t size() const { return x_.size(); }
   void add_note(std::string note) { notes_.push_back(std::move(note)); }
@@ -58,6 +81,9 @@ class SceneBuilder {
 
   // Throws InputError when no particle was kept.
   Scene finish() &&;
+  // finish() as if the file had no radii: for loaders that learn only at the end that some
+  // guessed radii are missing (one radius is then estimated for all, rather than mixing).
+  Scene finish_estimating_radius() &&;
 
  private:
   [[noreturn]] void reject(RecordRef where, const std::string& field, const std::string& why) const;
@@ -75,6 +101,7 @@ class SceneBuilder {
   float first_radius_ = 0.f;
   bool radii_vary_ = false;
   std::vector<ChunkedColumn<float>> attributes_;
+  std::vector<LabelTable> labels_;  // one per attribute; used only by categorical ones
   ChunkedColumn<std::uint32_t> ids_;
   bool ids_needed_ = false;
   std::uint64_t records_seen_ = 0, dropped_ = 0;
