@@ -9,7 +9,7 @@ namespace vicinity {
 const std::vector<OptionSpec>& crop_option_specs() {
   static const std::vector<OptionSpec> specs = {
       {"crop-box", true, "X0,Y0,Z0,X1,Y1,Z1: keep particles whose centre is inside"},
-      {"crop-attribute", true, "NAME:LO:HI: keep particles with LO <= NAME <= HI"},
+      {"crop-attribute", true, "NAME:LO:HI: keep particles with LO <= NAME <= HI; NAME:A,B,C: those whose categorical NAME is one of these labels"},
   };
   return specs;
 }
@@ -32,7 +32,20 @@ Crop crop_from(const Args& args) {
   }
   if (const auto range = args.value("crop-attribute")) {
     const std::size_t first = range->find(':'), last = range->rfind(':');
-    if (first == std::string::npos || first == last) throw UsageError("--crop-attribute needs NAME:LO:HI, got '" + *range + "'");
+    if (first != std::string::npos && first == last && first > 0) {  // NAME:A,B,C
+      std::vector<std::string_view> parts;
+      split_fields(std::string_view(*range).substr(first + 1), ',', parts);
+      AttributeRange labels;
+      labels.name = range->substr(0, first);
+      for (std::string_view p : parts) {
+        if (trim(p).empty()) throw UsageError("--crop-attribute NAME:A,B,C has an empty label in '" + *range + "'");
+        labels.labels.emplace_back(trim(p));
+      }
+      crop.attribute = labels;
+      return crop;
+    }
+    if (first == std::string::npos || first == last)
+      throw UsageError("--crop-attribute needs NAME:LO:HI or NAME:LABEL,LABEL,..., got '" + *range + "'");
     const auto v = numbers_arg("crop-attribute", range->substr(first + 1), 2, ':');
     crop.attribute = AttributeRange{range->substr(0, first), static_cast<float>(v[0]), static_cast<float>(v[1])};
   }

@@ -154,7 +154,15 @@ Crop parse_crop(const std::string& description) {
     crop.box = Bounds3d{parse_vec("crop", box.substr(0, dots)), parse_vec("crop", box.substr(dots + 2))};
     rest = end == std::string::npos ? "" : rest.substr(end + 2);
   }
-  if (!rest.empty()) {
+  if (!rest.empty() && rest.ends_with("}")) {
+    // "attribute NAME in {A,B,C}": the labels of a categorical attribute.
+    const std::size_t in = rest.rfind(" in {");
+    if (!rest.starts_with("attribute ") || in == std::string::npos || in < 10) fail();
+    AttributeRange labels;
+    labels.name = rest.substr(10, in - 10);
+    labels.labels = split(rest.substr(in + 5, rest.size() - in - 6), ',');
+    crop.attribute = labels;
+  } else if (!rest.empty()) {
     // "attribute NAME in [lo, hi]": the name is everything up to the last " in [".
     const std::size_t in = rest.rfind(" in [");
     if (!rest.starts_with("attribute ") || in == std::string::npos || in < 10 || !rest.ends_with("]")) fail();

@@ -125,7 +125,10 @@ TEST(JobParams, CropDescriptionsRoundTrip) {
   attr.attribute = AttributeRange{"temperature in K", 0.1f, 1e7f};
   Crop both = box;
   both.attribute = attr.attribute;
-  for (const Crop& c : {Crop{}, box, attr, both}) {
+  Crop labels = box;
+  labels.attribute = AttributeRange{"element", 0, 0, {"C", "N", "O"}};
+  EXPECT_EQ(describe(labels).substr(describe(labels).find("; ")), "; attribute element in {C,N,O}");
+  for (const Crop& c : {Crop{}, box, attr, both, labels}) {
     const Crop back = parse_crop(describe(c));
     EXPECT_TRUE(back == c) << describe(c);
   }

@@ -97,8 +97,13 @@ std::vector<std::string> bake_arguments(const BakeSettings& s, const Crop& crop,
     a.insert(a.end(), {"--inside", "back-faces", "--back-face-fraction", f9(s.back_face_fraction)});
   if (s.light) a.insert(a.end(), {"--light", vec(s.light->direction, d17), "--light-intensity", f9(s.light->intensity)});
   if (crop.box) a.insert(a.end(), {"--crop-box", vec(crop.box->lo, d17) + "," + vec(crop.box->hi, d17)});
-  if (crop.attribute)
+  if (crop.attribute && !crop.attribute->labels.empty()) {
+    std::string labels;
+    for (const std::string& l : crop.attribute->labels) labels += (labels.empty() ? "" : ",") + l;
+    a.insert(a.end(), {"--crop-attribute", crop.attribute->name + ":" + labels});
+  } else if (crop.attribute) {
     a.insert(a.end(), {"--crop-attribute", crop.attribute->name + ":" + f9(crop.attribute->lo) + ":" + f9(crop.attribute->hi)});
+  }
   if (options.format != Format::Auto) a.insert(a.end(), {"--format", std::string(format_name(options.format))});
   if (options.radius) a.insert(a.end(), {"--radius", d17(*options.radius)});
   if (options.timestep) a.insert(a.end(), {"--timestep", std::to_string(*options.timestep)});

@@ -11,7 +11,8 @@ bool Crop::operator==(const Crop& other) const {
     return a.has_value() == b.has_value() && (!a || (a->lo == b->lo && a->hi == b->hi));
   };
   const auto same_range = [](const std::optional<AttributeRange>& a, const std::optional<AttributeRange>& b) {
-    return a.has_value() == b.has_value() && (!a || (a->name == b->name && a->lo == b->lo && a->hi == b->hi));
+    return a.has_value() == b.has_value() &&
+           (!a || (a->name == b->name && a->lo == b->lo && a->hi == b->hi && a->labels == b->labels));
   };
   return same_box(box, other.box) && same_range(attribute, other.attribute);
 }
@@ -27,8 +28,24 @@ CropSelection select(const Scene& scene, const Crop& crop) {
       throw InputError("crop: no attribute '" + crop.attribute->name + "' (the scene has: " +
                        (names.empty() ? "none" : names) + ")");
     }
-    if (!(crop.attribute->lo <= crop.attribute->hi))
+    if (crop.attribute->labels.empty() && !(crop.attribute->lo <= crop.attribute->hi))
       throw InputError("crop: attribute range of '" + crop.attribute->name + "' must have lo <= hi");
+  }
+  // For a label crop: which of the attribute's label indices are kept.
+  std::vector<bool> kept_labels;
+  if (attribute && !crop.attribute->labels.empty()) {
+    if (!attribute->categorical())
+      throw InputError("crop: attribute '" + attribute->name + "' is numeric, not categorical: give a range NAME:LO:HI");
+    kept_labels.assign(attribute->labels.size(), false);
+    for (const std::string& label : crop.attribute->labels) {
+      const int index = attribute->label_index(label);
+      if (index < 0) {
+        std::string names;
+        for (const std::string& l : attribute->labels) names += (names.empty() ? "" : ", ") + l;
+        throw InputError("crop: attribute '" + attribute->name + "' has no label '" + label + "' (its labels: " + names + ")");
+      }
+      kept_labels[static_cast<std::size_t>(index)] = true;
+    }
   }
   if (crop.box && (!is_finite(crop.box->lo) || !is_finite(crop.box->hi) || crop.box->empty()))
     throw InputError("crop: the box must be finite with lo <= hi on every axis");
@@ -40,7 +57,11 @@ CropSelection select(const Scene& scene, const Crop& crop) {
     if (crop.box && !local_box.contains(Vec3d(scene.local_position(i)))) continue;
     if (attribute) {
       const float v = attribute->values[i];
-      if (!(v >= crop.attribute->lo && v <= crop.attribute->hi)) continue;  // NaN is outside
+      if (!kept_labels.empty()) {
+        if (!(v >= 0.f && v < static_cast<float>(kept_labels.size())) || !kept_labels[static_cast<std::size_t>(v)]) continue;
+      } else if (!(v >= crop.attribute->lo && v <= crop.attribute->hi)) {
+        continue;  // NaN is outside
+      }
     }
     indices.push_back(static_cast<std::uint32_t>(i));
   }

@@ -1,5 +1,6 @@
 // Crop: which particles of a scene take part in rendering and baking: an axis-aligned box (on
-// particle centres, absolute coordinates) and/or an attribute range [lo, hi], combined with AND.
+// particle centres, absolute coordinates) and/or an attribute range [lo, hi] or, for a
+// categorical attribute, a set of its labels, combined with AND.
 // select() turns a crop into a CropSelection, a sorted index list over the Scene (never a copy of
 // its data); an empty crop selects everything without storing an index per particle.
 #pragma once
@@ -17,6 +18,7 @@ namespace vicinity {
 struct AttributeRange {
   std::string name;
   float lo = 0.f, hi = 0.f;  // inclusive; NaN values are never inside
+  std::vector<std::string> labels{};  // non-empty: keep these labels of a categorical attribute (lo, hi unused)
 };
 
 struct Crop {
@@ -44,8 +46,9 @@ class CropSelection {
   std::vector<std::uint32_t> indices_;
 };
 
-// Throws InputError when the attribute does not exist (naming the ones that do) or the range
-// or box is inverted or not finite.
+// Throws InputError when the attribute does not exist (naming the ones that do), the range
+// or box is inverted or not finite, or labels are asked of a numeric attribute or are not among
+// the attribute's (naming those that are).
 CropSelection select(const Scene& scene, const Crop& crop);
 
 }  // namespace vicinity

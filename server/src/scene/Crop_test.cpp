@@ -98,3 +98,50 @@ TEST(SceneHash, CropDescriptionsAreCanonical) {
 
 }  // namespace
 }  // namespace vicinity
+
+namespace vicinity {
+namespace {
+
+// Five particles with a categorical "element" (labels in order of first appearance: C, O, N).
+Scene molecule() {
+  ColumnLayout layout;
+  layout.has_radius = true;
+  layout.attribute_names = {"element", "v"};
+  layout.categorical = {true, false};
+  SceneBuilder b("molecule", "test", {}, layout);
+  const char* elements[] = {"C", "O", "C", "N", "O"};
+  for (int i = 0; i < 5; ++i) {
+    const double p[3] = {static_cast<double>(i), 0, 0};
+    const RecordRef where = RecordRef::line(static_cast<std::uint64_t>(i) + 1);
+    const float values[2] = {b.label(0, elements[i], where), static_cast<float>(i)};
+    b.add(p, 0.25, values, where);
+  }
+  return std::move(b).finish();
+}
+
+TEST(Crop, LabelsOfACategoricalAttribute) {
+  const Scene s = molecule();
+  const Attribute* element = s.find_attribute("element");
+  ASSERT_NE(element, nullptr);
+  EXPECT_EQ(element->labels, (std::vector<std::string>{"C", "O", "N"}));
+  EXPECT_EQ(element->values, (std::vector<float>{0, 1, 0, 2, 1}));
+  Crop crop;
+  crop.attribute = AttributeRange{"element", 0, 0, {"O", "N"}};
+  EXPECT_EQ(ids(select(s, crop)), (std::vector<std::uint32_t>{1, 3, 4}));
+  EXPECT_EQ(describe(crop), "attribute element in {O,N}");
+  crop.attribute->labels = {"C"};
+  EXPECT_EQ(ids(select(s, crop)), (std::vector<std::uint32_t>{0, 2}));
+}
+
+TEST(Crop, LabelErrorsNameTheLabelsThatExist) {
+  const Scene s = molecule();
+  Crop unknown;
+  unknown.attribute = AttributeRange{"element", 0, 0, {"C", "Zz"}};
+  expect_input_error([&] { select(s, unknown); }, {"crop: attribute 'element' has no label 'Zz' (its labels: C, O, N)"});
+  Crop numeric;
+  numeric.attribute = AttributeRange{"v", 0, 0, {"C"}};
+  expect_input_error([&] { select(s, numeric); }, {"crop: attribute 'v' is numeric, not categorical: give a range NAME:LO:HI"});
+}
+
+}  // namespace
+}  // namespace vicinity

@@ -26,7 +26,7 @@ namespace vicinity {
 struct Attribute {
   std::string name;
   std::vector<float> values;
-  std::vector<std::string> labels;  // empty: numeric
+  std::vector<std::string> labels{};  // empty: numeric
   bool categorical() const { return !labels.empty(); }
   // The index of `label`, or -1.
   int label_index(std::string_view label) const;

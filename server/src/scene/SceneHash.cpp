@@ -78,9 +78,14 @@ std::string describe(const Crop& crop) {
   if (crop.box)
     out = "box " + number(crop.box->lo.x) + "," + number(crop.box->lo.y) + "," + number(crop.box->lo.z) + ".." +
           number(crop.box->hi.x) + "," + number(crop.box->hi.y) + "," + number(crop.box->hi.z);
-  if (crop.attribute)
+  if (crop.attribute && !crop.attribute->labels.empty()) {
+    std::string labels;
+    for (const std::string& l : crop.attribute->labels) labels += (labels.empty() ? "" : ",") + l;
+    out += (out.empty() ? "" : "; ") + std::string("attribute ") + crop.attribute->name + " in {" + labels + "}";
+  } else if (crop.attribute) {
     out += (out.empty() ? "" : "; ") + std::string("attribute ") + crop.attribute->name + " in [" +
            number(crop.attribute->lo) + ", " + number(crop.attribute->hi) + "]";
+  }
   return out;
 }
 
