@@ -526,6 +526,10 @@ components:
               name: {type: string, minLength: 1}
               min: {type: number, description: over finite values (0 when there are none)}
               max: {type: number}
+              labels:
+                type: array
+                items: {type: string}
+                description: A categorical attribute's labels (element, residue name, ...); its values are indices into them. Absent for numeric attributes.
         textures:
           type: object
           description: The scene's own textures (--textures); available false otherwise (crop "" and resolution 0).
@@ -577,12 +581,16 @@ components:
         attribute:
           type: object
           additionalProperties: false
-          required: [name, min, max]
-          description: Keeps particles with min <= value <= max (single precision).
+          required: [name]
+          description: Keeps particles with min <= value <= max (single precision), or, for a categorical attribute, those with one of `labels` (then without min and max).
           properties:
             name: {type: string, minLength: 1}
             min: {type: number}
             max: {type: number}
+            labels:
+              type: array
+              minItems: 1
+              items: {type: string, minLength: 1, pattern: '^[^,]+$'}
 
     UniformBackground:
       type: object
@@ -749,7 +757,7 @@ components:
         crop:
           type: string
           minLength: 1
-          description: Canonical crop ("all", "box lo..hi", "attribute NAME in [lo, hi]"), as in texture files and Welcome.textures.crop.
+          description: Canonical crop ("all", "box lo..hi", "attribute NAME in [lo, hi]", "attribute NAME in {A,B}"), as in texture files and Welcome.textures.crop.
         params: {$ref: "#/components/schemas/BakeParams"}
         key: {type: string, pattern: '^[0-9a-f]{16}\|', description: "content address: scene hash|crop|canonical params"}
         state: {$ref: "#/components/schemas/BakeState"}

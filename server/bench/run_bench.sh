@@ -31,6 +31,23 @@ for f in mpm-1m.csv; do
   "$bin/bench_load" "$data/$f" --repeat 3
 done
 
+echo "## load: molecular-dynamics text formats, 1M atoms (positions of gen random -n 1000000 --seed 1, written by awk); CSV of the same scene as the baseline"
+if [ ! -f "$data/water-1m.data" ] || [ ! -f "$data/water-1m.gro" ]; then
+  n=$(($(wc -l < "$data/random-1m.csv") - 1))
+  # LAMMPS data, full style (write_data's layout): water-like O H H molecules in a 100 A box, image flags.
+  awk -F, -v n="$n" 'NR == 1 {printf "LAMMPS data file via write_data, version bench, timestep = 0, units = real\n\n%d atoms\n2 atom types\n\n0 100 xlo xhi\n0 100 ylo yhi\n0 100 zlo zhi\n\nMasses\n\n1 15.9994\n2 1.008\n\nAtoms # full\n\n", n; next}
+       {t = (NR % 3 == 2) ? 1 : 2; printf "%d %d %d %.4f %.6f %.6f %.6f 0 0 0\n", NR - 1, int((NR - 2) / 3) + 1, t, (t == 1) ? -0.8476 : 0.4238, $1 * 100, $2 * 100, $3 * 100}
+       END {printf "\nVelocities\n\n1 0 0 0\n"}' "$data/random-1m.csv" > "$data/water-1m.data.tmp" && mv "$data/water-1m.data.tmp" "$data/water-1m.data"
+  # GROMACS .gro with velocities (%8.3f / %8.4f columns, numbers wrapped at 100,000 as GROMACS does) in a 10 nm box.
+  awk -F, -v n="$n" 'NR == 1 {printf "bench water t= 0.00000 step= 0\n%5d\n", n; next}
+       {i = NR - 1; name = (NR % 3 == 2) ? "OW" : "HW1"; printf "%5d%-5s%5s%5d%8.3f%8.3f%8.3f%8.4f%8.4f%8.4f\n", (int((i - 1) / 3) + 1) % 100000, "SOL", name, i % 100000, $1 * 10, $2 * 10, $3 * 10, 0.1, -0.2, 0.3}
+       END {printf "  10.00000  10.00000  10.00000\n"}' "$data/random-1m.csv" > "$data/water-1m.gro.tmp" && mv "$data/water-1m.gro.tmp" "$data/water-1m.gro"
+fi
+for f in random-1m.csv water-1m.data water-1m.gro; do
+  cat "$data/$f" >/dev/null
+  "$bin/bench_load" "$data/$f" --repeat 3
+done
+
 echo "## render: 1280x720 frames, 1 and 2 threads, with the raw Embree rate for the same rays (best of 3)"
 "$bin/bench_render" --repeat 3
 

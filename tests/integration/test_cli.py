@@ -5,6 +5,7 @@ what a user sees: exit codes, the one-line error naming file, line and field, an
 """
 import json
 import math
+import pathlib
 import struct
 
 import pytest
@@ -70,6 +71,49 @@ def test_lammps_dump_timesteps(run, tmp_path):
     missing = run("info", dump, "--timestep", 7)
     assert missing.returncode == 1
     assert "no timestep 7; the file has timesteps 0, 50" in missing.stderr
+
+
+TESTDATA = pathlib.Path(__file__).resolve().parents[2] / "server" / "src" / "scene" / "testdata"
+
+
+def test_lammps_data_file_box_unwrap_and_atom_style(run, tmp_path):
+    data = TESTDATA / "lammps_data_full_triclinic.data"
+    described = info(run, data)
+    assert described["format"] == "lammps data (atom style full)"
+    assert described["count"] == 6
+    assert described["box"] == {"origin": [0, -1, 0], "a": [12.5, 0, 0], "b": [2.5, 12, 0], "c": [0, -1, 10]}
+    assert [a["name"] for a in described["attributes"]] == ["id", "mol", "type", "q", "ix", "iy", "iz"]
+    assert described["radius"]["per_particle"] and math.isclose(described["radius"]["stats"]["max"], 1.52, rel_tol=1e-6)
+    unwrapped = info(run, data, "--unwrap")
+    assert math.isclose(unwrapped["bounds"]["hi"][2], 15.0 + 1.20, rel_tol=1e-6)  # atom 5 moved up by c
+    ambiguous = tmp_path / "six.data"
+    ambiguous.write_text("title\n\n2 atoms\n1 atom types\n\nAtoms\n\n1 1 1 0 0 0\n2 1 1 3 0 0\n")
+    refused = run("info", ambiguous)
+    assert refused.returncode == 1
+    assert f"{ambiguous}:8: field 'Atoms': 6 columns and no 'Atoms # style' comment" in refused.stderr
+    assert info(run, ambiguous, "--atom-style", "charge")["count"] == 2
+    bad_style = run("info", ambiguous, "--atom-style", "hybrid")
+    assert bad_style.returncode == 1 and "--atom-style 'hybrid' is not one of atomic" in bad_style.stderr
+
+
+def test_gro_labels_frames_and_label_crop(run, tmp_path):
+    gro = TESTDATA / "gro_water_ions_two_frames.gro"
+    described = info(run, gro)
+    labels = {a["name"]: a.get("labels") for a in described["attributes"]}
+    assert labels["element"] == ["O", "H", "Na", "Cl"]
+    assert labels["resname"] == ["SOL", "NA", "CL"]
+    assert labels["vx"] is None
+    assert "positions in nm, as in the file" in described["notes"]
+    assert info(run, gro, "--model", "2")["format"] == "gro (frame 2)"
+    missing = run("info", gro, "--model", "3")
+    assert missing.returncode == 1 and f"{gro}: no model 3; the file has 2 frame(s)" in missing.stderr
+    out = tmp_path / "water.png"
+    rendered = run("render", gro, "-o", out, "--size", "40x30", "--attribute", "element", "--crop-attribute", "element:O,H")
+    assert rendered.returncode == 0, rendered.stderr
+    assert "3 of 5 particles" in rendered.stdout
+    unknown = run("render", gro, "-o", out, "--crop-attribute", "element:Zz")
+    assert unknown.returncode == 1
+    assert "crop: attribute 'element' has no label 'Zz' (its labels: O, H, Na, Cl)" in unknown.stderr
 
 
 @pytest.mark.parametrize(

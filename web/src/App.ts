@@ -370,7 +370,9 @@ export class App {
     const s = this.controls.shadingSettings();
     if (!s.attribute) return this.view.legend.show(null);
     const range = s.range ?? this.controls.legendRange();
-    this.view.legend.show({ attribute: s.attribute, colormap: s.colormap || 'viridis', lo: range.lo, hi: range.hi, log: s.log });
+    const summary = this.welcome?.attributes.find((a) => a.name === s.attribute);
+    const categories = summary && summary.labels.length > 0 ? { labels: summary.labels, colors: summary.labelColors } : undefined;
+    this.view.legend.show({ attribute: s.attribute, colormap: s.colormap || 'viridis', lo: range.lo, hi: range.hi, log: s.log, categories });
   }
 
   /** A line over the view for a few seconds (server status, errors). */

@@ -2,6 +2,7 @@
 // and colours interpolated between the stops generated from the server's tables.
 import { describe, expect, it } from 'vitest';
 import { colormapAt, formatTick, linearTicks, logTicks } from '../src/view/colormap';
+import { legendCategories } from '../src/view/Legend';
 
 describe('legend', () => {
   it('linear ticks are 1, 2 or 5 times a power of ten apart and inside the range', () => {
@@ -25,5 +26,15 @@ describe('legend', () => {
     expect(colormapAt('viridis', 1)).toEqual([253, 231, 37]); // 0.993248, 0.906157, 0.143936
     expect(colormapAt('grey', 0.5)).toEqual([128, 128, 128]);
     expect(colormapAt('no such map', 0)).toEqual(colormapAt('viridis', 0));
+  });
+
+  it('categorical legends show each label in the server\'s colour, the rest counted', () => {
+    expect(legendCategories(['C', 'O', 'N'], [0x909090, 0xff0d0d, 0x3050f8])).toEqual({
+      shown: [{ label: 'C', color: '#909090' }, { label: 'O', color: '#ff0d0d' }, { label: 'N', color: '#3050f8' }],
+      more: 0,
+    });
+    const many = legendCategories(['a', 'b', 'c', 'd'], [1, 2], 2);
+    expect(many).toEqual({ shown: [{ label: 'a', color: '#000001' }, { label: 'b', color: '#000002' }], more: 2 });
+    expect(legendCategories(['x'], []).shown[0].color).toEqual('#808080');
   });
 });

@@ -191,6 +191,19 @@ Crop parse_crop_json(const Json& v) {
     ObjectReader a(*attribute, r.field("attribute"));
     AttributeRange range;
     range.name = text(a.required("name"), a.field("name"));
+    if (const Json* labels = a.get("labels")) {  // a categorical attribute's labels, instead of min/max
+      if (!labels->is_array() || labels->empty()) fail(a.field("labels"), "must be a non-empty array of strings");
+      for (std::size_t i = 0; i < labels->size(); ++i) {
+        range.labels.push_back(text((*labels)[i], a.field("labels") + "[" + std::to_string(i) + "]"));
+        if (range.labels.back().empty() || range.labels.back().find(',') != std::string::npos)
+          fail(a.field("labels") + "[" + std::to_string(i) + "]", "must be a non-empty label without ','");
+      }
+      if (a.get("min") || a.get("max")) fail(r.field("attribute"), "takes labels or min and max, not both");
+      a.finish();
+      c.attribute = range;
+      r.finish();
+      return c;
+    }
     range.lo = single(a.required("min"), a.field("min"));
     range.hi = single(a.required("max"), a.field("max"));
     if (!(range.lo <= range.hi)) fail(r.field("attribute"), "min must be <= max");
@@ -317,8 +330,12 @@ Json scene_json(const CatalogScene& s) {
   j["hash"] = hash;
   j["bounds"] = {{"min", vec_json(finite_bounds ? b.lo : Vec3d{})}, {"max", vec_json(finite_bounds ? b.hi : Vec3d{})}};
   Json attributes = Json::array();
-  for (const auto& [name, stats] : s.stats.attributes)
-    attributes.push_back({{"name", name}, {"min", stats.min}, {"max", stats.max}});
+  for (const auto& [name, stats] : s.stats.attributes) {
+    Json a = {{"name", name}, {"min", stats.min}, {"max", stats.max}};
+    const Attribute* attribute = s.scene.find_attribute(name);
+    if (attribute && attribute->categorical()) a["labels"] = attribute->labels;
+    attributes.push_back(std::move(a));
+  }
   j["attributes"] = std::move(attributes);
   Json textures = {{"available", s.textures != nullptr},
                    {"crop", s.textures ? s.textures->crop_key() : ""},

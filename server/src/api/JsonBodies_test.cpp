@@ -80,6 +80,11 @@ TEST(JsonBodies, BadValuesNameTheirField) {
   EXPECT_EQ(field_of(R"({"scene": "s", "crop": {"box": {"min": [1, 0, 0], "max": [0, 1, 1]}}})"), "crop.box");
   EXPECT_EQ(field_of(R"({"scene": "s", "crop": {"box": {"min": [0, 0, 0], "max": [1, 1, "x"]}}})"), "crop.box.max[2]");
   EXPECT_EQ(field_of(R"({"scene": "s", "crop": {"attribute": {"name": "t", "min": 2, "max": 1}}})"), "crop.attribute");
+  EXPECT_EQ(field_of(R"({"scene": "s", "crop": {"attribute": {"name": "element", "labels": []}}})"), "crop.attribute.labels");
+  EXPECT_EQ(field_of(R"({"scene": "s", "crop": {"attribute": {"name": "element", "labels": ["C", 1]}}})"), "crop.attribute.labels[1]");
+  EXPECT_EQ(field_of(R"({"scene": "s", "crop": {"attribute": {"name": "element", "labels": ["C,N"]}}})"), "crop.attribute.labels[0]");
+  EXPECT_EQ(field_of(R"({"scene": "s", "crop": {"attribute": {"name": "element", "labels": ["C"], "min": 0}}})"), "crop.attribute");
+  EXPECT_EQ(field_of(R"({"scene": "s", "crop": {"attribute": {"name": "element", "labels": ["C", "N"]}}})"), "(accepted)");
   // null means "none" where there is a none.
   EXPECT_EQ(field_of(R"({"scene": "s", "params": {"max_distance": null, "adaptive": null, "light": null}})"), "(accepted)");
 }
@@ -102,6 +107,19 @@ TEST(JsonBodies, JobsShowRatesAndTimes) {
   EXPECT_TRUE(j["finished"].is_null());
   EXPECT_FALSE(j.contains("result_url"));
   EXPECT_EQ(j["params"]["samples"], 49);
+}
+
+}  // namespace
+}  // namespace vicinity::api
+
+namespace vicinity::api {
+namespace {
+
+TEST(JsonBodies, CropByLabelsOfACategoricalAttribute) {
+  const BakeRequestBody r = parse_bake_request(Json::parse(R"({"scene": "s", "crop": {"attribute": {"name": "element", "labels": ["C", "N"]}}})"));
+  ASSERT_TRUE(r.crop.attribute.has_value());
+  EXPECT_EQ(r.crop.attribute->name, "element");
+  EXPECT_EQ(r.crop.attribute->labels, (std::vector<std::string>{"C", "N"}));
 }
 
 }  // namespace

@@ -209,6 +209,14 @@ HttpResponse RestApi::bake_submit(const HttpRequest& request) const {
   if (!scene) return problem(404, "no scene '" + body.scene + "' on this server (GET /api/v1/scenes lists them)", "scene");
   if (body.crop.attribute && !scene->scene.find_attribute(body.crop.attribute->name))
     return problem(400, "the scene has no attribute '" + body.crop.attribute->name + "'", "crop.attribute.name");
+  if (body.crop.attribute && !body.crop.attribute->labels.empty()) {
+    const Attribute* a = scene->scene.find_attribute(body.crop.attribute->name);
+    if (!a->categorical())
+      return problem(400, "attribute '" + a->name + "' is numeric: crop it by min and max", "crop.attribute.labels");
+    for (const std::string& label : body.crop.attribute->labels)
+      if (a->label_index(label) < 0)
+        return problem(400, "attribute '" + a->name + "' has no label '" + label + "'", "crop.attribute.labels");
+  }
   if (select(scene->scene, body.crop).size() == 0) return problem(400, "selects no particle of the scene", "crop");
   JobRequest job_request;
   job_request.scene = scene->id;

@@ -1,5 +1,6 @@
 #include "app/CropArgs.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "scene/Fields.h"
@@ -32,9 +33,12 @@ Crop crop_from(const Args& args) {
   }
   if (const auto range = args.value("crop-attribute")) {
     const std::size_t first = range->find(':'), last = range->rfind(':');
-    if (first != std::string::npos && first == last && first > 0) {  // NAME:A,B,C
-      std::vector<std::string_view> parts;
-      split_fields(std::string_view(*range).substr(first + 1), ',', parts);
+    std::vector<std::string_view> parts;
+    if (first != std::string::npos) split_fields(std::string_view(*range).substr(first + 1), ',', parts);
+    double ignored = 0;
+    const bool numbers_only = std::all_of(parts.begin(), parts.end(), [&](std::string_view p) { return parse_number(p, ignored); });
+    // NAME:A,B,C (labels are not all numbers: "index:2" is a range missing its HI)
+    if (first != std::string::npos && first == last && first > 0 && !numbers_only) {
       AttributeRange labels;
       labels.name = range->substr(0, first);
       for (std::string_view p : parts) {

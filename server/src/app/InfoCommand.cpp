@@ -55,9 +55,17 @@ void print_json(const Scene& scene, const SceneStats& stats) {
   out += "  \"radius\": {\"per_particle\": " + std::string(scene.has_per_particle_radius() ? "true" : "false") +
          ", \"stats\": " + json_stats(stats.radius) + "},\n";
   out += "  \"attributes\": [";
-  for (std::size_t i = 0; i < stats.attributes.size(); ++i)
+  for (std::size_t i = 0; i < stats.attributes.size(); ++i) {
     out += std::string(i ? ", " : "") + "{\"name\": " + json_string(stats.attributes[i].first) + ", \"stats\": " +
-           json_stats(stats.attributes[i].second) + "}";
+           json_stats(stats.attributes[i].second);
+    const Attribute* attribute = scene.find_attribute(stats.attributes[i].first);
+    if (attribute && attribute->categorical()) {
+      out += ", \"labels\": [";
+      for (std::size_t k = 0; k < attribute->labels.size(); ++k) out += std::string(k ? ", " : "") + json_string(attribute->labels[k]);
+      out += "]";
+    }
+    out += "}";
+  }
   out += "],\n";
   if (const auto& box = scene.box())
     out += "  \"box\": {\"origin\": " + json_vec(box->origin) + ", \"a\": " + json_vec(box->a) + ", \"b\": " + json_vec(box->b) +
@@ -88,6 +96,14 @@ void print_text(const Scene& scene, const SceneStats& stats) {
                 box->c.x, box->c.y, box->c.z);
   std::printf("attributes  %zu\n", stats.attributes.size());
   for (const auto& [name, s] : stats.attributes) {
+    const Attribute* attribute = scene.find_attribute(name);
+    if (attribute && attribute->categorical()) {
+      std::string labels;
+      for (std::size_t k = 0; k < attribute->labels.size() && k < 24; ++k) labels += (k ? ", " : "") + attribute->labels[k];
+      if (attribute->labels.size() > 24) labels += ", ...";
+      std::printf("  %-16s categorical, %zu labels: %s\n", name.c_str(), attribute->labels.size(), labels.c_str());
+      continue;
+    }
     std::printf("  %-16s min %-12.6g max %-12.6g mean %-12.6g", name.c_str(), s.min, s.max, s.mean);
     if (s.nan || s.inf) std::printf(" NaN %" PRIu64 " Inf %" PRIu64, s.nan, s.inf);
     if (s.finite == 0) std::printf(" (no finite values)");

@@ -7,7 +7,7 @@ const std::vector<OptionSpec>& load_option_specs() {
       {"format", true, "csv | ply | lammps | lammps-data | xyz | gro (default: from the file name)"},
       {"radius", true, "radius of every particle (overrides the file; default: file, else estimated)"},
       {"timestep", true, "LAMMPS dump: load the block whose ITEM: TIMESTEP is this; .gro: the frame whose title says step= this (default: the first)"},
-      {"frame", true, ".gro: load the K-th frame, counted from 1 (default: the first)"},
+      {"model", true, ".gro: load the K-th frame, counted from 1 (default: the first)"},
       {"atom-style", true, "LAMMPS data: the Atoms style (atomic, charge, molecular, bond, angle, full, sphere, dipole) when the file does not name it"},
       {"unwrap", false, "LAMMPS: unwrap positions by the image flags (ix iy iz) and the box"},
       {"drop-invalid", false, "drop and count particles with NaN/Inf position or bad radius instead of failing"},
@@ -26,7 +26,7 @@ LoadOptions load_options_from(const Args& args) {
   options.radius = args.number("radius");
   if (options.radius && !(*options.radius > 0)) throw UsageError("--radius must be positive");
   options.timestep = args.integer("timestep");
-  options.frame = args.integer("frame");
+  options.model = args.integer("model");
   if (const auto style = args.value("atom-style")) options.atom_style = *style;
   options.unwrap = args.flag("unwrap");
   options.drop_invalid = args.flag("drop-invalid");

@@ -107,7 +107,7 @@ std::vector<std::string> bake_arguments(const BakeSettings& s, const Crop& crop,
   if (options.format != Format::Auto) a.insert(a.end(), {"--format", std::string(format_name(options.format))});
   if (options.radius) a.insert(a.end(), {"--radius", d17(*options.radius)});
   if (options.timestep) a.insert(a.end(), {"--timestep", std::to_string(*options.timestep)});
-  if (options.frame) a.insert(a.end(), {"--frame", std::to_string(*options.frame)});
+  if (options.model) a.insert(a.end(), {"--model", std::to_string(*options.model)});
   if (!options.atom_style.empty()) a.insert(a.end(), {"--atom-style", options.atom_style});
   if (options.unwrap) a.push_back("--unwrap");
   if (options.drop_invalid) a.push_back("--drop-invalid");

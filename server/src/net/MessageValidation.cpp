@@ -91,6 +91,18 @@ Crop validate_crop(const v1::Crop& crop, const Scene& scene) {
     const v1::AttributeCrop& a = crop.attribute();
     if (!scene.find_attribute(a.name()))
       field_error("crop.attribute.name", "no attribute '" + a.name() + "' (the scene has: " + names_of(scene) + ")");
+    if (a.labels_size() > 0) {
+      const Attribute* attribute = scene.find_attribute(a.name());
+      if (!attribute->categorical()) field_error("crop.attribute.labels", "attribute '" + a.name() + "' is numeric: give a range");
+      AttributeRange labels;
+      labels.name = a.name();
+      for (const std::string& label : a.labels()) {
+        if (attribute->label_index(label) < 0) field_error("crop.attribute.labels", "no label '" + label + "' in '" + a.name() + "'");
+        labels.labels.push_back(label);
+      }
+      c.attribute = labels;
+      return c;
+    }
     if (!a.has_range()) field_error("crop.attribute.range", "is required");
     const double lo = a.range().lo(), hi = a.range().hi();
     if (!finite(lo) || !finite(hi) || !(lo <= hi)) field_error("crop.attribute.range", "must be finite with lo <= hi");

@@ -112,6 +112,8 @@ TEST(MessageValidation, Crop) {
   c.mutable_attribute()->mutable_range()->set_lo(2);
   c.mutable_attribute()->mutable_range()->set_hi(1);
   EXPECT_EQ(field_of([&] { validate_crop(c, scene()); }), "crop.attribute.range");
+  c.mutable_attribute()->add_labels("C");  // the generated scene's attributes are numeric
+  EXPECT_EQ(field_of([&] { validate_crop(c, scene()); }), "crop.attribute.labels");
 }
 
 TEST(MessageValidation, Edges) {

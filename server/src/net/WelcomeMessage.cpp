@@ -1,5 +1,7 @@
 #include "net/WelcomeMessage.h"
 
+#include "render/CategoricalColors.h"
+
 namespace vicinity::net {
 
 namespace {
@@ -26,6 +28,10 @@ v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures
     a->set_name(name);
     a->set_min(stats.min);
     a->set_max(stats.max);
+    if (const Attribute* attribute = scene.scene.find_attribute(name); attribute && attribute->categorical()) {
+      for (const std::string& label : attribute->labels) a->add_labels(label);
+      for (const Vec3f& c : categorical_colors_srgb(*attribute)) a->add_label_colors(packed_rgb(c));
+    }
   }
   v1::TextureSummary* t = w->mutable_textures();
   t->set_available(textures != nullptr);

@@ -115,6 +115,10 @@ ColorRange::ColorRange(const ColorMapping& mapping) : log_scale_(mapping.log_sca
 
 Vec3f ColorMapping::linear_rgb(float value) const {
   if (std::isnan(value)) return nan_linear(*this);
+  if (!category_srgb.empty()) {
+    if (!(value >= 0.f && value < static_cast<float>(category_srgb.size()))) return nan_linear(*this);
+    return srgb_to_linear(category_srgb[static_cast<std::size_t>(value)]);
+  }
   const double t = ColorRange(*this).t(value);
   if (t < 0.0) return below_linear(*this);
   if (t > 1.0) return above_linear(*this);
@@ -129,6 +133,8 @@ ColorLut::ColorLut(const ColorMapping& mapping) : range_(mapping) {
   }
   entries_[kAboveSlot] = above_linear(mapping);
   entries_[kNanSlot] = nan_linear(mapping);
+  categories_.reserve(mapping.category_srgb.size());
+  for (const Vec3f& c : mapping.category_srgb) categories_.push_back(srgb_to_linear(c));
 }
 
 }  // namespace vicinity

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <limits>
 #include <optional>
+#include <vector>
 #include <span>
 #include <string_view>
 
@@ -67,6 +68,10 @@ struct ColorMapping {
   bool log_scale = false;         // values <= 0 are "below" in log scale
   Vec3f nan_srgb{1.f, 0.f, 1.f};  // magenta, as ParaView's NaN colour
   std::optional<Vec3f> below_srgb, above_srgb;
+  // Non-empty: a categorical attribute's colours (CategoricalColors.h), one per label; value i
+  // (an integer) gets category_srgb[i], anything else the NaN colour, and kind, range and scale
+  // are unused.
+  std::vector<Vec3f> category_srgb{};
 
   // LINEAR rgb of a value (the renderer shades in linear light). Finite and in [0, 1] for any
   // input: NaN, +-inf, denormals, lo == hi, lo > hi, log scale with lo <= 0.
@@ -116,6 +121,10 @@ class ColorLut {
 
   Vec3f lookup(float value) const {
     if (std::isnan(value)) return entries_[static_cast<std::size_t>(kNanSlot)];
+    if (!categories_.empty()) {
+      const bool valid = value >= 0.f && value < static_cast<float>(categories_.size());
+      return valid ? categories_[static_cast<std::size_t>(value)] : entries_[static_cast<std::size_t>(kNanSlot)];
+    }
     const double t = range_.t(value);
     // Clamped before the conversion (an infinite or huge t would make the cast undefined);
     // t == 1 (value == hi) belongs to the last bin, not to "above".
@@ -131,6 +140,7 @@ class ColorLut {
 
   ColorRange range_;
   std::array<Vec3f, kBins + 3> entries_{};
+  std::vector<Vec3f> categories_;  // linear; empty unless the mapping is categorical
 };
 
 }  // namespace vicinity

@@ -1,5 +1,7 @@
 #include "render/Renderer.h"
 
+#include "render/CategoricalColors.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -92,7 +94,7 @@ void Renderer::trace(const SphereBvh& bvh, const Camera& camera) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    alignas(64) RTCRayHit16 packet;
+    alignas(64) RTCRayHit16 packet{};  // unused lanes too: Debian's Embree asserts on garbage in them
     alignas(64) int valid[kLanes];
     Vec3d origin[kLanes], direction[kLanes];
     double start[kLanes];
@@ -155,6 +157,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
   if (sh.attribute) {
     attribute = scene.find_attribute(*sh.attribute);
     if (!attribute) throw InputError("render: no attribute '" + *sh.attribute + "' to colour by");
+    if (attribute->categorical() && mapping.category_srgb.empty()) mapping.category_srgb = categorical_colors_srgb(*attribute);
     if (sh.auto_range) {
       float lo = kInf, hi = -kInf;
       for (float v : attribute->values)
@@ -197,7 +200,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
     std::vector<std::uint8_t>& lit = lit_scratch.local();
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    alignas(64) RTCRay16 shadow;
+    alignas(64) RTCRay16 shadow{};
     alignas(64) int valid[kLanes];
     int slot_of_lane[kLanes];
     std::uint64_t rays = 0;

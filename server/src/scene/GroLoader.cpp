@@ -4,7 +4,7 @@
 // y: 8 for GROMACS's default %8.3f) and a box line (3 or 9 numbers, nm). Positions stay in nm, as
 // in the file. Attributes: resid, resname and name (categorical), element (categorical, guessed
 // from the atom name) and vx vy vz (nm/ps) when the file has velocities. Radii are the guessed
-// elements' van der Waals radii in nm. Multi-frame files: the first frame, or --frame K
+// elements' van der Waals radii in nm. Multi-frame files: the first frame, or --model K
 // (1-based), or --timestep N (the frame whose title says step= N); frames before it are skipped
 // line by line without parsing.
 #include <cmath>
@@ -49,7 +49,7 @@ class GroReader {
   GroReader(const std::string& path, const LoadOptions& options) : path_(path), options_(options), reader_(path) {}
 
   Scene load() {
-    if (options_.frame && *options_.frame < 1) throw InputError("--frame counts from 1, got " + std::to_string(*options_.frame));
+    if (options_.model && *options_.model < 1) throw InputError("--model counts from 1, got " + std::to_string(*options_.model));
     std::string_view line;
     for (std::int64_t frame = 1;; ++frame) {
       if (!reader_.next(line)) break;
@@ -60,7 +60,7 @@ class GroReader {
       if (!parse_integer(line, count) || count < 0)
         throw InputError(where("count"), "the second line of a .gro frame must be the atom count, found " + quoted(line));
       frames_.push_back(step ? "step " + std::to_string(*step) : "frame " + std::to_string(frame));
-      const bool wanted = options_.frame ? *options_.frame == frame : options_.timestep ? step == *options_.timestep : true;
+      const bool wanted = options_.model ? *options_.model == frame : options_.timestep ? step == *options_.timestep : true;
       if (wanted) return read_frame(static_cast<std::uint64_t>(count), frame, step, title);
       const std::uint64_t lines = static_cast<std::uint64_t>(count) + 1;  // the atoms and the box line
       if (reader_.skip(lines) != lines)
@@ -70,8 +70,8 @@ class GroReader {
     std::string list;
     for (std::size_t i = 0; i < frames_.size() && i < 20; ++i) list += (i ? ", " : "") + frames_[i];
     if (frames_.size() > 20) list += ", ... (" + std::to_string(frames_.size()) + " in all)";
-    if (options_.frame)
-      throw InputError(path_ + ": no frame " + std::to_string(*options_.frame) + "; the file has " +
+    if (options_.model)
+      throw InputError(path_ + ": no model " + std::to_string(*options_.model) + "; the file has " +
                        std::to_string(frames_.size()) + " frame(s)");
     throw InputError(path_ + ": no frame with step= " + std::to_string(*options_.timestep) + "; the file has " + list);
   }
@@ -109,7 +109,7 @@ class GroReader {
     SceneBuilder builder(path_, std::string("gro (frame ") + std::to_string(frame) + ")", options_, layout);
     builder.declare_count(count, reader_.file_size() / 21, RecordRef::line(reader_.line_number()));
     builder.add_note((step ? "step " + std::to_string(*step) + ", " : std::string()) + "frame " + std::to_string(frame) +
-                     ((options_.frame || options_.timestep) ? "" : " (the first; --frame K or --timestep N loads another)") +
+                     ((options_.model || options_.timestep) ? "" : " (the first; --model K or --timestep N loads another)") +
                      ": " + quoted(title));
     builder.add_note("positions in nm, as in the file");
 

@@ -69,20 +69,20 @@ TEST(GroLoader, FirstFrameWithVelocitiesNamesAndElements) {
   EXPECT_NEAR(scene.radius(3), 0.227, 1e-6);
   EXPECT_NEAR(scene.radius(4), 0.175, 1e-6);
   EXPECT_TRUE(has_note(scene, "positions in nm, as in the file"));
-  EXPECT_TRUE(has_note(scene, "step 0, frame 1 (the first; --frame K or --timestep N loads another)"));
+  EXPECT_TRUE(has_note(scene, "step 0, frame 1 (the first; --model K or --timestep N loads another)"));
   ASSERT_TRUE(scene.box());
   EXPECT_EQ(scene.box()->a, Vec3d(3.01, 0, 0));
   EXPECT_EQ(scene.box()->b, Vec3d(0, 3.02, 0));
   EXPECT_EQ(scene.box()->c, Vec3d(0, 0, 3.03));
 }
 
-TEST(GroLoader, FrameAndTimestepPickLaterFrames) {
+TEST(GroLoader, ModelAndTimestepPickLaterFrames) {
   LoadOptions options;
-  options.frame = 2;
+  options.model = 2;
   const Scene by_frame = load_scene(testdata("gro_water_ions_two_frames.gro"), options);
   expect_position(by_frame, 0, 0.226, 1.624, 1.679);
   EXPECT_EQ(by_frame.format(), "gro (frame 2)");
-  options.frame.reset();
+  options.model.reset();
   options.timestep = 5000;
   const Scene by_step = load_scene(testdata("gro_water_ions_two_frames.gro"), options);
   expect_position(by_step, 4, -0.4, 2.0, 0.25);
@@ -92,14 +92,14 @@ TEST(GroLoader, FrameAndTimestepPickLaterFrames) {
 TEST(GroLoader, MissingFramesListWhatTheFileHas) {
   const std::string path = testdata("gro_water_ions_two_frames.gro");
   LoadOptions options;
-  options.frame = 3;
-  EXPECT_EQ(load_error(path, options), path + ": no frame 3; the file has 2 frame(s)");
-  options.frame.reset();
+  options.model = 3;
+  EXPECT_EQ(load_error(path, options), path + ": no model 3; the file has 2 frame(s)");
+  options.model.reset();
   options.timestep = 7;
   EXPECT_EQ(load_error(path, options), path + ": no frame with step= 7; the file has step 0, step 5000");
   options.timestep.reset();
-  options.frame = 0;
-  EXPECT_EQ(load_error(path, options), "--frame counts from 1, got 0");
+  options.model = 0;
+  EXPECT_EQ(load_error(path, options), "--model counts from 1, got 0");
 }
 
 TEST(GroLoader, TriclinicBoxWithoutVelocitiesAndGuessedProteinElements) {
@@ -178,13 +178,13 @@ TEST(GroLoader, BadInputMessagesNameFileLineAndField) {
   for (const Case& c : cases) {
     const TempFile f(std::string(c.name) + ".gro", c.text);
     LoadOptions options;
-    if (std::string(c.name) == "skipped-truncated") options.frame = 2;
+    if (std::string(c.name) == "skipped-truncated") options.model = 2;
     EXPECT_EQ(load_error(f.path(), options), f.path() + c.expected) << c.name;
   }
   LoadOptions options;
-  options.frame = 1;
+  options.model = 1;
   const TempFile xyz("a.xyz", "1\n\nC 0 0 0\n");
-  EXPECT_EQ(load_error(xyz.path(), options), xyz.path() + ": --frame applies to .gro files (LAMMPS dumps take --timestep)");
+  EXPECT_EQ(load_error(xyz.path(), options), xyz.path() + ": --model applies to .gro files (LAMMPS dumps take --timestep)");
 }
 
 }  // namespace

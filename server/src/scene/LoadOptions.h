@@ -17,7 +17,7 @@ struct LoadOptions {
   Format format = Format::Auto;
   std::optional<double> radius;           // overrides radii in the file, and the estimate
   std::optional<std::int64_t> timestep;   // LAMMPS dump: the ITEM: TIMESTEP value; .gro: the title's step=
-  std::optional<std::int64_t> frame;      // .gro: the frame to load, counted from 1
+  std::optional<std::int64_t> model;      // .gro: the frame to load, counted from 1
   std::string atom_style;                 // LAMMPS data: the Atoms style when the file does not say
   bool unwrap = false;                    // LAMMPS: add image flags (ix iy iz) times the box to positions
   bool drop_invalid = false;              // drop (and count) records with NaN/Inf/<=0 instead of failing

@@ -60,7 +60,7 @@ Scene load_scene(const std::string& path, const LoadOptions& options) {
     throw InputError("--radius must be a positive number");
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
   const Format format = options.format == Format::Auto ? detect_format(path) : options.format;
-  if (options.frame && format != Format::Gro) throw InputError(path + ": --frame applies to .gro files (LAMMPS dumps take --timestep)");
+  if (options.model && format != Format::Gro) throw InputError(path + ": --model applies to .gro files (LAMMPS dumps take --timestep)");
   switch (format) {
     case Format::Csv: return load_csv(path, options);
     case Format::Ply: return load_ply(path, options);

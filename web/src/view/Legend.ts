@@ -1,6 +1,14 @@
 // The colour legend drawn over the view: the attribute's name, the colour bar of the current map
-// and range, and ticks (decades on a log scale). A canvas of its own so snapshots can include it.
+// and range, and ticks (decades on a log scale); for a categorical attribute (element, residue
+// name), a swatch and the label of each category in the server's colours instead. A canvas of its
+// own so snapshots can include it.
 import { colormapAt, formatTick, linearTicks, logTicks } from './colormap';
+
+export interface LegendCategory {
+  label: string;
+  /** CSS colour, '#rrggbb'. */
+  color: string;
+}
 
 export interface LegendSpec {
   attribute: string;
@@ -8,7 +16,21 @@ export interface LegendSpec {
   lo: number;
   hi: number;
   log: boolean;
+  /** A categorical attribute's labels and their colours, 0xRRGGBB (Welcome.attributes[].labels / label_colors). */
+  categories?: { labels: string[]; colors: number[] };
 }
+
+/** The first `max` labels with their colours (0xRRGGBB from the server) and how many were left out. */
+export function legendCategories(labels: string[], colors: number[], max = 12): { shown: LegendCategory[]; more: number } {
+  const shown = labels.slice(0, max).map((label, i) => ({
+    label,
+    color: `#${((colors[i] ?? 0x808080) & 0xffffff).toString(16).padStart(6, '0')}`,
+  }));
+  return { shown, more: Math.max(labels.length - max, 0) };
+}
+
+const COLUMNS = 3;
+const ROW = 16;
 
 const WIDTH = 260;
 const HEIGHT = 58;
@@ -35,6 +57,8 @@ export class Legend {
   }
 
   private draw(spec: LegendSpec): void {
+    if (spec.categories) return this.drawCategories(spec.attribute, spec.categories);
+    this.canvas.style.height = `${HEIGHT}px`;
     const dpr = Math.min(window.devicePixelRatio || 1, 3);
     this.canvas.width = Math.round(WIDTH * dpr);
     this.canvas.height = Math.round(HEIGHT * dpr);
@@ -84,6 +108,40 @@ export class Legend {
       if (cx - half < lastRight + 4) continue; // skip labels that would overlap the previous one
       g.fillText(label, cx, BAR.y + BAR.h + 6);
       lastRight = cx + half;
+    }
+  }
+
+  private drawCategories(attribute: string, categories: { labels: string[]; colors: number[] }): void {
+    const { shown, more } = legendCategories(categories.labels, categories.colors);
+    const rows = Math.ceil((shown.length + (more > 0 ? 1 : 0)) / COLUMNS);
+    const height = 26 + rows * ROW;
+    this.canvas.style.height = `${height}px`;
+    const dpr = Math.min(window.devicePixelRatio || 1, 3);
+    this.canvas.width = Math.round(WIDTH * dpr);
+    this.canvas.height = Math.round(height * dpr);
+    const g = this.canvas.getContext('2d')!;
+    g.setTransform(dpr, 0, 0, dpr, 0, 0);
+    g.clearRect(0, 0, WIDTH, height);
+    g.fillStyle = 'rgba(20, 22, 26, 0.72)';
+    g.beginPath();
+    g.roundRect(0, 0, WIDTH, height, 6);
+    g.fill();
+    g.fillStyle = '#eee';
+    g.font = '12px system-ui, sans-serif';
+    g.textBaseline = 'top';
+    g.fillText(attribute, BAR.x, 6);
+    g.font = '11px system-ui, sans-serif';
+    const column = (WIDTH - 2 * BAR.x) / COLUMNS;
+    shown.forEach((c, i) => {
+      const x = BAR.x + (i % COLUMNS) * column, y = 24 + Math.floor(i / COLUMNS) * ROW;
+      g.fillStyle = c.color;
+      g.fillRect(x, y, 10, 10);
+      g.fillStyle = '#eee';
+      g.fillText(c.label, x + 14, y - 1, column - 16);
+    });
+    if (more > 0) {
+      const i = shown.length;
+      g.fillText(`+${more} more`, BAR.x + (i % COLUMNS) * column, 23 + Math.floor(i / COLUMNS) * ROW);
     }
   }
 }
