@@ -102,12 +102,34 @@ def test_render_crop_and_colouring(run, tmp_path):
     assert "1 of 2 particles" in result.stdout
 
 
+def test_render_frames_the_crop_by_default(run, tmp_path):
+    """The peptide's ALA atoms sit near (1, 1, 1) nm, its GLY N at (-12, -1, 100): framed, the crop
+    fills the image; with --frame scene the far atom shrinks it to a few pixels."""
+    import pathlib
+    gro = pathlib.Path(__file__).resolve().parents[2] / "server" / "src" / "scene" / "testdata" / "gro_peptide_triclinic.gro"
+    covered = {}
+    for frame in ("crop", "scene"):
+        out = tmp_path / f"{frame}.png"
+        result = run("render", gro, "-o", out, "--size", "64x48", "--crop-attribute", "resname:ALA", "--frame", frame,
+                     "--up-axis", "y")
+        assert result.returncode == 0, result.stderr
+        assert "5 of 6 particles" in result.stdout
+        _, _, rows = read_png(out)
+        covered[frame] = sum(pixel(rows, x, y) != (255, 255, 255) for y in range(48) for x in range(64))
+    assert covered["crop"] > 250  # of 3072 pixels (376 when written)
+    assert covered["scene"] < 20  # sub-pixel atoms (0 when written)
+    bad = run("render", gro, "-o", tmp_path / "x.png", "--up-axis", "w")
+    assert bad.returncode == 2 and "--up-axis must be x, y, z, -x, -y or -z, got 'w'" in bad.stderr
+
+
 @pytest.mark.parametrize("args,message", [
     (["--size", "0x10"], "image size"),
     (["--size", "big"], "--size needs WxH"),
     (["--colormap", "rainbow"], "unknown --colormap 'rainbow'"),
     (["--attribute", "speed"], "no attribute 'speed'"),
     (["--crop-attribute", "index:2"], "--crop-attribute needs NAME:LO:HI"),
+    (["--crop-attribute", "index:a,b"], "crop: attribute 'index' is numeric, not categorical"),
+    (["--frame", "all"], "--frame must be crop or scene, got 'all'"),
     (["--crop-attribute", "speed:0:1"], "no attribute 'speed'"),
     (["--edges", "--edge-kernel", "4"], "edge kernel must be 3 or 5"),
     (["--eye", "0,0,0", "--look-at", "0,0,0"], "eye and the look-at point coincide"),

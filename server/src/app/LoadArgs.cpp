@@ -4,10 +4,10 @@ namespace vicinity {
 
 const std::vector<OptionSpec>& load_option_specs() {
   static const std::vector<OptionSpec> specs = {
-      {"format", true, "csv | ply | lammps | lammps-data | xyz | gro (default: from the file name)"},
+      {"format", true, "csv | ply | lammps | lammps-data | xyz | gro | pdb | mmcif (default: from the file name)"},
       {"radius", true, "radius of every particle (overrides the file; default: file, else estimated)"},
       {"timestep", true, "LAMMPS dump: load the block whose ITEM: TIMESTEP is this; .gro: the frame whose title says step= this (default: the first)"},
-      {"model", true, ".gro: load the K-th frame, counted from 1 (default: the first)"},
+      {"model", true, ".gro: load the K-th frame, counted from 1; PDB / mmCIF: the MODEL numbered K (default: the first)"},
       {"atom-style", true, "LAMMPS data: the Atoms style (atomic, charge, molecular, bond, angle, full, sphere, dipole) when the file does not name it"},
       {"unwrap", false, "LAMMPS: unwrap positions by the image flags (ix iy iz) and the box"},
       {"drop-invalid", false, "drop and count particles with NaN/Inf position or bad radius instead of failing"},
@@ -20,7 +20,7 @@ LoadOptions load_options_from(const Args& args) {
   LoadOptions options;
   if (const auto f = args.value("format")) {
     const auto format = format_from_name(*f);
-    if (!format) throw UsageError("--format must be csv, ply, lammps, lammps-data, xyz or gro, got '" + *f + "'");
+    if (!format) throw UsageError("--format must be csv, ply, lammps, lammps-data, xyz, gro, pdb or mmcif, got '" + *f + "'");
     options.format = *format;
   }
   options.radius = args.number("radius");

@@ -32,9 +32,11 @@ std::vector<OptionSpec> render_options() {
       {"texture-tolerance", true, "STEPS: keep a texture at 1x1 or 4x4 when its lookups stay within this many 8-bit steps (default 1; 0 exact, -1 off)"},
       {"o", true, "output image, .png or .exr (required)"},
       {"size", true, "WxH in pixels (default 1280x720)"},
-      {"eye", true, "camera position X,Y,Z (default: a view of the whole scene)"},
-      {"look-at", true, "point the camera looks at (default: the scene's centre)"},
-      {"up", true, "camera up vector (default 0,0,1)"},
+      {"eye", true, "camera position X,Y,Z (default: a view of the crop, see --frame)"},
+      {"look-at", true, "point the camera looks at (default: the framed bounds' centre)"},
+      {"up", true, "camera up vector (default: the --up-axis)"},
+      {"up-axis", true, "x, y, z, -x, -y or -z: the scene's up for the default view (default z)"},
+      {"frame", true, "crop (default) or scene: what the default camera frames"},
       {"fov", true, "vertical field of view in degrees (default 40)"},
       {"ortho", true, "orthographic camera with this view height, instead of a pinhole"},
       {"threads", true, "worker threads (default: all cores)"},
@@ -118,14 +120,24 @@ RenderSettings settings_from(const Args& args) {
   return s;
 }
 
-CameraParams camera_from(const Args& args, const Scene& scene, const RenderSettings& s) {
+// The default view frames the crop (what is rendered), unless --frame scene asks for the whole.
+CameraParams camera_from(const Args& args, const Scene& scene, const CropSelection& selection, const RenderSettings& s) {
   const double aspect = static_cast<double>(s.width) / std::max(1, s.height);
-  CameraParams c = CameraParams::framing(scene.bounds(), aspect, args.number("fov").value_or(40.0));
+  const std::string frame = args.value("frame").value_or("crop");
+  if (frame != "crop" && frame != "scene") throw UsageError("--frame must be crop or scene, got '" + frame + "'");
+  Vec3d up_axis{0, 0, 1};
+  if (const auto name = args.value("up-axis")) {
+    const auto axis = up_axis_from_name(*name);
+    if (!axis) throw UsageError("--up-axis must be x, y, z, -x, -y or -z, got '" + *name + "'");
+    up_axis = *axis;
+  }
+  const Bounds3d framed = frame == "scene" ? scene.bounds() : selection_bounds(scene, selection);
+  CameraParams c = CameraParams::framing(framed, aspect, args.number("fov").value_or(40.0), up_axis);
   const auto eye = args.vector("eye");
   const auto look_at = args.vector("look-at");
   if (look_at) c.look_at = *look_at;
   if (eye) c.eye = *eye;
-  else if (look_at) c.eye = *look_at + (c.eye - scene.bounds().centre());  // keep the framing distance
+  else if (look_at) c.eye = *look_at + (c.eye - framed.centre());  // keep the framing distance
   if (const auto up = args.vector("up")) c.up = *up;
   if (const auto ortho = args.number("ortho")) c.ortho_height = *ortho;
   return c;
@@ -171,7 +183,8 @@ int run_render(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   const Scene scene = load_scene(args.positionals()[0], load_options_from(args));
   const double load_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  const CameraParams camera = camera_from(args, scene, settings);
+  CropSelection selection = select(scene, crop);
+  const CameraParams camera = camera_from(args, scene, selection, settings);
   EmbreeDevice device;
   tbb::task_arena arena(threads);
   Frame frame;
@@ -179,7 +192,7 @@ int run_render(int argc, char** argv) {
   std::size_t selected = 0;
   TextureSet textures;
   arena.execute([&] {
-    const SphereBvh bvh(device, scene, select(scene, crop));
+    const SphereBvh bvh(device, scene, std::move(selection));
     build_ms = bvh.stats().build_ms;
     selected = bvh.size();
     if (const auto path = args.value("textures")) {

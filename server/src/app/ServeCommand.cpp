@@ -27,6 +27,7 @@
 #include "scene/Fields.h"
 #include "scene/Loader.h"
 #include "scene/SceneHash.h"
+#include "render/Camera.h"
 #include "scene/SceneStats.h"
 #include "textures/LoadTextures.h"
 
@@ -54,6 +55,8 @@ std::vector<OptionSpec> serve_options() {
       {"max-viewport", true, "largest viewport WxH (default 3840x2160)"},
       {"max-sessions", true, "most WebSocket sessions at once (default 16)"},
       {"refine-ms", true, "camera rest before an interactive view is refined to lossless (default 150)"},
+      {"up-axis", true, "x, y, z, -x, -y or -z: the scene's up for the default camera (default z)"},
+      {"frame", true, "crop (default) or scene: what the default camera frames"},
   };
   specs.insert(specs.end(), own.begin(), own.end());
   return specs;
@@ -106,6 +109,14 @@ net::ServerConfig config_from(const Args& args) {
     if (!(*ms >= 0 && *ms <= 60000)) throw UsageError("--refine-ms must be 0..60000");
     c.refine_delay_ms = *ms;
   }
+  if (const auto name = args.value("up-axis")) {
+    const auto axis = up_axis_from_name(*name);
+    if (!axis) throw UsageError("--up-axis must be x, y, z, -x, -y or -z, got '" + *name + "'");
+    c.up_axis = *axis;
+  }
+  const std::string frame = args.value("frame").value_or("crop");
+  if (frame != "crop" && frame != "scene") throw UsageError("--frame must be crop or scene, got '" + frame + "'");
+  c.frame_whole_scene = frame == "scene";
   return c;
 }
 

@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 
 CatalogScene::CatalogScene(std::string scene_id, fs::path source_path, Scene loaded, Crop initial, EmbreeDevice& device)
     : id(std::move(scene_id)), source(std::move(source_path)), scene(std::move(loaded)), stats(compute_stats(scene)),
-      hash(geometry_hash(scene)), initial_crop(std::move(initial)), bvhs(device, scene) {}
+      hash(geometry_hash(scene)), initial_crop(std::move(initial)),
+      initial_bounds(selection_bounds(scene, select(scene, initial_crop))), bvhs(device, scene) {}
 
 bool loadable_extension(const fs::path& path) {
   std::string ext = path.extension().string();

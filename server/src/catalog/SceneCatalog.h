@@ -39,6 +39,7 @@ struct CatalogScene {
   const SceneStats stats;
   const std::uint64_t hash;              // geometry_hash(scene): part of every bake's content address
   const Crop initial_crop;               // sessions start with it (serve's --crop-box; else everything)
+  const Bounds3d initial_bounds;         // of the initial crop's spheres: what the default camera frames
   std::shared_ptr<const SceneTextures> textures;  // the scene's own (serve --textures); set before add()
   LoadOptions load_options;  // what it was loaded with (a bake launcher's command line repeats them); set before add()
   mutable BvhCache bvhs;

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 
+#include "math/Vec3.h"
+
 namespace vicinity::net {
 
 struct ServerConfig {
@@ -21,6 +23,8 @@ struct ServerConfig {
   double refine_delay_ms = 150;    // INTERACTIVE: camera rest before the lossless refinement
   int zstd_level = 1;
   int default_jpeg_quality = 85;
+  Vec3d up_axis{0, 0, 1};           // the default camera's up (--up-axis)
+  bool frame_whole_scene = false;   // --frame scene: the default camera frames the scene, not the session's crop
 };
 
 // Loopback addresses, where no token is required: 127.0.0.0/8, ::1 and "localhost".

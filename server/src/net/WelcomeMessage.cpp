@@ -45,7 +45,8 @@ v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures
   l->set_max_viewport_height(config.max_viewport_height);
   l->set_max_message_bytes(config.max_message_bytes);
   l->set_refine_delay_ms(config.refine_delay_ms);
-  const CameraParams c = CameraParams::framing(scene.scene.bounds(), static_cast<double>(viewport.width) / viewport.height);
+  const CameraParams c = CameraParams::framing(config.frame_whole_scene ? scene.scene.bounds() : scene.initial_bounds,
+                                               static_cast<double>(viewport.width) / viewport.height, 40.0, config.up_axis);
   v1::Camera* cam = w->mutable_default_camera();
   set(cam->mutable_eye(), c.eye);
   set(cam->mutable_target(), c.look_at);

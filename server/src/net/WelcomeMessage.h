@@ -1,6 +1,7 @@
 // WelcomeMessage: the server's answer to a valid Hello: protocol version, the scene summary
 // (count, bounds, attributes with their finite ranges as `vicinity info` reports them), the
-// baked textures and their crop, the limits, and a default camera framing the whole scene.
+// baked textures and their crop, the limits, and a default camera framing the session's initial crop
+// (or the whole scene: --frame scene), with the configured up axis.
 #pragma once
 
 #include "net/MessageValidation.h"

@@ -7,7 +7,19 @@
 
 namespace vicinity {
 
-CameraParams CameraParams::framing(const Bounds3d& bounds, double aspect, double fov_deg) {
+std::optional<Vec3d> up_axis_from_name(std::string_view name) {
+  double sign = 1;
+  if (!name.empty() && (name.front() == '+' || name.front() == '-')) {
+    sign = name.front() == '-' ? -1 : 1;
+    name.remove_prefix(1);
+  }
+  if (name == "x" || name == "X") return Vec3d(sign, 0, 0);
+  if (name == "y" || name == "Y") return Vec3d(0, sign, 0);
+  if (name == "z" || name == "Z") return Vec3d(0, 0, sign);
+  return std::nullopt;
+}
+
+CameraParams CameraParams::framing(const Bounds3d& bounds, double aspect, double fov_deg, const Vec3d& up) {
   CameraParams p;
   p.fov_deg = fov_deg;
   p.look_at = bounds.centre();
@@ -16,8 +28,16 @@ CameraParams CameraParams::framing(const Bounds3d& bounds, double aspect, double
   // The bounding sphere fits the vertical and the horizontal field of view with a 10% margin.
   const double fit = std::min(std::tan(half_fov), std::tan(half_fov) * aspect);
   const double distance = 1.1 * radius / std::sin(std::atan(fit));
-  p.eye = p.look_at + normalize(Vec3d(0.9, -1.5, 0.8)) * distance;
-  p.up = {0, 0, 1};
+  // The default view direction (0.9, -1.5, 0.8) in a right-handed frame (e1, e2, up): for up
+  // = +-axis k, e1 is axis k+1 and e2 is +-axis k+2, so +z gives (x, y, z) as before.
+  const int k = up.x != 0 ? 0 : (up.y != 0 ? 1 : 2);
+  const double sign = up[k] < 0 ? -1.0 : 1.0;
+  Vec3d e1, e2, e_up;
+  e1[(k + 1) % 3] = 1;
+  e2[(k + 2) % 3] = sign;
+  e_up[k] = sign;
+  p.eye = p.look_at + normalize(e1 * 0.9 - e2 * 1.5 + e_up * 0.8) * distance;
+  p.up = e_up;
   return p;
 }
 

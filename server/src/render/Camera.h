@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <string_view>
 
 #include "math/Bounds3.h"
 #include "math/Vec3.h"
@@ -18,9 +19,14 @@ struct CameraParams {
   std::optional<double> ortho_height;   // set: orthographic, with this view height in scene units
 
   // A view of the whole of `bounds`, from the front-right-above as OVITO's default perspective
-  // view, filling about 90% of the smaller image dimension.
-  static CameraParams framing(const Bounds3d& bounds, double aspect, double fov_deg = 40.0);
+  // view, filling about 90% of the smaller image dimension. `up` is a signed axis (the scene's
+  // up: +z by default, +y for data with gravity along -y); the view is the +z one rotated so
+  // that +z goes to `up`.
+  static CameraParams framing(const Bounds3d& bounds, double aspect, double fov_deg = 40.0, const Vec3d& up = {0, 0, 1});
 };
+
+// "x", "y", "z", "+y", "-z", ... as a unit axis vector; nullopt for anything else.
+std::optional<Vec3d> up_axis_from_name(std::string_view name);
 
 class Camera {
  public:

@@ -82,3 +82,34 @@ TEST(Camera, DegenerateCamerasAreErrors) {
 
 }  // namespace
 }  // namespace vicinity
+
+namespace vicinity {
+namespace {
+
+TEST(Camera, FramingWithEachUpAxisSeesEveryCornerFromAbove) {
+  const Bounds3d b({-1, -2, 0}, {3, 2, 1});
+  const CameraParams z = CameraParams::framing(b, 16.0 / 9.0);
+  EXPECT_EQ(z.up, Vec3d(0, 0, 1));
+  for (const char* name : {"x", "y", "z", "-x", "-y", "-z", "+y"}) {
+    const Vec3d up = *up_axis_from_name(name);
+    const CameraParams p = CameraParams::framing(b, 16.0 / 9.0, 40.0, up);
+    EXPECT_EQ(p.up, up) << name;
+    EXPECT_NEAR(length(p.eye - b.centre()), length(z.eye - b.centre()), 1e-9) << name;  // same distance
+    EXPECT_NEAR(dot(normalize(p.eye - b.centre()), up), dot(normalize(z.eye - b.centre()), Vec3d(0, 0, 1)), 1e-12) << name;
+    const Camera cam(p, 160, 90);
+    for (int i = 0; i < 8; ++i) {
+      const Vec3d corner{(i & 1) ? b.hi.x : b.lo.x, (i & 2) ? b.hi.y : b.lo.y, (i & 4) ? b.hi.z : b.lo.z};
+      const Vec3d v = corner - p.eye;
+      const double depth = dot(v, cam.forward());
+      ASSERT_GT(depth, 0) << name;
+      const double half_h = std::tan(0.5 * p.fov_deg * M_PI / 180);
+      EXPECT_LT(std::abs(dot(v, cam.up()) / depth), half_h) << name << " " << i;
+      EXPECT_LT(std::abs(dot(v, cam.right()) / depth), half_h * 16 / 9) << name << " " << i;
+    }
+  }
+  EXPECT_FALSE(up_axis_from_name("w"));
+  EXPECT_FALSE(up_axis_from_name(""));
+}
+
+}  // namespace
+}  // namespace vicinity

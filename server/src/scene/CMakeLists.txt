@@ -1,5 +1,5 @@
 # scene: the Scene (SoA particles relative to a double origin), its loaders (csv, ply, lammps
-# dump and data, xyz, gro), writers, generators and statistics. The first stage of the data's path.
+# dump and data, xyz, gro, pdb and mmcif), writers, generators and statistics. The first stage of the data's path.
 add_library(vicinity_scene STATIC
   ColumnNames.cpp
   Crop.cpp
@@ -13,6 +13,7 @@ add_library(vicinity_scene STATIC
   LammpsDataLoader.cpp
   LammpsLoader.cpp
   Loader.cpp
+  PdbLoader.cpp
   PlyLoader.cpp
   RadiusEstimate.cpp
   Scene.cpp
@@ -22,6 +23,10 @@ add_library(vicinity_scene STATIC
   SceneWriter.cpp
   XyzLoader.cpp)
 target_link_libraries(vicinity_scene PUBLIC vicinity_base vicinity_math)
+# PDB / mmCIF: gemmi (gemmi-dev) and the PEGTL its CIF parser uses (tao-pegtl-dev), both header-only.
+find_path(GEMMI_INCLUDE_DIR gemmi/mmread.hpp REQUIRED)
+find_path(PEGTL_INCLUDE_DIR tao/pegtl.hpp REQUIRED)
+target_include_directories(vicinity_scene SYSTEM PRIVATE ${GEMMI_INCLUDE_DIR} ${PEGTL_INCLUDE_DIR})
 
 if(VICINITY_TESTS)
   vicinity_add_test(scene_tests
@@ -33,6 +38,7 @@ if(VICINITY_TESTS)
       LammpsDataLoader_test.cpp
       LammpsLoader_test.cpp
       LoaderRobustness_test.cpp
+      PdbLoader_test.cpp
       PlyLoader_test.cpp
       RadiusEstimate_test.cpp
       SceneBuilder_test.cpp

@@ -70,3 +70,20 @@ CropSelection select(const Scene& scene, const Crop& crop) {
 }
 
 }  // namespace vicinity
+
+namespace vicinity {
+
+Bounds3d selection_bounds(const Scene& scene, const CropSelection& selection) {
+  if (selection.selects_all() || selection.size() == 0) return scene.bounds();
+  Bounds3d b;
+  for (std::size_t i = 0; i < selection.size(); ++i) {
+    const std::uint32_t p = selection[i];
+    const Vec3d c = scene.position(p);
+    const double r = scene.radius(p);
+    b.extend(c - Vec3d(r, r, r));
+    b.extend(c + Vec3d(r, r, r));
+  }
+  return b;
+}
+
+}  // namespace vicinity

@@ -51,4 +51,8 @@ class CropSelection {
 // the attribute's (naming those that are).
 CropSelection select(const Scene& scene, const Crop& crop);
 
+// The bounds of the selected particles' spheres (absolute), what a camera framing the crop fits;
+// the scene's bounds when the selection is everything, and when it is empty.
+Bounds3d selection_bounds(const Scene& scene, const CropSelection& selection);
+
 }  // namespace vicinity

@@ -16,5 +16,7 @@ Scene load_lammps_dump(const std::string& path, const LoadOptions& options);
 Scene load_lammps_data(const std::string& path, const LoadOptions& options);
 Scene load_xyz(const std::string& path, const LoadOptions& options);
 Scene load_gro(const std::string& path, const LoadOptions& options);
+// PDB or mmCIF (format Pdb / Mmcif; Auto: by the extension, .cif / .mmcif being mmCIF).
+Scene load_pdb(const std::string& path, const LoadOptions& options, Format format);
 
 }  // namespace vicinity

@@ -184,7 +184,7 @@ TEST(GroLoader, BadInputMessagesNameFileLineAndField) {
   LoadOptions options;
   options.model = 1;
   const TempFile xyz("a.xyz", "1\n\nC 0 0 0\n");
-  EXPECT_EQ(load_error(xyz.path(), options), xyz.path() + ": --model applies to .gro files (LAMMPS dumps take --timestep)");
+  EXPECT_EQ(load_error(xyz.path(), options), xyz.path() + ": --model applies to .gro, PDB and mmCIF files (LAMMPS dumps take --timestep)");
 }
 
 }  // namespace

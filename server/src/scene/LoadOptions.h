@@ -8,7 +8,7 @@
 
 namespace vicinity {
 
-enum class Format { Auto, Csv, Ply, Lammps, LammpsData, Xyz, Gro };
+enum class Format { Auto, Csv, Ply, Lammps, LammpsData, Xyz, Gro, Pdb, Mmcif };
 
 // Particle ids are 32-bit source indices, so no scene can hold more than this.
 inline constexpr std::uint64_t kMaxParticleLimit = 0xFFFFFFFFull;
@@ -17,14 +17,14 @@ struct LoadOptions {
   Format format = Format::Auto;
   std::optional<double> radius;           // overrides radii in the file, and the estimate
   std::optional<std::int64_t> timestep;   // LAMMPS dump: the ITEM: TIMESTEP value; .gro: the title's step=
-  std::optional<std::int64_t> model;      // .gro: the frame to load, counted from 1
+  std::optional<std::int64_t> model;      // .gro: the frame to load, counted from 1; PDB / mmCIF: the MODEL serial
   std::string atom_style;                 // LAMMPS data: the Atoms style when the file does not say
   bool unwrap = false;                    // LAMMPS: add image flags (ix iy iz) times the box to positions
   bool drop_invalid = false;              // drop (and count) records with NaN/Inf/<=0 instead of failing
   std::uint64_t max_particles = kMaxParticleLimit;
 };
 
-// "csv", "ply", "lammps", "lammps-data", "xyz", "gro" (case-insensitive); nullopt for anything else.
+// "csv", "ply", "lammps", "lammps-data", "xyz", "gro", "pdb", "mmcif" (case-insensitive); nullopt for anything else.
 std::optional<Format> format_from_name(std::string_view name);
 std::string_view format_name(Format format);
 

@@ -17,6 +17,8 @@ std::optional<Format> format_from_name(std::string_view name) {
   if (iequals(name, "lammps-data") || iequals(name, "data") || iequals(name, "lmp")) return Format::LammpsData;
   if (iequals(name, "xyz") || iequals(name, "extxyz")) return Format::Xyz;
   if (iequals(name, "gro")) return Format::Gro;
+  if (iequals(name, "pdb") || iequals(name, "ent")) return Format::Pdb;
+  if (iequals(name, "mmcif") || iequals(name, "cif")) return Format::Mmcif;
   return std::nullopt;
 }
 
@@ -29,6 +31,8 @@ std::string_view format_name(Format format) {
     case Format::LammpsData: return "lammps-data";
     case Format::Xyz: return "xyz";
     case Format::Gro: return "gro";
+    case Format::Pdb: return "pdb";
+    case Format::Mmcif: return "mmcif";
   }
   return "?";
 }
@@ -52,7 +56,7 @@ Format detect_format(const std::string& path) {
   if (start.substr(0, 4) == "ply\n" || start.substr(0, 5) == "ply\r\n") return Format::Ply;
   if (dump_content) return Format::Lammps;
   if (start.substr(0, start.find('\n')).find("LAMMPS data file") != std::string_view::npos) return Format::LammpsData;
-  throw InputError(path + ": cannot tell the format from the name; use --format csv|ply|lammps|lammps-data|xyz|gro");
+  throw InputError(path + ": cannot tell the format from the name; use --format csv|ply|lammps|lammps-data|xyz|gro|pdb|mmcif");
 }
 
 Scene load_scene(const std::string& path, const LoadOptions& options) {
@@ -60,7 +64,8 @@ Scene load_scene(const std::string& path, const LoadOptions& options) {
     throw InputError("--radius must be a positive number");
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
   const Format format = options.format == Format::Auto ? detect_format(path) : options.format;
-  if (options.model && format != Format::Gro) throw InputError(path + ": --model applies to .gro files (LAMMPS dumps take --timestep)");
+  if (options.model && format != Format::Gro && format != Format::Pdb && format != Format::Mmcif)
+    throw InputError(path + ": --model applies to .gro, PDB and mmCIF files (LAMMPS dumps take --timestep)");
   switch (format) {
     case Format::Csv: return load_csv(path, options);
     case Format::Ply: return load_ply(path, options);
@@ -68,6 +73,8 @@ Scene load_scene(const std::string& path, const LoadOptions& options) {
     case Format::LammpsData: return load_lammps_data(path, options);
     case Format::Xyz: return load_xyz(path, options);
     case Format::Gro: return load_gro(path, options);
+    case Format::Pdb:
+    case Format::Mmcif: return load_pdb(path, options, format);
     case Format::Auto: break;
   }
   throw InputError(path + ": unknown format");

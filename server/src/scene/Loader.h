@@ -6,6 +6,7 @@
 //   .data .lmp data.*               LAMMPS data file (write_data)
 //   .xyz .extxyz                    XYZ / extended XYZ
 //   .gro                            GROMACS .gro
+//   .pdb .ent / .cif .mmcif         PDB / PDBx/mmCIF (through gemmi)
 // Throws InputError (naming file, line or byte, field) for anything it cannot load.
 #pragma once
 

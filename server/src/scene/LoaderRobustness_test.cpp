@@ -137,6 +137,8 @@ TEST(LoaderRobustness, PlyAsciiMutations) { mutate_and_load(sample_file("fuzz-as
 TEST(LoaderRobustness, LammpsMutations) { mutate_and_load(lammps_sample(), "fuzz.lammpstrj", 5); }
 TEST(LoaderRobustness, LammpsDataMutations) { mutate_and_load(lammps_data_sample(false), "fuzz.data", 7); }
 TEST(LoaderRobustness, LammpsDataMassesLastMutations) { mutate_and_load(lammps_data_sample(true), "fuzz2.data", 8); }
+TEST(LoaderRobustness, PdbMutations) { mutate_and_load(read_file(testing::testdata("pdb_altloc_two_models.pdb")), "fuzz.pdb", 11); }
+TEST(LoaderRobustness, MmcifMutations) { mutate_and_load(read_file(testing::testdata("mmcif_gly_zinc.cif")), "fuzz.cif", 12); }
 TEST(LoaderRobustness, GroMutations) { mutate_and_load(gro_sample(), "fuzz.gro", 10); }
 TEST(LoaderRobustness, XyzMutations) { mutate_and_load(xyz_sample(), "fuzz.xyz", 6); }
 
