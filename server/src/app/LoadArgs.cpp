@@ -9,6 +9,7 @@ const std::vector<OptionSpec>& load_option_specs() {
       {"timestep", true, "LAMMPS dump: load the block whose ITEM: TIMESTEP is this; .gro: the frame whose title says step= this (default: the first)"},
       {"model", true, ".gro: load the K-th frame, counted from 1; PDB / mmCIF: the MODEL numbered K (default: the first)"},
       {"atom-style", true, "LAMMPS data: the Atoms style (atomic, charge, molecular, bond, angle, full, sphere, dipole) when the file does not name it"},
+      {"radius-table", true, "FILE of 'KEY RADIUS' lines: radii by element or atom type (XYZ, LAMMPS data, .gro, PDB/mmCIF), before van der Waals radii"},
       {"unwrap", false, "LAMMPS: unwrap positions by the image flags (ix iy iz) and the box"},
       {"drop-invalid", false, "drop and count particles with NaN/Inf position or bad radius instead of failing"},
       {"max-particles", true, "refuse files with more particles than this"},
@@ -29,6 +30,7 @@ LoadOptions load_options_from(const Args& args) {
   options.model = args.integer("model");
   if (const auto style = args.value("atom-style")) options.atom_style = *style;
   options.unwrap = args.flag("unwrap");
+  if (const auto table = args.value("radius-table")) options.radius_table = *table;
   options.drop_invalid = args.flag("drop-invalid");
   if (const auto m = args.integer("max-particles")) {
     if (*m < 1 || static_cast<std::uint64_t>(*m) > kMaxParticleLimit)

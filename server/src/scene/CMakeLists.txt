@@ -16,6 +16,7 @@ add_library(vicinity_scene STATIC
   PdbLoader.cpp
   PlyLoader.cpp
   RadiusEstimate.cpp
+  RadiusTable.cpp
   Scene.cpp
   SceneBuilder.cpp
   SceneHash.cpp
@@ -41,6 +42,7 @@ if(VICINITY_TESTS)
       PdbLoader_test.cpp
       PlyLoader_test.cpp
       RadiusEstimate_test.cpp
+      RadiusTable_test.cpp
       SceneBuilder_test.cpp
       SharedData_test.cpp
       XyzLoader_test.cpp

@@ -15,6 +15,7 @@
 
 #include "base/InputError.h"
 #include "scene/ElementRadii.h"
+#include "scene/RadiusTable.h"
 #include "scene/Fields.h"
 #include "scene/FileReader.h"
 #include "scene/FormatLoaders.h"
@@ -95,6 +96,7 @@ class GroReader {
     const std::size_t w = number_width(line);
     const bool velocities = right_trimmed_size(line) > kNumbersStart + 3 * w;
     const bool guess_radii = !options_.radius;
+    const RadiusTable table = options_.radius_table.empty() ? RadiusTable() : RadiusTable::load(options_.radius_table);
 
     ColumnLayout layout;
     layout.has_radius = guess_radii;  // unless an element lacks a radius: see the end
@@ -142,8 +144,10 @@ class GroReader {
       for (std::size_t k = 0; velocities && k < 3; ++k) attributes[4 + k] = static_cast<float>(v[3 + k]);
       double r = 1.0;  // a placeholder when this atom has no known radius (see below)
       if (guess_radii) {
-        const std::optional<double> vdw = van_der_waals_radius(element);
-        if (vdw) r = *vdw * 0.1;  // Angstrom to nm
+        const std::optional<double> given = table.empty() ? std::nullopt : table.find(element);
+        const std::optional<double> vdw = given ? std::nullopt : van_der_waals_radius(element);
+        if (given) r = *given;  // in the file's unit, nm
+        else if (vdw) r = *vdw * 0.1;  // Angstrom to nm
         else if (missing_radius.empty()) missing_radius = quoted(name) + " (residue " + quoted(resname) + ", line " +
                                                           std::to_string(reader_.line_number()) + ")";
       }
@@ -167,8 +171,8 @@ class GroReader {
       return std::move(builder).finish_estimating_radius();
     }
     if (guess_radii)
-      builder.add_note("radii from the van der Waals radius of the element guessed from each atom name (Bondi 1964, "
-                       "Mantina 2009), in nm");
+      builder.add_note((table.empty() ? std::string() : "radii from " + table.path() + ", else ") +
+                       "the van der Waals radius of the element guessed from each atom name (Bondi 1964, Mantina 2009), in nm");
     return std::move(builder).finish();
   }
 

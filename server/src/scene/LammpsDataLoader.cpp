@@ -24,6 +24,7 @@
 #include "scene/FileReader.h"
 #include "scene/FormatLoaders.h"
 #include "scene/LammpsAtomStyles.h"
+#include "scene/RadiusTable.h"
 #include "scene/SceneBuilder.h"
 
 namespace vicinity {
@@ -370,6 +371,9 @@ class DataFileReader {
   // none (then the builder estimates one radius for all), with a note saying why.
   std::vector<double> radii_from_masses() {
     if (options_.radius) return {};
+    if (!options_.radius_table.empty()) {
+      if (auto radii = radii_from_table()) return *radii;
+    }
     if (units_ == "lj" || (!units_.empty() && units_ != "real" && units_ != "metal")) {
       notes_.push_back("units " + units_ + ": elements are not guessed from masses");
       return {};
@@ -399,6 +403,26 @@ class DataFileReader {
     }
     notes_.push_back("radii from the van der Waals radius of the element each type's mass suggests (" + guessed +
                      "), in Angstrom" + (units_.empty() ? " (the title names no units; assumed real or metal)" : ""));
+    return radii;
+  }
+
+  // Per type, the --radius-table entry for its number or its label (Atom Type Labels); nullopt
+  // (with a note) when a type has none, and the masses are tried instead.
+  std::optional<std::vector<double>> radii_from_table() {
+    const RadiusTable table = RadiusTable::load(options_.radius_table);
+    if (types_.size() < 2) types_.resize(header_.atom_types + 1);
+    std::vector<double> radii(types_.size(), 0.0);
+    for (std::size_t t = 1; t < types_.size(); ++t) {
+      std::optional<double> r = table.find(std::to_string(t));
+      if (!r && !types_[t].label.empty()) r = table.find(types_[t].label);
+      if (!r) {
+        notes_.push_back(options_.radius_table + " has no radius for type " + std::to_string(t) + ": radii from masses instead");
+        return std::nullopt;
+      }
+      radii[t] = *r;
+    }
+    if (types_.size() < 2) return std::nullopt;
+    notes_.push_back("radii by type from " + options_.radius_table);
     return radii;
   }
 

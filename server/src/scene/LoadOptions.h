@@ -19,6 +19,7 @@ struct LoadOptions {
   std::optional<std::int64_t> timestep;   // LAMMPS dump: the ITEM: TIMESTEP value; .gro: the title's step=
   std::optional<std::int64_t> model;      // .gro: the frame to load, counted from 1; PDB / mmCIF: the MODEL serial
   std::string atom_style;                 // LAMMPS data: the Atoms style when the file does not say
+  std::string radius_table;               // --radius-table FILE: radii by element or type, before van der Waals radii
   bool unwrap = false;                    // LAMMPS: add image flags (ix iy iz) times the box to positions
   bool drop_invalid = false;              // drop (and count) records with NaN/Inf/<=0 instead of failing
   std::uint64_t max_particles = kMaxParticleLimit;

@@ -18,6 +18,7 @@
 
 #include "base/InputError.h"
 #include "scene/ElementRadii.h"
+#include "scene/RadiusTable.h"
 #include "scene/FormatLoaders.h"
 #include "scene/SceneBuilder.h"
 
@@ -45,6 +46,7 @@ gemmi::Structure read(const std::string& path, Format format) {
 
 Scene load_pdb(const std::string& path, const LoadOptions& options, Format format) {
   if (options.timestep) throw InputError(path + ": --timestep applies to LAMMPS dumps and .gro files; PDB files take --model K");
+  const RadiusTable table = options.radius_table.empty() ? RadiusTable() : RadiusTable::load(options.radius_table);
   gemmi::Structure st = read(path, format);
   if (st.models.empty()) throw InputError(path + ": no ATOM or HETATM records");
   std::size_t chosen = 0;
@@ -109,7 +111,8 @@ Scene load_pdb(const std::string& path, const LoadOptions& options, Format forma
         values[8] = builder.label(8, atom.name, where);
         double r = 1.0;  // placeholder where no radius is known (see the end)
         if (!options.radius) {
-          if (const auto vdw = van_der_waals_radius(element)) r = *vdw;
+          if (const auto given = table.find(element)) r = *given;
+          else if (const auto vdw = van_der_waals_radius(element)) r = *vdw;
           else if (missing_radius.empty())
             missing_radius = "'" + atom.name + "' (" + element + ", residue " + residue.name + " " + residue.seqid.str() + ")";
         }
@@ -127,7 +130,9 @@ Scene load_pdb(const std::string& path, const LoadOptions& options, Format forma
                      ": one radius estimated for every atom (give one with --radius)");
     return std::move(builder).finish_estimating_radius();
   }
-  if (!options.radius) builder.add_note("radii from the van der Waals radius of each element (Bondi 1964, Mantina 2009), in Angstrom");
+  if (!options.radius)
+    builder.add_note((table.empty() ? std::string() : "radii from " + table.path() + ", else ") +
+                     "the van der Waals radius of each element (Bondi 1964, Mantina 2009), in Angstrom");
   return std::move(builder).finish();
 }
 

@@ -9,6 +9,7 @@
 #include "base/InputError.h"
 #include "scene/ColumnNames.h"
 #include "scene/ElementRadii.h"
+#include "scene/RadiusTable.h"
 #include "scene/Fields.h"
 #include "scene/FileReader.h"
 #include "scene/FormatLoaders.h"
@@ -85,6 +86,7 @@ std::optional<XyzColumns> extended_columns(std::string_view comment, const Input
 
 Scene load_xyz(const std::string& path, const LoadOptions& options) {
   if (options.timestep) throw InputError(path + ": --timestep applies to LAMMPS dumps; an XYZ file loads its first frame");
+  const RadiusTable table = options.radius_table.empty() ? RadiusTable() : RadiusTable::load(options.radius_table);
   LineReader reader(path);
   std::string_view line;
   std::int64_t count = 0;
@@ -117,7 +119,8 @@ Scene load_xyz(const std::string& path, const LoadOptions& options) {
       builder.emplace(path, extended ? "extended xyz" : "xyz", options, std::move(layout));
       builder->declare_count(static_cast<std::uint64_t>(count), reader.file_size() / 8, RecordRef::line(1));  // "C 1 2 3\n"
       if (columns->radius < 0 && columns->species >= 0 && !options.radius)
-        builder->add_note("radii from the van der Waals radius of each element (Bondi 1964, Mantina 2009), in Angstrom");
+        builder->add_note(table.empty() ? "radii from the van der Waals radius of each element (Bondi 1964, Mantina 2009), in Angstrom"
+                                        : "radii from " + table.path() + ", else the van der Waals radius of each element, in Angstrom");
     }
     if (tok.size() != columns->count)
       throw InputError(where(), "expected " + std::to_string(columns->count) + " columns, found " + std::to_string(tok.size()));
@@ -132,8 +135,9 @@ Scene load_xyz(const std::string& path, const LoadOptions& options) {
       if (!parse_number(f, r)) throw InputError(where("radius"), "not a number: " + quoted(f));
     } else if (columns->species >= 0 && !options.radius) {
       const std::string_view element = tok[static_cast<std::size_t>(columns->species)];
-      const std::optional<double> vdw = van_der_waals_radius(element);
-      if (!vdw) throw InputError(where("element"), "no van der Waals radius known for " + quoted(element) + "; give one with --radius");
+      std::optional<double> vdw = table.find(element);
+      if (!vdw) vdw = van_der_waals_radius(element);
+      if (!vdw) throw InputError(where("element"), "no van der Waals radius known for " + quoted(element) + "; give one with --radius or --radius-table");
       r = *vdw;
     }
     for (std::size_t a = 0; a < columns->attributes.size(); ++a) {
