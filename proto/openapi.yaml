@@ -590,7 +590,8 @@ components:
             labels:
               type: array
               minItems: 1
-              items: {type: string, minLength: 1, pattern: '^[^,]+$'}
+              items: {type: string}
+              description: Non-empty labels without ',' (others get 400 naming crop.attribute.labels[i]).
 
     UniformBackground:
       type: object
