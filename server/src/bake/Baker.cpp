@@ -38,7 +38,7 @@ constexpr int kSelectionMinRays = 16;  // fewer rays per texel: test them agains
 // Up to 16 occlusion rays for rtcOccluded16, each remembering its texel, the value it adds if
 // it escapes, and whether the neighbour test already said blocked (verify mode traces those too).
 struct OcclusionPacket {
-  alignas(64) RTCRay16 rays;
+  alignas(64) RTCRay16 rays{};  // unused lanes too: Debian's Embree asserts on garbage in them
   int valid[kLanes];
   int texel[kLanes];
   float value[kLanes];
@@ -258,7 +258,7 @@ struct ParticleBaker {
     texel_rays.generate(i, j, res, count, rng, background, false);
     if (with_light) sample_light(texel, false);
     int back_faces = 0;
-    alignas(64) RTCRayHit16 hits;
+    alignas(64) RTCRayHit16 hits{};  // unused lanes too (as rays above)
     int valid[kLanes];
     for (int first = 0; first < count; first += kLanes) {
       const int n = std::min(kLanes, count - first);
