@@ -1,5 +1,5 @@
-// vicinity info FILE [--json]: what a file holds: count, bounds, radii, attributes (min, max,
-// NaN/Inf counts), memory, and the notes of what loading decided.
+// vicinity info FILE [--json]: what a file holds: count, bounds, radii, the periodic box, attributes
+// (min, max, NaN/Inf counts), memory, and the notes of what loading decided.
 #include <cinttypes>
 #include <cstdio>
 #include <string>
@@ -55,10 +55,23 @@ void print_json(const Scene& scene, const SceneStats& stats) {
   out += "  \"radius\": {\"per_particle\": " + std::string(scene.has_per_particle_radius() ? "true" : "false") +
          ", \"stats\": " + json_stats(stats.radius) + "},\n";
   out += "  \"attributes\": [";
-  for (std::size_t i = 0; i < stats.attributes.size(); ++i)
+  for (std::size_t i = 0; i < stats.attributes.size(); ++i) {
     out += std::string(i ? ", " : "") + "{\"name\": " + json_string(stats.attributes[i].first) + ", \"stats\": " +
-           json_stats(stats.attributes[i].second) + "}";
+           json_stats(stats.attributes[i].second);
+    const Attribute* attribute = scene.find_attribute(stats.attributes[i].first);
+    if (attribute && attribute->categorical()) {
+      out += ", \"labels\": [";
+      for (std::size_t k = 0; k < attribute->labels.size(); ++k) out += std::string(k ? ", " : "") + json_string(attribute->labels[k]);
+      out += "]";
+    }
+    out += "}";
+  }
   out += "],\n";
+  if (const auto& box = scene.box())
+    out += "  \"box\": {\"origin\": " + json_vec(box->origin) + ", \"a\": " + json_vec(box->a) + ", \"b\": " + json_vec(box->b) +
+           ", \"c\": " + json_vec(box->c) + "},\n";
+  else
+    out += "  \"box\": null,\n";
   out += "  \"memory_bytes\": " + std::to_string(scene.memory_bytes()) + ",\n";
   out += "  \"notes\": [";
   for (std::size_t i = 0; i < scene.notes().size(); ++i) out += std::string(i ? ", " : "") + json_string(scene.notes()[i]);
@@ -77,8 +90,20 @@ void print_text(const Scene& scene, const SceneStats& stats) {
     std::printf("radius      per particle: min %.6g, max %.6g, mean %.6g\n", stats.radius.min, stats.radius.max, stats.radius.mean);
   else
     std::printf("radius      %.6g for every particle\n", static_cast<double>(scene.global_radius()));
+  if (const auto& box = scene.box())
+    std::printf("box         origin [%.9g, %.9g, %.9g], a [%.9g, %.9g, %.9g], b [%.9g, %.9g, %.9g], c [%.9g, %.9g, %.9g]\n",
+                box->origin.x, box->origin.y, box->origin.z, box->a.x, box->a.y, box->a.z, box->b.x, box->b.y, box->b.z,
+                box->c.x, box->c.y, box->c.z);
   std::printf("attributes  %zu\n", stats.attributes.size());
   for (const auto& [name, s] : stats.attributes) {
+    const Attribute* attribute = scene.find_attribute(name);
+    if (attribute && attribute->categorical()) {
+      std::string labels;
+      for (std::size_t k = 0; k < attribute->labels.size() && k < 24; ++k) labels += (k ? ", " : "") + attribute->labels[k];
+      if (attribute->labels.size() > 24) labels += ", ...";
+      std::printf("  %-16s categorical, %zu labels: %s\n", name.c_str(), attribute->labels.size(), labels.c_str());
+      continue;
+    }
     std::printf("  %-16s min %-12.6g max %-12.6g mean %-12.6g", name.c_str(), s.min, s.max, s.mean);
     if (s.nan || s.inf) std::printf(" NaN %" PRIu64 " Inf %" PRIu64, s.nan, s.inf);
     if (s.finite == 0) std::printf(" (no finite values)");

@@ -27,6 +27,7 @@
 #include "scene/Fields.h"
 #include "scene/Loader.h"
 #include "scene/SceneHash.h"
+#include "render/Camera.h"
 #include "scene/SceneStats.h"
 #include "textures/LoadTextures.h"
 
@@ -63,6 +64,8 @@ std::vector<OptionSpec> serve_options() {
       {"live-ao-max-distance", true, "rays of live bakes stop after this many radii (default: unbounded); bounded, a crop "
                                      "change keeps the textures it provably did not change"},
       {"live-ao-refresh-ms", true, "how often a view is re-rendered while its live textures improve (default 250)"},
+      {"up-axis", true, "x, y, z, -x, -y or -z: the scene's up for the default camera (default z)"},
+      {"frame", true, "crop (default) or scene: what the default camera frames"},
   };
   specs.insert(specs.end(), own.begin(), own.end());
   return specs;
@@ -136,6 +139,14 @@ net::ServerConfig config_from(const Args& args) {
   }
   c.live.threads = static_cast<int>(positive(args, "bake-threads", tbb::task_arena::automatic, 4096));  // as the job runner's
   c.live.notify_interval = std::chrono::milliseconds(positive(args, "live-ao-refresh-ms", c.live.notify_interval.count(), 60000));
+  if (const auto name = args.value("up-axis")) {
+    const auto axis = up_axis_from_name(*name);
+    if (!axis) throw UsageError("--up-axis must be x, y, z, -x, -y or -z, got '" + *name + "'");
+    c.up_axis = *axis;
+  }
+  const std::string frame = args.value("frame").value_or("crop");
+  if (frame != "crop" && frame != "scene") throw UsageError("--frame must be crop or scene, got '" + frame + "'");
+  c.frame_whole_scene = frame == "scene";
   return c;
 }
 

@@ -14,13 +14,15 @@ namespace fs = std::filesystem;
 
 CatalogScene::CatalogScene(std::string scene_id, fs::path source_path, Scene loaded, Crop initial, EmbreeDevice& device)
     : id(std::move(scene_id)), source(std::move(source_path)), scene(std::move(loaded)), stats(compute_stats(scene)),
-      hash(geometry_hash(scene)), initial_crop(std::move(initial)), bvhs(device, scene) {}
+      hash(geometry_hash(scene)), initial_crop(std::move(initial)),
+      initial_bounds(selection_bounds(scene, select(scene, initial_crop))), bvhs(device, scene) {}
 
 bool loadable_extension(const fs::path& path) {
   std::string ext = path.extension().string();
   if (!ext.empty()) ext.erase(0, 1);
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext == "txt" || format_from_name(ext).has_value() || path.filename().string().rfind("dump.", 0) == 0;
+  const std::string name = path.filename().string();
+  return ext == "txt" || format_from_name(ext).has_value() || name.rfind("dump.", 0) == 0 || name.rfind("data.", 0) == 0;
 }
 
 SceneCatalog::SceneCatalog(EmbreeDevice& device, fs::path data_dir) : device_(device) {

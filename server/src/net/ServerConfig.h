@@ -7,6 +7,7 @@
 #include <string>
 
 #include "live/LiveBakeService.h"
+#include "math/Vec3.h"
 
 namespace vicinity::net {
 
@@ -24,6 +25,8 @@ struct ServerConfig {
   int zstd_level = 1;
   int default_jpeg_quality = 85;
   LiveAoConfig live;               // vicinity shading that follows the crop (docs/LIVE_AO.md)
+  Vec3d up_axis{0, 0, 1};           // the default camera's up (--up-axis)
+  bool frame_whole_scene = false;   // --frame scene: the default camera frames the scene, not the session's crop
 };
 
 // Loopback addresses, where no token is required: 127.0.0.0/8, ::1 and "localhost".

@@ -1,6 +1,7 @@
 #include "net/WelcomeMessage.h"
 
 #include "jobs/JobParams.h"
+#include "render/CategoricalColors.h"
 
 namespace vicinity::net {
 
@@ -28,6 +29,10 @@ v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures
     a->set_name(name);
     a->set_min(stats.min);
     a->set_max(stats.max);
+    if (const Attribute* attribute = scene.scene.find_attribute(name); attribute && attribute->categorical()) {
+      for (const std::string& label : attribute->labels) a->add_labels(label);
+      for (const Vec3f& c : categorical_colors_srgb(*attribute)) a->add_label_colors(packed_rgb(c));
+    }
   }
   v1::TextureSummary* t = w->mutable_textures();
   t->set_available(textures != nullptr);
@@ -53,7 +58,8 @@ v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures
     live->set_hidden_probe(static_cast<std::uint32_t>(s.hidden_probe));
     live->set_max_distance(s.max_distance ? *s.max_distance : 0.0);
   }
-  const CameraParams c = CameraParams::framing(scene.scene.bounds(), static_cast<double>(viewport.width) / viewport.height);
+  const CameraParams c = CameraParams::framing(config.frame_whole_scene ? scene.scene.bounds() : scene.initial_bounds,
+                                               static_cast<double>(viewport.width) / viewport.height, 40.0, config.up_axis);
   v1::Camera* cam = w->mutable_default_camera();
   set(cam->mutable_eye(), c.eye);
   set(cam->mutable_target(), c.look_at);

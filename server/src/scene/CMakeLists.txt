@@ -1,16 +1,22 @@
-# scene: the Scene (SoA particles relative to a double origin), its loaders (csv, ply, lammps,
-# xyz), writers, generators and statistics. The first stage of the data's path.
+# scene: the Scene (SoA particles relative to a double origin), its loaders (csv, ply, lammps
+# dump and data, xyz, gro, pdb and mmcif), writers, generators and statistics. The first stage of the data's path.
 add_library(vicinity_scene STATIC
   ColumnNames.cpp
   Crop.cpp
   CsvLoader.cpp
+  ElementMasses.cpp
   ElementRadii.cpp
   FileReader.cpp
   Generators.cpp
+  GroLoader.cpp
+  LammpsAtomStyles.cpp
+  LammpsDataLoader.cpp
   LammpsLoader.cpp
   Loader.cpp
+  PdbLoader.cpp
   PlyLoader.cpp
   RadiusEstimate.cpp
+  RadiusTable.cpp
   Scene.cpp
   SceneBuilder.cpp
   SceneHash.cpp
@@ -18,6 +24,10 @@ add_library(vicinity_scene STATIC
   SceneWriter.cpp
   XyzLoader.cpp)
 target_link_libraries(vicinity_scene PUBLIC vicinity_base vicinity_math)
+# PDB / mmCIF: gemmi (gemmi-dev) and the PEGTL its CIF parser uses (tao-pegtl-dev), both header-only.
+find_path(GEMMI_INCLUDE_DIR gemmi/mmread.hpp REQUIRED)
+find_path(PEGTL_INCLUDE_DIR tao/pegtl.hpp REQUIRED)
+target_include_directories(vicinity_scene SYSTEM PRIVATE ${GEMMI_INCLUDE_DIR} ${PEGTL_INCLUDE_DIR})
 
 if(VICINITY_TESTS)
   vicinity_add_test(scene_tests
@@ -25,10 +35,14 @@ if(VICINITY_TESTS)
       CsvLoader_test.cpp
       Crop_test.cpp
       Generators_test.cpp
+      GroLoader_test.cpp
+      LammpsDataLoader_test.cpp
       LammpsLoader_test.cpp
       LoaderRobustness_test.cpp
+      PdbLoader_test.cpp
       PlyLoader_test.cpp
       RadiusEstimate_test.cpp
+      RadiusTable_test.cpp
       SceneBuilder_test.cpp
       SharedData_test.cpp
       XyzLoader_test.cpp

@@ -21,9 +21,26 @@ std::string format_number(double v) {
 
 }  // namespace
 
+float LabelTable::index(std::string_view label, const InputLocation& where) {
+  if (last_index_ >= 0.f && label == last_) return last_index_;
+  const std::string key(label);
+  auto it = index_.find(key);
+  if (it == index_.end()) {
+    if (labels_.size() >= kMaxLabels)
+      throw InputError(where, "more than " + std::to_string(kMaxLabels) + " distinct labels");
+    it = index_.emplace(key, static_cast<std::uint32_t>(labels_.size())).first;
+    labels_.push_back(key);
+  }
+  last_ = key;
+  last_index_ = static_cast<float>(it->second);
+  return last_index_;
+}
+
 SceneBuilder::SceneBuilder(std::string source, std::string format, const LoadOptions& options, ColumnLayout layout)
     : source_(std::move(source)), format_(std::move(format)), options_(options), layout_(std::move(layout)),
-      attributes_(layout_.attribute_names.size()) {}
+      attributes_(layout_.attribute_names.size()), labels_(layout_.attribute_names.size()) {
+  layout_.categorical.resize(layout_.attribute_names.size(), false);
+}
 
 InputLocation SceneBuilder::location(RecordRef where, std::string field) const {
   return where.is_byte_offset ? InputLocation::at_byte(source_, where.value, std::move(field))
@@ -47,7 +64,12 @@ void SceneBuilder::declare_count(std::uint64_t count, std::uint64_t max_plausibl
 }
 
 bool SceneBuilder::add(const double position[3], double radius, const float* attributes, RecordRef where) {
-  const std::uint64_t id = records_seen_++;
+  return add(position, radius, attributes, where, static_cast<std::uint32_t>(records_seen_));
+}
+
+bool SceneBuilder::add(const double position[3], double radius, const float* attributes, RecordRef where,
+                       std::uint32_t id) {
+  ++records_seen_;
   const bool use_file_radius = layout_.has_radius && !options_.radius;
   for (int axis = 0; axis < 3; ++axis) {
     if (!(std::abs(position[axis]) <= kMaxCoordinate)) {
@@ -56,7 +78,6 @@ bool SceneBuilder::add(const double position[3], double radius, const float* att
                std::isfinite(position[axis]) ? "position " + format_number(position[axis]) + " is beyond +-1e30"
                                              : "position is " + format_number(position[axis]));
       ++dropped_;
-      ids_needed_ = true;
       return false;
     }
   }
@@ -67,7 +88,6 @@ bool SceneBuilder::add(const double position[3], double radius, const float* att
              : radius > 0.0         ? "radius " + format_number(radius) + " is beyond 1e30"
                                     : "radius must be positive, got " + format_number(radius));
     ++dropped_;
-    ids_needed_ = true;
     return false;
   }
   if (x_.size() >= options_.max_particles)
@@ -95,10 +115,21 @@ bool SceneBuilder::add(const double position[3], double radius, const float* att
   }
   for (std::size_t a = 0; a < attributes_.size(); ++a) attributes_[a].push_back(attributes[a]);
 
-  if (ids_needed_ && ids_.size() == 0)  // first drop: ids stop being the index; backfill
+  // The first id that is not its index (after a drop, or a file's own ids): until then every id
+  // was its index, so backfill those and store ids from here on.
+  if (!ids_needed_ && id != x_.size() - 1) {
+    ids_needed_ = true;
     for (std::size_t i = 0; i + 1 < x_.size(); ++i) ids_.push_back(static_cast<std::uint32_t>(i));
-  if (ids_needed_) ids_.push_back(static_cast<std::uint32_t>(id));
+  }
+  if (ids_needed_) ids_.push_back(id);
   return true;
+}
+
+Scene SceneBuilder::finish_estimating_radius() && {
+  layout_.has_radius = false;
+  radii_vary_ = false;
+  (void)radii_.take();
+  return std::move(*this).finish();
 }
 
 Scene SceneBuilder::finish() && {
@@ -152,8 +183,10 @@ Scene SceneBuilder::finish() && {
   data.bounds = bounds;
   data.attributes.reserve(attributes_.size());
   for (std::size_t a = 0; a < attributes_.size(); ++a)
-    data.attributes.push_back({layout_.attribute_names[a], attributes_[a].take()});
+    data.attributes.push_back({layout_.attribute_names[a], attributes_[a].take(),
+                               layout_.categorical[a] ? labels_[a].take() : std::vector<std::string>{}});
   if (ids_needed_) data.source_ids = ids_.take();
+  data.box = box_;
   return Scene(std::move(data));
 }
 
