@@ -194,6 +194,35 @@ describe('viewer against vicinity serve', () => {
     assert.equal((await stats(page)).snapshots.length, 1);
   });
 
+  test('view presets look along an axis and the chosen up axis stands the scene up, also after a reload', async () => {
+    await settle(page);
+    const views = page.locator('.lil-gui .title', { hasText: /^View$/ });
+    if (await page.locator('.lil-gui button', { hasText: 'View from +Z (3)' }).isHidden()) await views.click();
+    let { framesDrawn } = await stats(page);
+    await page.locator('.lil-gui button', { hasText: 'View from +Z (3)' }).click();
+    await waitForFinalFrame(page, framesDrawn);
+    let { camera } = await stats(page);
+    const dir = camera.eye.map((v, i) => v - camera.target[i]);
+    assert.ok(dir[2] > 0 && Math.abs(dir[0]) < 1e-9 && Math.abs(dir[1]) < 1e-9, `the eye is straight above: ${dir}`);
+    // Up +y: the scene turns so that y points up the screen (an MPM run with gravity along -y).
+    ({ framesDrawn } = await stats(page));
+    await page.locator('.lil-gui .controller', { hasText: 'up axis' }).locator('select').selectOption('+y');
+    await page.locator('.lil-gui button', { hasText: 'View from +X (1)' }).click();
+    await waitForFinalFrame(page, framesDrawn);
+    ({ camera } = await stats(page));
+    assert.deepEqual(camera.up.map((v) => Math.round(v * 1e9) / 1e9), [0, 1, 0]);
+    // The choice outlives a reload: the default view comes back with y up.
+    await page.reload();
+    await waitForFinalFrame(page);
+    ({ camera } = await stats(page));
+    assert.ok(camera.up[1] > 0.5, `after a reload up is ${camera.up}`);
+    assert.equal(await page.locator('.lil-gui .controller', { hasText: 'up axis' }).locator('select').inputValue(), '+y');
+    await page.evaluate(() => localStorage.removeItem('vicinity.upAxis'));
+    await page.reload();
+    await waitForFinalFrame(page);
+    assert.deepEqual(problems, []);
+  });
+
   test('stopping the server shows "server gone"; restarting it on the same port goes live again', async () => {
     const port = server.port;
     assert.equal(await server.stop(), 0);

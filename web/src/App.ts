@@ -26,6 +26,7 @@ import { CameraInput, SHORTCUTS, type ShortcutAction } from './view/CameraInput'
 import { Hud } from './view/Hud';
 import { type DrawStats, FramePresenter } from './view/FramePresenter';
 import { type AoState, aoOfFrame } from './view/aoState';
+import { type UpAxis, axisView, saveUpAxis, savedUpAxis, withUp } from './view/viewPresets';
 import { download, snapshotPng } from './view/snapshot';
 import { View } from './view/View';
 
@@ -143,7 +144,10 @@ export class App {
       },
       quality: () => (this.dirty.quality = true),
       action: (name) => this.act(name),
+      upAxis: (axis) => this.chooseUpAxis(axis),
     });
+    const up = savedUpAxis(window.localStorage);
+    if (up) this.controls.setUpAxis(up);
     this.bakes = new BakesPanel(rest, {
       sceneId: () => this.welcome?.sceneId || null,
       crop: () => ({ json: cropToJson(this.controls.cropState()), canonical: describeCrop(this.controls.cropState()) }),
@@ -273,7 +277,7 @@ export class App {
     if (key !== this.sceneKey || !this.camera) {
       this.sceneKey = key;
       this.bounds = bounds;
-      this.camera = new OrbitCamera(defaultCamera);
+      this.camera = new OrbitCamera(this.withChosenUp(defaultCamera));
       this.camera.setSceneBounds(bounds);
       this.input?.dispose();
       this.input = new CameraInput(this.view.overlayCanvas.parentElement!, this.camera, {
@@ -300,6 +304,20 @@ export class App {
     this.stats.status = 'live';
     this.status.dataset.state = 'live';
     this.status.textContent = 'live';
+  }
+
+  /** The server's default view, with the user's up axis if they chose one (on any visit). */
+  private withChosenUp(camera: CameraState): CameraState {
+    const up = savedUpAxis(window.localStorage);
+    return up ? withUp(camera, up) : camera;
+  }
+
+  /** A new up axis: kept for the next visit, and the view stands up at once. */
+  private chooseUpAxis(axis: UpAxis): void {
+    saveUpAxis(window.localStorage, axis);
+    if (!this.camera) return;
+    this.camera.set(withUp(this.camera.get(), axis));
+    this.dirty.camera = true;
   }
 
   private frameAo(live: LiveAo | undefined): void {
@@ -352,7 +370,14 @@ export class App {
   private act(name: ShortcutAction): void {
     switch (name) {
       case 'reset':
-        if (this.camera && this.defaultCamera) this.camera.set(this.defaultCamera);
+        if (this.camera && this.defaultCamera) this.camera.set(this.withChosenUp(this.defaultCamera));
+        this.dirty.camera = true;
+        return;
+      case 'viewX':
+      case 'viewY':
+      case 'viewZ':
+        if (!this.camera) return;
+        this.camera.set(axisView(this.camera.get(), name === 'viewX' ? 'x' : name === 'viewY' ? 'y' : 'z', this.controls.view.upAxis));
         this.dirty.camera = true;
         return;
       case 'fit': {

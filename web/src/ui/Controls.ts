@@ -6,6 +6,7 @@ import type { EdgeSettings, ShadingSettings } from '../protocol';
 import type { Bounds } from '../camera';
 import type { CropState } from '../crop';
 import { COLORMAPS } from '../view/colormap';
+import { UP_AXES, type UpAxis } from '../view/viewPresets';
 import type { Vec3 } from '../vec3';
 
 export interface AttributeInfo {
@@ -19,7 +20,9 @@ export interface ControlsHost {
   edges(): void;
   shading(): void;
   quality(): void;
-  action(name: 'reset' | 'fit' | 'snapshot' | 'snapshotExr'): void;
+  action(name: 'reset' | 'fit' | 'snapshot' | 'snapshotExr' | 'viewX' | 'viewY' | 'viewZ'): void;
+  /** The user chose another up axis (kept across reloads by the host). */
+  upAxis(axis: UpAxis): void;
 }
 
 const NO_ATTRIBUTE = '(none)';
@@ -41,7 +44,7 @@ export class Controls {
 
   readonly crop = { xmin: 0, xmax: 1, ymin: 0, ymax: 1, zmin: 0, zmax: 1, attribute: NO_ATTRIBUTE, lo: 0, hi: 1 };
   /** still: every frame full resolution and lossless (Quality STILL), no drafts while moving. */
-  readonly view = { still: false };
+  readonly view = { still: false, upAxis: '+z' as UpAxis };
   readonly edges = { enabled: true, threshold: 2, graded: false, kernel: 3 as 3 | 5 };
   readonly shading = {
     attribute: NO_ATTRIBUTE,
@@ -68,6 +71,16 @@ export class Controls {
     this.gui.add({ snapshot: () => host.action('snapshot') }, 'snapshot').name('Snapshot PNG (P)');
     this.gui.add({ snapshotExr: () => host.action('snapshotExr') }, 'snapshotExr').name('Snapshot EXR + depth (X)');
     this.gui.add(this.view, 'still').name('lossless while moving').onChange(() => host.quality());
+    const views = this.gui.addFolder('View');
+    views.add(this.view, 'upAxis', [...UP_AXES]).name('up axis').onChange(() => host.upAxis(this.view.upAxis));
+    views.add({ viewX: () => host.action('viewX') }, 'viewX').name('View from +X (1)');
+    views.add({ viewY: () => host.action('viewY') }, 'viewY').name('View from +Y (2)');
+    views.add({ viewZ: () => host.action('viewZ') }, 'viewZ').name('View from +Z (3)');
+  }
+
+  setUpAxis(axis: UpAxis): void {
+    this.view.upAxis = axis;
+    this.gui.controllersRecursive().forEach((c) => c.updateDisplay());
   }
 
   /** A folder for a panel the host builds itself (bakes, scenes). */

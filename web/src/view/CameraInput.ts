@@ -10,7 +10,8 @@ export interface CameraInputEvents {
   action(name: ShortcutAction): void;
 }
 
-export type ShortcutAction = 'reset' | 'fit' | 'edges' | 'snapshot' | 'snapshotExr' | 'hud' | 'thresholdDown' | 'thresholdUp';
+export type ShortcutAction =
+  | 'reset' | 'fit' | 'edges' | 'snapshot' | 'snapshotExr' | 'hud' | 'thresholdDown' | 'thresholdUp' | 'viewX' | 'viewY' | 'viewZ';
 
 /** The keyboard shortcuts, for the help text and docs/WEB.md. */
 export const SHORTCUTS: readonly [string, string][] = [
@@ -26,6 +27,7 @@ export const SHORTCUTS: readonly [string, string][] = [
   ['P', 'snapshot (PNG)'],
   ['X', 'snapshot (OpenEXR with depth, rendered by the server)'],
   ['H', 'HUD on / off'],
+  ['1 / 2 / 3', 'view from +X / +Y / +Z (with the chosen up axis)'],
 ];
 
 const KEY_ACTIONS: Record<string, ShortcutAction> = {
@@ -37,6 +39,9 @@ const KEY_ACTIONS: Record<string, ShortcutAction> = {
   h: 'hud',
   '[': 'thresholdDown',
   ']': 'thresholdUp',
+  '1': 'viewX',
+  '2': 'viewY',
+  '3': 'viewZ',
 };
 
 /** Pixels of equivalent drag per arrow key press. */
