@@ -6,17 +6,19 @@
 //   the scene's BvhCache) and the LiveBake when it first works on it.
 // - The bake thread works on the viewed, unfinished bake whose views were active last (attach
 //   or hint), one step (a batch of particles) at a time, on a TBB arena of low priority at
-//   nice 19, so interactive frames keep theirs. Anything that changes which bake comes first (a
-//   crop change, a new hint for another bake, the last view of the running bake going) stops
-//   the running step within one task of 8 particles.
+//   nice 19, so interactive frames keep theirs. A new view of another crop, or the last view of
+//   the running bake going, stops the running step within one task of 8 particles; hints only
+//   reorder between steps (two views on two crops would otherwise interrupt each other per frame).
 // - Memory: every bake is charged LiveBake::memory_estimate() plus its BVH before it is built;
-//   unviewed bakes are dropped least recently used first to stay under config.memory_limit, and a
-//   crop that alone would exceed it is refused with a message (its sessions render without AO).
+//   unviewed bakes are dropped least recently used first to stay under config.memory_limit.
+//   Viewed bakes are kept, so a crop that does not fit beside them, or alone, is refused with a
+//   message (its sessions render without AO).
 // - A converged bake is written as the CLI's file into the job store's results and recorded as
 //   a done job (JobStore::adopt: a later POST /api/v1/bakes for it answers `existing`), and its
 //   TextureSet replaces the live textures: the sessions switch to it.
 // - notify() is called (any thread; the Server wakes its loop) at most every notify_interval while
-//   textures improve, and at once when a bake converges or becomes unavailable.
+//   textures improve, and at once when the visible particles got all their estimates or
+//   textures, when a bake converges and when it becomes unavailable.
 #pragma once
 
 #include <tbb/task_arena.h>
