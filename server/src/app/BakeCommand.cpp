@@ -217,6 +217,15 @@ int run_bake(int argc, char** argv) {
   const bool wants_mpi = std::any_of(argv + 2, argv + argc, [](const char* a) { return std::strcmp(a, "--mpi") == 0; });
   if (wants_mpi && MpiSession::launched_by_mpirun()) {
     MpiSession session(argc, argv);
+    // An error every rank agreed on (a bad option, a missing scene) is said by every rank before
+    // any of them leaves MPI: mpirun kills the other ranks as soon as one exits non-zero, so a
+    // rank that printed after MPI_Finalize (main's handler) could be killed before it spoke.
+    const auto say_on_every_rank = [](const char* message, int code) {
+      std::fprintf(stderr, "vicinity bake: %s\n", message);
+      std::fflush(stderr);
+      distributed::polite_barrier();
+      return code;
+    };
     std::optional<BakeCommandLine> line;
     std::optional<distributed::Failure> failure;
     try {
@@ -226,11 +235,12 @@ int run_bake(int argc, char** argv) {
     } catch (const InputError& e) {
       failure = distributed::Failure{1, e.what()};
     }
-    if (const auto agreed = distributed::agree_on(failure)) {
-      if (agreed->code == 2) throw UsageError(agreed->message);
-      throw InputError(agreed->message);
+    if (const auto agreed = distributed::agree_on(failure)) return say_on_every_rank(agreed->message.c_str(), agreed->code);
+    try {
+      return run_bake_mpi(session, *line);
+    } catch (const InputError& e) {  // agreed by distributed_bake: every rank throws it
+      return say_on_every_rank(e.what(), 1);
     }
-    return run_bake_mpi(session, *line);
   }
 #endif
   const BakeCommandLine line = parse_bake(argc, argv);
