@@ -23,10 +23,7 @@ using testing::TempFile;
 using testing::testdata;
 
 void expect_position(const Scene& scene, std::size_t i, double x, double y, double z) {
-  const Vec3d p = scene.position(i);
-  EXPECT_NEAR(p.x, x, kPosTol) << "particle " << i;
-  EXPECT_NEAR(p.y, y, kPosTol) << "particle " << i;
-  EXPECT_NEAR(p.z, z, kPosTol) << "particle " << i;
+  testing::expect_position(scene, i, x, y, z, kPosTol);
 }
 
 // The labels of a categorical attribute, one per particle.

@@ -64,6 +64,14 @@ class TempFile {
   std::string path_;
 };
 
+// A particle's absolute position within `tolerance` on every axis (the loader tests' check).
+inline void expect_position(const Scene& scene, std::size_t i, double x, double y, double z, double tolerance) {
+  const Vec3d p = scene.position(i);
+  EXPECT_NEAR(p.x, x, tolerance) << "particle " << i;
+  EXPECT_NEAR(p.y, y, tolerance) << "particle " << i;
+  EXPECT_NEAR(p.z, z, tolerance) << "particle " << i;
+}
+
 inline std::string testdata(const std::string& name) { return std::string(VICINITY_TESTDATA_DIR) + "/" + name; }
 
 // what() of the InputError that loading `path` must throw.
