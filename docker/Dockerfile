@@ -2,13 +2,19 @@
 # Vicinity's container image (docker/README.md). From the repository root:
 #   docker build -f docker/Dockerfile -t vicinity .                 # the server (target runtime)
 #   docker build -f docker/Dockerfile --target mpi -t vicinity-mpi .  # + Open MPI for `mpirun ... vicinity bake --mpi`
-# CI never builds it (no Docker engine runs on the CI machines). tests/integration/test_docker_packages.py
-# (make test) checks it instead: the build stage installs deps/apt-packages.txt through
+# (podman build the same.) Without a registry, `make image` builds this file with buildah on
+# bases made by debootstrap (docker/debootstrap-base.sh), given as the two build arguments
+# below, and `make test-image` (CI) runs the result (tests/image/). tests/integration/test_docker_packages.py
+# (make test) checks the package lists: the build stage installs deps/apt-packages.txt through
 # deps/install.sh and nothing else, the runtime stage installs exactly the packages
 # docker/runtime-packages.sh derives from the built binary, and those belong to the list's.
 
+# The two Debian 12 bases: the registry's images unless given (--build-arg).
+ARG BASE_IMAGE=debian:12
+ARG RUNTIME_BASE_IMAGE=debian:12-slim
+
 # ---- build: the list's packages without its [test] ones, then `make build` (release binary + web/dist)
-FROM debian:12 AS build
+FROM ${BASE_IMAGE} AS build
 ENV DEBIAN_FRONTEND=noninteractive VICINITY_DEPS_PROFILE=build
 COPY deps/ /src/deps/
 RUN /src/deps/install.sh && rm -rf /var/lib/apt/lists/*
@@ -22,7 +28,7 @@ RUN rm -rf build web/node_modules web/dist web/src/gen && make build
 RUN docker/runtime-packages.sh build/release/bin/vicinity > /runtime-packages.txt && cat /runtime-packages.txt
 
 # ---- runtime: the shared libraries the binary links, the binary, the client; non-root
-FROM debian:12-slim AS runtime
+FROM ${RUNTIME_BASE_IMAGE} AS runtime
 ENV DEBIAN_FRONTEND=noninteractive
 COPY --from=build /runtime-packages.txt /usr/share/vicinity/runtime-packages.txt
 RUN apt-get update -qq \

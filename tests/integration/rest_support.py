@@ -41,7 +41,55 @@ class Response:
         return f"<HTTP {self.status} {self.content_type} {self.body[:400]!r}>"
 
 
-class RestServer(ServerAddress):
+class RestClient(ServerAddress):
+    """HTTP requests to a server's REST API (host, port from ServerAddress)."""
+
+    headers = {}  # sent with every request (tests/image: the token)
+
+    def request(self, method, path, body=None, headers=None, timeout=30):
+        """path below /api/v1 unless it starts with '/'; body: bytes as is, anything else as JSON."""
+        headers = {**self.headers, **(headers or {})}
+        if body is not None and not isinstance(body, (bytes, bytearray)):
+            body = json.dumps(body).encode()
+            headers.setdefault("Content-Type", "application/json")
+        url = path if path.startswith("/") else f"{API}/{path}"
+        conn = http.client.HTTPConnection(self.host, self.port, timeout=timeout)
+        try:
+            conn.request(method, url, body=body, headers=headers)
+            r = conn.getresponse()
+            return Response(r.status, r.getheaders(), r.read())
+        finally:
+            conn.close()
+
+    def get(self, path, **kw):
+        return self.request("GET", path, **kw)
+
+    def post(self, path, body, **kw):
+        return self.request("POST", path, body, **kw)
+
+    def delete(self, path, **kw):
+        return self.request("DELETE", path, **kw)
+
+    def ok_json(self, path, status=200):
+        r = self.get(path)
+        assert r.status == status, r
+        assert r.content_type.split(";")[0].strip() == "application/json", r
+        return r.json()
+
+    def bake(self, bake_id):
+        return self.ok_json(f"bakes/{bake_id}")
+
+    def bakes(self, state=None):
+        return self.ok_json("bakes" + (f"?state={state}" if state else ""))["bakes"]
+
+    def wait_bake(self, bake_id, states, timeout=60, predicate=None):
+        """Polls GET /bakes/{id} until its state is one of `states` (and `predicate(bake)`)."""
+        states = {states} if isinstance(states, str) else set(states)
+        return wait_for(lambda: (lambda b: b if b["state"] in states and (predicate is None or predicate(b)) else None)(
+            self.bake(bake_id)), timeout, f"bake {bake_id} to reach {sorted(states)}")
+
+
+class RestServer(RestClient):
     """`vicinity serve --scene SCENE --listen 127.0.0.1:0 --state-dir STATE [--data DATA] ARGS...`."""
 
     def __init__(self, binary, scene, state_dir, *args, data=None, log=None, timeout=60):
@@ -100,50 +148,6 @@ class RestServer(ServerAddress):
         self.proc.wait()
         if not self._log.closed:
             self._log.close()
-
-    # ---- HTTP ----
-
-    def request(self, method, path, body=None, headers=None, timeout=30):
-        """path below /api/v1 unless it starts with '/'; body: bytes as is, anything else as JSON."""
-        headers = dict(headers or {})
-        if body is not None and not isinstance(body, (bytes, bytearray)):
-            body = json.dumps(body).encode()
-            headers.setdefault("Content-Type", "application/json")
-        url = path if path.startswith("/") else f"{API}/{path}"
-        conn = http.client.HTTPConnection(self.host, self.port, timeout=timeout)
-        try:
-            conn.request(method, url, body=body, headers=headers)
-            r = conn.getresponse()
-            return Response(r.status, r.getheaders(), r.read())
-        finally:
-            conn.close()
-
-    def get(self, path, **kw):
-        return self.request("GET", path, **kw)
-
-    def post(self, path, body, **kw):
-        return self.request("POST", path, body, **kw)
-
-    def delete(self, path, **kw):
-        return self.request("DELETE", path, **kw)
-
-    def ok_json(self, path, status=200):
-        r = self.get(path)
-        assert r.status == status, r
-        assert r.content_type.split(";")[0].strip() == "application/json", r
-        return r.json()
-
-    def bake(self, bake_id):
-        return self.ok_json(f"bakes/{bake_id}")
-
-    def bakes(self, state=None):
-        return self.ok_json("bakes" + (f"?state={state}" if state else ""))["bakes"]
-
-    def wait_bake(self, bake_id, states, timeout=60, predicate=None):
-        """Polls GET /bakes/{id} until its state is one of `states` (and `predicate(bake)`)."""
-        states = {states} if isinstance(states, str) else set(states)
-        return wait_for(lambda: (lambda b: b if b["state"] in states and (predicate is None or predicate(b)) else None)(
-            self.bake(bake_id)), timeout, f"bake {bake_id} to reach {sorted(states)}")
 
 
 def wait_for(probe, timeout, what, interval=0.05):

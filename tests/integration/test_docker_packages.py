@@ -1,6 +1,6 @@
-"""docker/: the image is never built here (no Docker engine runs on these machines), so this keeps
-its package lists honest against deps/apt-packages.txt (the one list `make deps` installs) and
-the binary `make build` produced, and runs its entrypoint and healthcheck against that binary.
+"""docker/ without building the image (`make test-image`, tests/image/, builds and runs it): this
+keeps its package lists honest against deps/apt-packages.txt (the one list `make deps` installs)
+and the binary `make build` produced, and runs its entrypoint and healthcheck against that binary.
 
 - The build stage installs packages only through deps/install.sh (after COPY deps/), in the
   `build` profile (the list without its [test] lines), and that profile can build: it holds every
@@ -10,6 +10,8 @@ the binary `make build` produced, and runs its entrypoint and healthcheck agains
   library ldd lists (checked again here, independently), and each is a dependency (transitively)
   of a package in the list: no runtime package the list does not account for.
 - Any package a Dockerfile installs by name is in the list.
+- The bases are build arguments whose defaults are the registry's debian:12 and debian:12-slim
+  (make image gives its debootstrap bases instead).
 - docker/entrypoint.sh serves with a token and a demo scene, docker/healthcheck.sh gets 200 with the
   token and fails without, and SIGTERM to the entrypoint's process (exec'd: the server) exits 0.
 """
@@ -49,7 +51,8 @@ def stages(path=DOCKERFILE):
             current = m.group(1)
             result[current] = []
         elif current is None:
-            pytest.fail(f"{path}: instruction before the first named FROM: {line}")
+            if not re.match(r"ARG\s", line):  # the base images' build arguments (make image gives them)
+                pytest.fail(f"{path}: instruction other than ARG before the first named FROM: {line}")
         else:
             result[current].append(line)
     return result
@@ -166,6 +169,14 @@ def test_runtime_packages_cover_every_linked_library_and_come_from_the_list():
     closure = dependency_closure(listed("all"))
     stray = [p for p in packages if p not in closure]
     assert not stray, f"runtime packages {stray} are not accounted for by deps/apt-packages.txt"
+
+
+def test_bases_default_to_the_registry_images():
+    text = DOCKERFILE.read_text()
+    assert re.search(r"^ARG BASE_IMAGE=debian:12$", text, re.M) and re.search(r"^ARG RUNTIME_BASE_IMAGE=debian:12-slim$", text, re.M)
+    assert re.search(r"^FROM \$\{BASE_IMAGE\} AS build$", text, re.M)
+    assert re.search(r"^FROM \$\{RUNTIME_BASE_IMAGE\} AS runtime$", text, re.M)
+    assert text.index("ARG BASE_IMAGE") < text.index("FROM "), "an ARG used in FROM comes before the first FROM"
 
 
 def test_packages_installed_by_name_are_in_the_list():
