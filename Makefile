@@ -19,7 +19,7 @@ ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_test
               src/textures/textures_tests src/net/net_tests src/jobs/jobs_tests src/catalog/catalog_tests src/api/api_tests \
               src/live/live_tests
 
-.PHONY: deps build web venv run test test-unit test-asan test-integration test-web test-e2e test-load loadtest bench clean
+.PHONY: deps build web venv run test test-unit test-asan test-integration test-web test-e2e test-load loadtest bench image test-image clean
 
 deps:
 	@deps/install.sh
@@ -124,6 +124,46 @@ test-load: build
 
 bench: build
 	@server/bench/run_bench.sh $(RELEASE) $(BUILD)/bench
+
+# The container image (docker/Dockerfile) without a daemon or a registry (docker/README.md):
+# debootstrap makes the Debian 12 bases from the archive apt uses (cached in build/image/, keyed
+# by suite and archive date: docker/debootstrap-base.sh), buildah builds the Dockerfile on them
+# (chroot isolation: no runc, no cgroups) into a vfs storage of its own in build/image/storage:
+# target runtime, then mpi on its cached layers. Needs root and the
+# network (npm ci and apt-get run inside, as on a fresh machine). `make test-image` runs the
+# image (tests/image/); CI runs it after `make test`.
+IMAGE_DIR    := $(abspath $(BUILD))/image
+IMAGE_SUITE  ?= bookworm
+IMAGE_MIRROR ?= http://deb.debian.org/debian
+IMAGE        ?= localhost/vicinity:latest
+IMAGE_MPI    ?= localhost/vicinity-mpi:latest
+# Every buildah call: docker/containers.conf (no raised rlimits: refused here) and that storage.
+IMAGE_ENV    := CONTAINERS_CONF=$(abspath docker/containers.conf) CONTAINERS_STORAGE_CONF=$(IMAGE_DIR)/storage.conf
+# Docker's image format: OCI's has no HEALTHCHECK.
+BUILDAH_BUD  := nice -n 10 buildah bud --isolation chroot --layers --format docker \
+                --ignorefile docker/Dockerfile.dockerignore -f docker/Dockerfile
+
+$(IMAGE_DIR)/storage.conf:
+	@mkdir -p $(@D)
+	@printf '[storage]\ndriver = "vfs"\ngraphroot = "%s"\nrunroot = "%s"\n' $(IMAGE_DIR)/storage $(IMAGE_DIR)/run > $@
+
+image: deps $(IMAGE_DIR)/storage.conf
+	@start=$$(date +%s); \
+	bases=$$($(IMAGE_ENV) docker/debootstrap-base.sh $(IMAGE_DIR) $(IMAGE_SUITE) $(IMAGE_MIRROR)); \
+	set -- $$bases; \
+	for target in runtime mpi; do \
+	  tag=$$([ $$target = mpi ] && echo $(IMAGE_MPI) || echo $(IMAGE)); \
+	  echo "make image: $$tag (target $$target) on $$1 and $$2 (build/image/build-$$target.log)"; \
+	  $(IMAGE_ENV) $(BUILDAH_BUD) --build-arg BASE_IMAGE=$$1 --build-arg RUNTIME_BASE_IMAGE=$$2 \
+	    --target $$target -t $$tag . > $(IMAGE_DIR)/build-$$target.log 2>&1 \
+	    || { tail -n 30 $(IMAGE_DIR)/build-$$target.log; echo "make image: buildah failed: $(IMAGE_DIR)/build-$$target.log"; exit 1; }; \
+	done; \
+	for tag in $(IMAGE) $(IMAGE_MPI); do $(IMAGE_ENV) buildah images --format '{{.Name}}:{{.Tag}} {{.Size}}' $$tag; done; \
+	echo "make image: $$(( $$(date +%s) - start )) s"
+
+test-image: build image
+	@$(IMAGE_ENV) VICINITY_BIN=$(abspath $(VICINITY)) VICINITY_IMAGE=$(IMAGE) VICINITY_IMAGE_MPI=$(IMAGE_MPI) \
+	  $(PYTHON) -m pytest -q tests/image
 
 clean:
 	rm -rf $(BUILD) web/dist web/src/gen
