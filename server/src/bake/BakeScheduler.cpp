@@ -26,9 +26,11 @@ BakeScheduler::~BakeScheduler() = default;
 
 std::size_t BakeScheduler::grid_bytes() const { return bakers_->grid.memory_bytes(); }
 
-bool BakeScheduler::run(std::size_t count, const ParticleJob& job, BakeProgress& progress, const std::atomic<bool>* stop) {
+bool BakeScheduler::run(std::size_t count, const ParticleJob& job, BakeProgress& progress, const std::atomic<bool>* stop,
+                        const std::atomic<bool>* stop_too) {
   const auto stopped = [&] {
-    return progress.cancel.load(std::memory_order_relaxed) || (stop && stop->load(std::memory_order_relaxed));
+    return progress.cancel.load(std::memory_order_relaxed) || (stop && stop->load(std::memory_order_relaxed)) ||
+           (stop_too && stop_too->load(std::memory_order_relaxed));
   };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, kTaskParticles), [&](const tbb::blocked_range<std::size_t>& range) {
     ParticleBaker& baker = bakers_->local.local();

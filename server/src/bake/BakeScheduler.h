@@ -39,8 +39,9 @@ class BakeScheduler {
   using ParticleJob = std::function<void(ParticleBaker& baker, std::size_t k)>;
   // Calls job(baker, k) for every k in [0, count) in parallel on the calling thread's TBB arena,
   // adding each particle's rays to `progress` (and one to particles_done). Stops between
-  // particles once progress.cancel or *stop is set; returns false when it stopped early.
-  bool run(std::size_t count, const ParticleJob& job, BakeProgress& progress, const std::atomic<bool>* stop = nullptr);
+  // particles once progress.cancel, *stop or *stop_too is set; returns false when it stopped early.
+  bool run(std::size_t count, const ParticleJob& job, BakeProgress& progress, const std::atomic<bool>* stop = nullptr,
+           const std::atomic<bool>* stop_too = nullptr);
 
  private:
   struct Bakers;

@@ -13,5 +13,6 @@ target_link_libraries(vicinity_bake PUBLIC vicinity_trace vicinity_textures TBB:
 target_compile_options(vicinity_bake PRIVATE -ffp-contract=off -fno-trapping-math)
 
 if(VICINITY_TESTS)
-  vicinity_add_test(bake_tests SOURCES Sampling_test.cpp Dilation_test.cpp Baker_test.cpp BakedLight_test.cpp LIBS vicinity_bake)
+  vicinity_add_test(bake_tests SOURCES Sampling_test.cpp Dilation_test.cpp Baker_test.cpp BakedLight_test.cpp ParticleBaker_test.cpp
+                    LIBS vicinity_bake)
 endif()

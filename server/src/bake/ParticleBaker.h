@@ -4,7 +4,8 @@
 // first estimate: a coarse texture from a few rays per texel. One object per thread.
 //
 // Every random number derives from (seed, the particle's source id), so a particle's rows do not
-// depend on the thread, the order or the crop it is baked in.
+// depend on the thread, the order or the crop it is baked in. A texel's rays sit at a known
+// offset in that stream, so bake_texels() gives any subset of the texels exactly as bake() does.
 #pragma once
 
 #include <cstdint>
@@ -34,6 +35,25 @@ class ParticleBaker {
   // (every texel 0). Adds the particle's inside texels to `inside_count`.
   bool bake(std::uint32_t prim, const ParticleRows& rows, std::uint64_t& inside_count);
 
+  // The live bake's pass over the texels a view reads. Bakes the outside texels of `prim` that
+  // `wanted` names (texel_mask bits) into rows.ao, each the value bake() gives it bit for bit,
+  // leaving the other outside texels of rows.ao as they are; sets rows.inside and zeroes
+  // rows.ao at every inside texel. `visible`: in, whether the hidden-particle probe already let
+  // a ray escape (the probe is skipped); out, whether it has now (it stops at the first escape,
+  // wanted texels first). Returns:
+  //   texels: the wanted texels are baked (bake_rest() adds the others later);
+  //   whole:  rows hold bake()'s rows for the whole particle: a wanted texel is inside another
+  //           sphere (its dilated value needs every texel), the settings draw texels unevenly
+  //           (adaptive sampling, the back-face test, baked light), or the probe found it hidden.
+  enum class Texels : std::uint8_t { texels, whole };
+  Texels bake_texels(std::uint32_t prim, std::span<const std::uint64_t> wanted, bool& visible, const ParticleRows& rows,
+                     std::uint64_t& inside_count);
+  // The rest of a particle whose texels `done` names are in rows (from bake_texels(), whose
+  // `visible` it takes): bakes every other outside texel and dilates the inside ones, giving
+  // bake()'s rows bit for bit.
+  void bake_rest(std::uint32_t prim, std::span<const std::uint64_t> done, bool& visible, const ParticleRows& rows,
+                 std::uint64_t& inside_count);
+
   // A coarse estimate of the particle's AO: res x res texels (res divides nothing in particular;
   // the live bake uses 4) of `rays` rays each, on a random stream of its own (so the full bake's
   // rays are the same with or without it), inside texels found by the exact test and dilated.
@@ -44,6 +64,14 @@ class ParticleBaker {
   const TexelCounters& counters() const { return sampler_.counters(); }
 
  private:
+  // Sets inside[] by the exact test (all 0 without it) and outside_before_; returns the number
+  // of outside texels and adds the inside ones to inside_count.
+  int mark_inside(std::uint32_t prim, std::uint8_t* inside, std::uint64_t& inside_count);
+  // bake_texels() over the mask's texels, or (complement) over the outside texels it leaves out.
+  Texels bake_subset(std::uint32_t prim, std::span<const std::uint64_t> mask, bool complement, bool& visible, const ParticleRows& rows,
+                     std::uint64_t& inside_count);
+  void finish_texels(const ParticleRows& rows);
+
   const SphereBvh& bvh_;
   const SphereGrid& grid_;
   const BakeSettings& settings_;
@@ -51,6 +79,7 @@ class ParticleBaker {
   TexelSampler sampler_;
   DilationScratch dilation_;
   std::vector<std::uint8_t> estimate_inside_;
+  std::vector<std::uint32_t> outside_before_;  // per texel: outside texels before it (its rays' offset)
 };
 
 }  // namespace vicinity

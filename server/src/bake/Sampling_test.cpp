@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "bake/TexelRays.h"
 #include "math/Rng.h"
 #include "textures/UvMapping.h"
 
@@ -69,6 +70,21 @@ TEST(Sampling, CosineDirectionsHaveTheCosineMoments) {
   }
   EXPECT_NEAR(m1 / count, 2.0 / 3.0, 3e-3);
   EXPECT_NEAR(m2 / count, 0.5, 3e-3);
+}
+
+// The live bake draws one texel's rays by skipping the numbers of the texels before it: that is
+// exact only if generate() draws what draws() says, for square and other counts, with and
+// without the shuffled positions of adaptive sampling.
+TEST(TexelRays, DrawsSaysHowManyNumbersGenerateTakes) {
+  TexelRays rays(64);
+  rays.set_sphere({1, 2, 3}, 0.5f);
+  for (const int count : {1, 2, 4, 9, 10, 49, 64})
+    for (const bool shuffle : {false, true}) {
+      Rng drawn(11u, 22u), skipped(11u, 22u);
+      rays.generate(3, 5, 16, count, drawn, Background{}, shuffle);
+      skipped.advance(TexelRays::draws(count, shuffle));
+      EXPECT_EQ(drawn, skipped) << count << (shuffle ? " shuffled" : "");
+    }
 }
 
 }  // namespace

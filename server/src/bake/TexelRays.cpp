@@ -49,13 +49,25 @@ TexelRays::TexelRays(int capacity) {
   direction_stratum_.resize(n);
 }
 
+namespace {
+int strata_of(int count) {
+  const int root = static_cast<int>(std::lround(std::sqrt(static_cast<double>(count))));
+  return root * root == count ? root : 0;
+}
+}  // namespace
+
+std::uint64_t TexelRays::draws(int count, bool shuffle_positions) {
+  const auto n = static_cast<std::uint64_t>(count);
+  const std::uint64_t shuffles = (shuffle_positions ? 2 : 1) * (n > 0 ? n - 1 : 0);
+  return shuffles + n * (strata_of(count) == 0 ? 4 : 2);
+}
+
 void TexelRays::generate(int i, int j, int res, int count, Rng& rng, const Background& background, bool shuffle_positions) {
   VICINITY_CHECK_LE(count, capacity());
   count_ = count;
-  const int root = static_cast<int>(std::lround(std::sqrt(static_cast<double>(count))));
-  const int strata = root * root == count ? root : 0;
+  const int strata = strata_of(count);
 
-  // 1. Random numbers, in a fixed order from the particle's stream.
+  // 1. Random numbers, in a fixed order from the particle's stream (draws() of them).
   shuffle(direction_stratum_.data(), count, rng);
   if (shuffle_positions) shuffle(position_stratum_.data(), count, rng);
   for (int k = 0; k < count; ++k) {

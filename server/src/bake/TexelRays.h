@@ -37,6 +37,10 @@ class TexelRays {
   // sampling may stop early).
   void generate(int i, int j, int res, int count, Rng& rng, const Background& background, bool shuffle_positions);
 
+  // How many numbers generate() draws from the stream for `count` rays: a texel's rays start
+  // at a known offset in its particle's stream (Rng::advance), whichever texels came before.
+  static std::uint64_t draws(int count, bool shuffle_positions);
+
   float lift() const { return lift_; }  // distance of the origins from the centre
   const Vec3f& centre() const { return centre_; }
   int size() const { return count_; }

@@ -10,6 +10,8 @@
 #include "bake/BakeToFile.h"
 #include "base/Check.h"
 #include "base/InputError.h"
+#include "textures/Bilinear.h"
+#include "textures/TexelMask.h"
 #include "textures/TextureFile.h"
 
 namespace vicinity {
@@ -32,6 +34,7 @@ struct LiveBake::Scratch {
   struct Rows {
     std::vector<float> ao, estimate;
     std::vector<std::uint8_t> inside;
+    std::vector<std::uint64_t> mask;
   };
   tbb::enumerable_thread_specific<Rows> local;
 };
@@ -40,7 +43,7 @@ LiveBake::LiveBake(std::shared_ptr<const SphereBvh> bvh, Crop crop, BakeSettings
     : bvh_(std::move(bvh)), crop_(std::move(crop)), settings_(std::move(settings)), config_(std::move(config)),
       texels_(static_cast<std::size_t>(settings_.resolution) * settings_.resolution), scheduler_(*bvh_, settings_),
       textures_(bvh_->size(), settings_.resolution, config_.estimate_resolution, settings_.gamma, background_bound(settings_.background)),
-      scratch_(std::make_unique<Scratch>()) {
+      scratch_(std::make_unique<Scratch>()), probe_passed_(std::make_unique<std::uint8_t[]>(bvh_->size())) {
   if (settings_.light) throw InputError("live bake: baked light is not supported live (bake it as a job)");
   rows_ = std::make_shared<RowSpill>(bvh_->size(), texels_, config_.spill_dir);
 }
@@ -48,33 +51,40 @@ LiveBake::LiveBake(std::shared_ptr<const SphereBvh> bvh, Crop crop, BakeSettings
 LiveBake::~LiveBake() = default;
 
 std::size_t LiveBake::memory_estimate(std::size_t particles, const BakeSettings& settings, const LiveBakeConfig& config) {
-  // Textures, the order (8 B an item, at most two items a particle) and the sphere grid (about
-  // 12 B a particle: a cell index per particle and a few cells per particle).
-  return LiveTextures::bytes_for(particles, settings.resolution, config.estimate_resolution) + particles * (2 * sizeof(Item) + 12);
+  // Textures, the order (at most two items a particle, three for a visible one), the probe flags
+  // and the sphere grid (about 12 B a particle: a cell index per particle and a few cells per
+  // particle). The texels pass's masks are per visible particle (a view's pixels at most).
+  return LiveTextures::bytes_for(particles, settings.resolution, config.estimate_resolution) + particles * (2 * sizeof(Item) + 1 + 12);
 }
 
 std::size_t LiveBake::memory_bytes() const {
-  return textures_.memory_bytes() + order_.capacity() * sizeof(Item) + scheduler_.grid_bytes();
+  return textures_.memory_bytes() + order_.capacity() * sizeof(Item) + bvh_->size() + scheduler_.grid_bytes() +
+         wanted_.capacity() * sizeof(std::uint64_t);
 }
 
 void LiveBake::hint(std::uint64_t view, ViewHint hint) {
   std::lock_guard lock(hints_mutex_);
   for (auto& [id, h] : hints_)
     if (id == view) {
-      // A resting view sends the same hint with every frame: the order stands (no re-sort).
-      if (h.eye == hint.eye && h.visible == hint.visible) return;
+      // A resting view sends the same hint with every frame, and what it still needs only
+      // shrinks as texels become final: the order stands (no re-sort). Unless the older hint
+      // came from a frame without live textures, which could not say which texels it needs.
+      if (h.eye == hint.eye && h.visible == hint.visible && (h.with_demand || !hint.with_demand)) return;
       h = std::move(hint);
       ++hints_serial_;
+      reorder_.store(true, std::memory_order_relaxed);
       return;
     }
   hints_.emplace_back(view, std::move(hint));
   ++hints_serial_;
+  reorder_.store(true, std::memory_order_relaxed);
 }
 
 void LiveBake::forget_view(std::uint64_t view) {
   std::lock_guard lock(hints_mutex_);
   std::erase_if(hints_, [&](const auto& h) { return h.first == view; });
   ++hints_serial_;
+  reorder_.store(true, std::memory_order_relaxed);
 }
 
 void LiveBake::rebuild_order() {
@@ -83,6 +93,7 @@ void LiveBake::rebuild_order() {
     std::lock_guard lock(hints_mutex_);
     hints = hints_;
     order_serial_ = hints_serial_;
+    reorder_.store(false, std::memory_order_relaxed);
   }
   const std::size_t n = bvh_->size();
   // Pixels per primitive over every view's last frame.
@@ -112,26 +123,68 @@ void LiveBake::rebuild_order() {
     std::stable_sort(rest.begin(), rest.end(), [&](std::uint32_t a, std::uint32_t b) { return distance[a] < distance[b]; });
   }
 
+  // The texels each visible particle's samples read and found not final, as masks.
+  // A pixel's other samples may show a particle no first sample hit: it joins the visible ones.
+  const std::size_t words = texel_mask::words(settings_.resolution);
+  visible_index_.assign(n, ~0u);
+  for (std::size_t k = 0; k < visible.size(); ++k) visible_index_[visible[k].first] = static_cast<std::uint32_t>(k);
+  for (const auto& [id, h] : hints)
+    for (const TexelDemand& d : h.demand)
+      if (d.primitive < n && visible_index_[d.primitive] == ~0u) {
+        visible_index_[d.primitive] = static_cast<std::uint32_t>(visible.size());
+        visible.emplace_back(d.primitive, 0);
+      }
+  wanted_.assign(visible.size() * words, 0);
+  for (const auto& [id, h] : hints)
+    for (const TexelDemand& d : h.demand) {
+      if (d.primitive >= n || d.texel >= texels_) continue;
+      const std::span<std::uint64_t> mask(wanted_.data() + visible_index_[d.primitive] * words, words);
+      for (const int t : bilinear::footprint_texels(settings_.resolution, static_cast<int>(d.texel)).texels) texel_mask::set(mask, t);
+    }
+
   order_.clear();
-  order_.reserve(visible.empty() ? 2 * n : n + visible.size());
-  const auto needs = [&](std::uint32_t p, Pass pass) {
-    const LiveTextures::Level level = textures_.level(p);
-    return pass == Pass::estimate ? level == LiveTextures::Level::none : level != LiveTextures::Level::full;
+  order_.reserve(visible.empty() ? 2 * n : n + 2 * visible.size());
+  const auto add = [&](std::uint32_t p, Pass pass, bool seen, std::uint32_t wanted = 0) {
+    if (const Item item{p, pass, seen, wanted}; needs(item)) order_.push_back(item);
   };
   if (visible.empty()) {
-    for (const std::uint32_t p : rest)
-      if (needs(p, Pass::estimate)) order_.push_back({p, Pass::estimate, false});
+    for (const std::uint32_t p : rest) add(p, Pass::estimate, false);
   } else {
     for (const auto& [p, pixels] : visible)
-      if (needs(p, Pass::estimate)) order_.push_back({p, Pass::estimate, true});
-    for (const auto& [p, pixels] : visible)
-      if (needs(p, Pass::full)) order_.push_back({p, Pass::full, true});
+      if (pixels > 0) add(p, Pass::estimate, true);  // not those only other samples showed: their texels come next
+    for (std::size_t k = 0; k < visible.size(); ++k) {
+      const std::span<const std::uint64_t> mask(wanted_.data() + k * words, words);
+      if (std::any_of(mask.begin(), mask.end(), [](std::uint64_t w) { return w != 0; }))
+        add(visible[k].first, Pass::texels, true, static_cast<std::uint32_t>(k));
+    }
+    for (const auto& [p, pixels] : visible) add(p, Pass::full, true);
   }
   std::vector<std::uint8_t> queued(n, 0);
   for (const auto& [p, pixels] : visible) queued[p] = 1;
   for (const std::uint32_t p : rest)
-    if (!queued[p] && needs(p, Pass::full)) order_.push_back({p, Pass::full, false});
+    if (!queued[p]) add(p, Pass::full, false);
   cursor_ = 0;
+}
+
+bool LiveBake::needs(const Item& item) const {
+  const LiveTextures::Level level = textures_.level(item.prim);
+  switch (item.pass) {
+    case Pass::estimate:
+      return level == LiveTextures::Level::none;
+    case Pass::texels: {
+      if (level == LiveTextures::Level::full) return false;
+      const std::size_t words = texel_mask::words(settings_.resolution);
+      const std::uint64_t* const wanted = wanted_.data() + item.wanted * words;
+      if (level != LiveTextures::Level::partial) return true;
+      const std::span<const std::uint64_t> exact = textures_.exact_texels(item.prim);
+      for (std::size_t w = 0; w < words; ++w)
+        if (wanted[w] & ~exact[w]) return true;
+      return false;
+    }
+    case Pass::full:
+      return level != LiveTextures::Level::full;
+  }
+  return false;
 }
 
 bool LiveBake::step(const std::atomic<bool>* stop) {
@@ -150,41 +203,89 @@ bool LiveBake::step(const std::atomic<bool>* stop) {
     if (!batch_.empty() && (item.pass != pass || item.seen != seen)) break;
     pass = item.pass;
     seen = item.seen;
-    if (batch_.size() >= (pass == Pass::estimate ? config_.estimate_batch : config_.full_batch)) break;
+    const std::size_t limit = pass == Pass::estimate ? config_.estimate_batch : pass == Pass::texels ? config_.texels_batch : config_.full_batch;
+    if (batch_.size() >= limit) break;
     ++cursor_;
-    const LiveTextures::Level level = textures_.level(item.prim);
-    if (pass == Pass::estimate ? level == LiveTextures::Level::none : level != LiveTextures::Level::full) batch_.push_back(item.prim);
+    if (needs(item)) batch_.push_back(item);
   }
   if (batch_.empty()) return !converged();
-  const std::size_t estimate_texels = static_cast<std::size_t>(config_.estimate_resolution) * config_.estimate_resolution;
   const bool finished = scheduler_.run(batch_.size(), [&](ParticleBaker& baker, std::size_t k) {
-    const std::uint32_t prim = batch_[k];
-    Scratch::Rows& rows = scratch_->local.local();
-    if (pass == Pass::estimate) {
-      rows.estimate.resize(estimate_texels);
-      baker.estimate(prim, config_.estimate_resolution, config_.estimate_rays, rows.estimate);
-      textures_.publish_estimate(prim, rows.estimate);
-      estimated_.fetch_add(1, std::memory_order_relaxed);
-      return;
+    const Item& item = batch_[k];
+    switch (item.pass) {
+      case Pass::estimate: return bake_estimate(baker, item.prim);
+      case Pass::texels: return bake_wanted(baker, item);
+      case Pass::full: return bake_full(baker, item.prim);
     }
-    rows.ao.resize(texels_);
-    rows.inside.resize(texels_);
-    std::uint64_t inside_count = 0;
-    if (!baker.bake(prim, ParticleRows{rows.ao, rows.inside, {}}, inside_count))
-      progress_.hidden_particles.fetch_add(1, std::memory_order_relaxed);
-    rows_->write(prim, rows.ao, rows.inside);
-    for (const float v : rows.ao) atomic_max(ao_max_bits_, v);
-    const bool had_texture = textures_.level(prim) != LiveTextures::Level::none;
-    textures_.publish_full(prim, rows.ao);
-    if (!had_texture) estimated_.fetch_add(1, std::memory_order_relaxed);
-    full_.fetch_add(1, std::memory_order_release);
-  }, progress_, stop);
+  }, progress_, stop, &reorder_);
   if (!finished) {
     cursor_ = batch_start;  // the batch's rest was skipped: the next step starts it again
   } else if (seen && (cursor_ == order_.size() || order_[cursor_].pass != pass || !order_[cursor_].seen)) {
     milestones_.fetch_add(1, std::memory_order_relaxed);
   }
   return !converged();
+}
+
+void LiveBake::bake_estimate(ParticleBaker& baker, std::uint32_t prim) {
+  Scratch::Rows& rows = scratch_->local.local();
+  rows.estimate.resize(static_cast<std::size_t>(config_.estimate_resolution) * config_.estimate_resolution);
+  baker.estimate(prim, config_.estimate_resolution, config_.estimate_rays, rows.estimate);
+  textures_.publish_estimate(prim, rows.estimate);
+  estimated_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void LiveBake::bake_wanted(ParticleBaker& baker, const Item& item) {
+  const std::uint32_t prim = item.prim;
+  Scratch::Rows& rows = scratch_->local.local();
+  rows.ao.resize(texels_);
+  rows.inside.resize(texels_);
+  const std::size_t words = texel_mask::words(settings_.resolution);
+  rows.mask.assign(wanted_.begin() + static_cast<std::ptrdiff_t>(item.wanted * words),
+                   wanted_.begin() + static_cast<std::ptrdiff_t>((item.wanted + 1) * words));
+  const LiveTextures::Level level = textures_.level(prim);
+  if (level == LiveTextures::Level::partial) {
+    const std::span<const std::uint64_t> exact = textures_.exact_texels(prim);
+    for (std::size_t w = 0; w < words; ++w) rows.mask[w] &= ~exact[w];
+    rows_->read(prim, rows.ao, rows.inside);  // the texels earlier passes baked
+  }
+  bool visible = probe_passed_[prim] != 0;
+  std::uint64_t inside_count = 0;
+  if (baker.bake_texels(prim, rows.mask, visible, ParticleRows{rows.ao, rows.inside, {}}, inside_count) == ParticleBaker::Texels::whole) {
+    publish_full(prim, rows.ao, rows.inside, settings_.hidden_probe > 0 && !visible);
+    return;
+  }
+  probe_passed_[prim] = visible;
+  rows_->write(prim, rows.ao, rows.inside, false);
+  if (level == LiveTextures::Level::none) estimated_.fetch_add(1, std::memory_order_relaxed);
+  textures_.publish_partial(prim, rows.ao, rows.mask);
+}
+
+void LiveBake::bake_full(ParticleBaker& baker, std::uint32_t prim) {
+  Scratch::Rows& rows = scratch_->local.local();
+  rows.ao.resize(texels_);
+  rows.inside.resize(texels_);
+  std::uint64_t inside_count = 0;
+  const ParticleRows out{rows.ao, rows.inside, {}};
+  bool visible = true;
+  if (textures_.level(prim) == LiveTextures::Level::partial) {
+    // Only the texels the texels pass left; its probe verdict stands.
+    rows_->read(prim, rows.ao, rows.inside);
+    const std::span<const std::uint64_t> exact = textures_.exact_texels(prim);
+    rows.mask.assign(exact.begin(), exact.end());
+    visible = probe_passed_[prim] != 0;
+    baker.bake_rest(prim, rows.mask, visible, out, inside_count);
+  } else {
+    visible = baker.bake(prim, out, inside_count);
+  }
+  publish_full(prim, rows.ao, rows.inside, settings_.hidden_probe > 0 && !visible);
+}
+
+void LiveBake::publish_full(std::uint32_t prim, std::span<const float> ao, std::span<const std::uint8_t> inside, bool hidden) {
+  if (hidden) progress_.hidden_particles.fetch_add(1, std::memory_order_relaxed);
+  rows_->write(prim, ao, inside);
+  for (const float v : ao) atomic_max(ao_max_bits_, v);
+  if (textures_.level(prim) == LiveTextures::Level::none) estimated_.fetch_add(1, std::memory_order_relaxed);
+  textures_.publish_full(prim, ao);
+  full_.fetch_add(1, std::memory_order_release);
 }
 
 std::size_t LiveBake::take_rows(const RowSpill& donor, std::span<const ReusePair> pairs) {

@@ -5,13 +5,17 @@
 // Order (rebuilt whenever a view hint is newer than the order):
 //   1. an estimate (ParticleBaker::estimate: E x E texels of a few rays) for every particle the
 //      last frame hit that has none, most pixels first;
-//   2. the full texture of those particles, most pixels first;
-//   3. the full texture of every other particle, nearest to the camera first.
+//   2. the texels the last frame read and found not final (its TexelDemand: the four texels of
+//      each sample's bilinear lookup), most pixels first (ParticleBaker::bake_texels);
+//   3. the rest of those particles' textures, most pixels first (bake_rest, or bake);
+//   4. the full texture of every other particle, nearest to the camera first.
 // Before the first frame of a crop there is no id buffer: estimates of all particles, nearest
-// first, then (2)-(3) by distance. A particle's full texels are exactly those `vicinity bake`
-// writes for the crop, settings and seed (its rays depend only on seed and source id), and the
-// float rows go to an unlinked spill file as they are baked, so a converged live bake writes the
-// same OpenEXR file as the CLI (write_file()) and builds the TextureSet that file would load as.
+// first, then (3)-(4) by distance. After (2) the view shows what the converged bake shows. A
+// particle's texels are exactly those `vicinity bake` writes for the crop, settings and seed
+// (its rays depend only on seed, source id and texel), and the float rows go to an unlinked
+// spill file as they are baked (partial rows too, so (3) bakes only the texels (2) left), so a
+// converged live bake writes the same OpenEXR file as the CLI (write_file()) and builds the
+// TextureSet that file would load as.
 //
 // Threads: step() runs on the service's one bake thread (inside its low-priority arena); hint()
 // and the accessors on any thread.
@@ -32,6 +36,7 @@
 #include "live/Reuse.h"
 #include "live/RowSpill.h"
 #include "math/Vec3.h"
+#include "render/Frame.h"
 #include "scene/Crop.h"
 #include "textures/LiveTextures.h"
 #include "textures/TextureSet.h"
@@ -43,14 +48,19 @@ struct LiveBakeConfig {
   int estimate_resolution = 4;   // texels per side of the first estimate
   int estimate_rays = 9;         // rays per estimate texel (a 3x3 jittered pattern)
   std::size_t estimate_batch = 1024;  // particles per step() while estimating
-  std::size_t full_batch = 96;        // particles per step() while baking full textures
+  std::size_t texels_batch = 256;     // particles per step() while baking the texels views read
+  std::size_t full_batch = 512;       // particles per step() while baking full textures (a new hint stops a batch early)
   std::filesystem::path spill_dir;    // where the float rows are kept (unlinked file); empty: the temp dir
 };
 
-// One view's hint: the particles its last frame hit, with their pixel counts, and its camera.
+// One view's hint: the particles its last frame hit, with their pixel counts, its camera, and
+// the texels it read that were not final yet (with_demand: the frame read live textures; a
+// frame before the bake existed did not).
 struct ViewHint {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> visible;  // (primitive, pixels)
   Vec3d eye;
+  std::vector<TexelDemand> demand;
+  bool with_demand = false;
 };
 
 class LiveBake {
@@ -71,7 +81,7 @@ class LiveBake {
   void forget_view(std::uint64_t view);
 
   // The bake thread: one batch of the current order, stopping between particles once *stop is
-  // set. Returns false when every particle has its full texture.
+  // set or a view's hint changed the order. Returns false when every particle has its full texture.
   bool step(const std::atomic<bool>* stop);
   bool converged() const { return full_.load(std::memory_order_acquire) == bvh_->size(); }
 
@@ -98,19 +108,23 @@ class LiveBake {
   // Steps that finished what the views' last frames hit: their estimates, then their full
   // textures (the moments worth a frame at once).
   std::uint64_t milestones() const { return milestones_.load(std::memory_order_relaxed); }
-  // Particles given their first texture (estimate or full) in the order they got it: the tests
-  // check that a frame's id buffer comes first. Bake thread only, or after it stopped.
-  const std::vector<std::uint32_t>& first_texture_order() const { return first_texture_order_; }
 
  private:
-  enum class Pass : std::uint8_t { estimate, full };
+  enum class Pass : std::uint8_t { estimate, texels, full };
   struct Item {
     std::uint32_t prim;
     Pass pass;
-    bool seen;  // in a view's last frame (a step never mixes these with the rest)
+    bool seen;            // in a view's last frame (a step never mixes these with the rest)
+    std::uint32_t wanted;  // texels pass: which of wanted_'s masks
   };
   struct Scratch;
   void rebuild_order();
+  // The pass's work for one particle, on a bake thread.
+  void bake_estimate(ParticleBaker& baker, std::uint32_t prim);
+  void bake_wanted(ParticleBaker& baker, const Item& item);
+  void bake_full(ParticleBaker& baker, std::uint32_t prim);
+  void publish_full(std::uint32_t prim, std::span<const float> ao, std::span<const std::uint8_t> inside, bool hidden);
+  bool needs(const Item& item) const;
 
   std::shared_ptr<const SphereBvh> bvh_;
   Crop crop_;
@@ -129,13 +143,18 @@ class LiveBake {
   std::mutex hints_mutex_;
   std::vector<std::pair<std::uint64_t, ViewHint>> hints_;  // per view, the newest
   std::uint64_t hints_serial_ = 0;
+  std::atomic<bool> reorder_{false};  // a hint changed since the order was built: the batch stops
 
   // Bake thread only.
   std::uint64_t order_serial_ = ~0ull;
   std::vector<Item> order_;
+  std::vector<std::uint64_t> wanted_;  // texel masks of the texels pass (texel_mask words each)
+  std::vector<std::uint32_t> visible_index_;  // per primitive: its mask in wanted_ (scratch of rebuild_order)
   std::size_t cursor_ = 0;
-  std::vector<std::uint32_t> batch_;
-  std::vector<std::uint32_t> first_texture_order_;
+  std::vector<Item> batch_;
+  // Per primitive: the hidden-particle probe let a ray escape in an earlier texels pass
+  // (bake threads, one per particle at a time).
+  std::unique_ptr<std::uint8_t[]> probe_passed_;
 };
 
 }  // namespace vicinity

@@ -135,7 +135,7 @@ std::shared_ptr<LiveView> LiveBakeService::attach(std::shared_ptr<const CatalogS
   ++entry->views;
   touched(*entry);
   const std::uint64_t id = next_view_++;
-  ViewHint hint{{}, eye};
+  ViewHint hint{{}, eye, {}, false};
   if (entry->bake) entry->bake->hint(id, std::move(hint));
   else if (!entry->result && entry->unavailable.empty()) entry->pending[id] = std::move(hint);
   if (running_ && running_ != entry) preempt_.store(true);  // the newest crop first

@@ -29,11 +29,12 @@ void run_to_convergence(LiveBake& live) {
 }
 
 // The particles a frame of the crop hits, with their pixel counts.
-ViewHint frame_hint(const SphereBvh& bvh, const CameraParams& camera, int width, int height) {
+ViewHint frame_hint(const SphereBvh& bvh, const CameraParams& camera, int width, int height, int supersample = 1) {
   Renderer renderer;
   RenderSettings rs;
   rs.width = width;
   rs.height = height;
+  rs.supersample = supersample;
   rs.keep_primitives = true;
   const Frame frame = renderer.render(bvh, camera, rs);
   std::map<std::uint32_t, std::uint32_t> pixels;
@@ -121,6 +122,85 @@ TEST(LiveBake, TheFramesIdBufferIsScheduledBeforeAnyOtherParticle) {
   });
 }
 
+// A frame rendered with the live textures, and its hint (with the texels it found not final).
+Frame live_frame(const LiveBake& live, const CameraParams& camera, ViewHint& hint) {
+  Renderer renderer;
+  RenderSettings rs;
+  rs.width = 96;
+  rs.height = 64;
+  rs.supersample = 2;  // four samples a pixel: each sample's texels count
+  rs.keep_primitives = true;
+  rs.shading.live_textures = &live.textures();
+  Frame frame = renderer.render(live.bvh(), camera, rs);
+  std::map<std::uint32_t, std::uint32_t> pixels;
+  for (const std::uint32_t p : frame.primitives)
+    if (p != kNoParticle) ++pixels[p];
+  hint.visible.assign(pixels.begin(), pixels.end());
+  hint.eye = camera.eye - live.bvh().scene().origin();
+  hint.demand = frame.live_demand;
+  hint.with_demand = true;
+  return frame;
+}
+
+// The texels pass: right after it the view's every sample reads final texels only, before any
+// particle it does not show gets anything, and the partial rows it leaves still let the bake
+// converge to the CLI's file byte for byte.
+TEST(LiveBake, TheTexelsAViewReadsAreFinalFirst) {
+  Fixture f;
+  testing::TempDir dir("live-texels");
+  tbb::task_arena arena(2);
+  const std::string cli = (dir.path() / "cli.exr").string(), live_file = (dir.path() / "live.exr").string();
+  arena.execute([&] {
+    BakeProgress progress;
+    bake_to_file(*f.bvh, f.crop, f.settings, progress, cli);
+    LiveBakeConfig config;
+    config.texels_batch = 16;  // many steps, so the order is observed between them
+    LiveBake live(f.bvh, f.crop, f.settings, config);
+    const CameraParams camera = testing::looking_at_cut();
+    const ViewHint first = frame_hint(*f.bvh, camera, 96, 64, 2);
+    live.hint(1, first);
+    while (live.milestones() == 0) ASSERT_TRUE(live.step(nullptr));  // the visible particles' estimates
+    ViewHint hint;
+    const Frame estimated = live_frame(live, camera, hint);
+    ASSERT_GT(estimated.live_samples, 1000u);
+    EXPECT_EQ(estimated.live_exact_samples, 0u);
+    ASSERT_FALSE(hint.demand.empty());
+    live.hint(1, hint);
+    ASSERT_EQ(hint.visible, first.visible);  // the same view: the estimates are done, the texels come next
+    std::vector<std::uint8_t> visible(f.bvh->size(), 0);  // a pixel's first sample, or another one
+    for (const auto& [p, pixels] : hint.visible) visible[p] = 1;
+    for (const TexelDemand& d : hint.demand) visible[d.primitive] = 1;
+    int steps = 0;
+    for (; live.milestones() == 1; ++steps) {
+      ASSERT_TRUE(live.step(nullptr));
+      for (std::uint32_t p = 0; p < f.bvh->size(); ++p) {
+        if (!visible[p]) {
+          ASSERT_EQ(live.textures().level(p), LiveTextures::Level::none) << "step " << steps;
+        }
+      }
+    }
+    EXPECT_GT(steps, 3);
+    std::size_t partial = 0;
+    for (const auto& [p, pixels] : hint.visible) partial += live.textures().level(p) == LiveTextures::Level::partial;
+    EXPECT_GT(partial, hint.visible.size() / 2) << "most visible particles need only some of their texels";
+    ViewHint after;
+    const Frame final_texels = live_frame(live, camera, after);
+    EXPECT_EQ(final_texels.live_exact_samples, final_texels.live_samples);
+    EXPECT_TRUE(final_texels.live_demand.empty());
+
+    run_to_convergence(live);
+    const Frame converged = live_frame(live, camera, after);
+    EXPECT_EQ(converged.live_exact_samples, converged.live_samples);
+    // The same pixels as the converged textures give, up to the gain (the brightest texel baked
+    // so far maps to 1): within one 8-bit step.
+    int worst = 0;
+    for (std::size_t k = 0; k < converged.rgb.size(); ++k) worst = std::max(worst, std::abs(converged.rgb[k] - final_texels.rgb[k]));
+    EXPECT_LE(worst, 1);
+    live.write_file(live_file);
+  });
+  EXPECT_TRUE(testing::file_bytes(live_file) == testing::file_bytes(cli));
+}
+
 TEST(LiveBake, EstimatesComeFirstAndAreCloseToTheFullTexture) {
   Fixture f;
   tbb::task_arena arena(2);
@@ -128,7 +208,7 @@ TEST(LiveBake, EstimatesComeFirstAndAreCloseToTheFullTexture) {
     LiveBakeConfig config;
     config.estimate_batch = 1u << 20;  // every estimate in one step
     LiveBake live(f.bvh, f.crop, f.settings, config);
-    live.hint(1, ViewHint{{}, testing::looking_at_cut().eye});  // no frame yet: estimates of all, nearest first
+    live.hint(1, ViewHint{{}, testing::looking_at_cut().eye, {}, false});  // no frame yet: estimates of all, nearest first
     ASSERT_TRUE(live.step(nullptr));
     EXPECT_EQ(live.estimated(), f.bvh->size());
     EXPECT_EQ(live.full(), 0u);

@@ -25,7 +25,7 @@ RowSpill::~RowSpill() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-void RowSpill::write(std::size_t row, std::span<const float> ao, std::span<const std::uint8_t> inside) {
+void RowSpill::write(std::size_t row, std::span<const float> ao, std::span<const std::uint8_t> inside, bool complete) {
   VICINITY_CHECK(row < rows_ && ao.size() == texels_ && inside.size() == texels_);
   // Two writes at the row's offset: the layout is ao then inside, as read_bytes() expects.
   const auto offset = static_cast<off_t>(row * row_bytes_);
@@ -40,25 +40,28 @@ void RowSpill::write(std::size_t row, std::span<const float> ao, std::span<const
   };
   put(ao.data(), texels_ * sizeof(float), offset);
   put(inside.data(), texels_, offset + static_cast<off_t>(texels_ * sizeof(float)));
-  written_[row].store(1, std::memory_order_release);
+  if (complete) written_[row].store(1, std::memory_order_release);
 }
 
-void RowSpill::read_bytes(std::size_t first_row, std::size_t count, std::uint8_t* out) const {
-  const std::size_t want = count * row_bytes_;
-  for (std::size_t done = 0; done < want;) {
-    const ssize_t r = ::pread(fd_, out + done, want - done, static_cast<off_t>(first_row * row_bytes_ + done));
+void RowSpill::read_at(void* out, std::size_t bytes, std::size_t offset) const {
+  auto* const p = static_cast<std::uint8_t*>(out);
+  for (std::size_t done = 0; done < bytes;) {
+    const ssize_t r = ::pread(fd_, p + done, bytes - done, static_cast<off_t>(offset + done));
     if (r < 0 && errno == EINTR) continue;
     if (r <= 0) throw InputError(std::string("live bake: reading the spill file failed: ") + (r < 0 ? std::strerror(errno) : "short file"));
     done += static_cast<std::size_t>(r);
   }
 }
 
+void RowSpill::read_bytes(std::size_t first_row, std::size_t count, std::uint8_t* out) const {
+  read_at(out, count * row_bytes_, first_row * row_bytes_);
+}
+
 void RowSpill::read(std::size_t row, std::span<float> ao, std::span<std::uint8_t> inside) const {
-  VICINITY_CHECK(row < rows_ && has(row) && ao.size() == texels_ && inside.size() == texels_);
-  std::vector<std::uint8_t> bytes(row_bytes_);
-  read_bytes(row, 1, bytes.data());
-  std::memcpy(ao.data(), bytes.data(), texels_ * sizeof(float));
-  std::memcpy(inside.data(), bytes.data() + texels_ * sizeof(float), texels_);
+  VICINITY_CHECK(row < rows_ && ao.size() == texels_ && inside.size() == texels_);
+  // Straight into the caller's rows: the live bake's full pass reads its partial rows here.
+  read_at(ao.data(), texels_ * sizeof(float), row * row_bytes_);
+  read_at(inside.data(), texels_, row * row_bytes_ + texels_ * sizeof(float));
 }
 
 void RowSpill::read_all(const Chunk& rows) const {

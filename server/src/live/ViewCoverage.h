@@ -1,7 +1,8 @@
 // ViewCoverage: what one frame saw of a crop, for its live bake: the primitives its pixels hit
-// with their pixel counts (the bake's ViewHint) and the share of those pixels whose particle has
-// its full texture or at least an estimate (the frame's LiveAo). One per session, reused frame
-// after frame: O(pixels) per frame, no allocation once warm.
+// with their pixel counts (the bake's ViewHint), the share of those pixels whose particle has
+// at least an estimate, and the share of the frame's samples whose texels were all final (the
+// frame's LiveAo: 1 means the pixels are what the converged bake gives). One per session,
+// reused frame after frame: O(pixels) per frame, no allocation once warm.
 #pragma once
 
 #include <cstdint>
@@ -9,19 +10,20 @@
 #include <utility>
 #include <vector>
 
+#include "render/Frame.h"
 #include "textures/LiveTextures.h"
 
 namespace vicinity {
 
 class ViewCoverage {
  public:
-  // `primitives`: per pixel the BVH primitive it shows, or kNoParticle; `particles`: the BVH's
-  // size; `textures`: the live bake's (null: not built yet, nothing converged).
-  void measure(std::span<const std::uint32_t> primitives, std::size_t particles, const LiveTextures* textures);
+  // `frame`: rendered with keep_primitives (and with `textures` when they exist); `particles`:
+  // the BVH's size; `textures`: the live bake's (null: not built yet, nothing converged).
+  void measure(const Frame& frame, std::size_t particles, const LiveTextures* textures);
 
   const std::vector<std::pair<std::uint32_t, std::uint32_t>>& visible() const { return visible_; }  // (primitive, pixels)
   std::uint64_t particle_pixels() const { return particle_pixels_; }
-  double converged() const { return fraction(converged_pixels_); }  // 1 for a frame with no particle
+  double converged() const { return converged_; }  // 1 for a frame with no particle
   double estimated() const { return fraction(estimated_pixels_); }
 
  private:
@@ -31,7 +33,8 @@ class ViewCoverage {
   std::vector<std::uint32_t> counts_;  // per primitive, zero between frames
   std::vector<std::pair<std::uint32_t, std::uint32_t>> visible_;
   std::vector<std::uint32_t> scratch_;  // the primitives seen, in pixel order
-  std::uint64_t particle_pixels_ = 0, converged_pixels_ = 0, estimated_pixels_ = 0;
+  std::uint64_t particle_pixels_ = 0, estimated_pixels_ = 0;
+  double converged_ = 1;
 };
 
 }  // namespace vicinity

@@ -29,6 +29,25 @@ class Rng {
     return (xorshifted >> rot) | (xorshifted << ((~rot + 1u) & 31u));
   }
 
+  // Skips the next `delta` numbers in O(log delta) (Brown's jump-ahead for LCGs, as pbrt-v4's
+  // RNG::Advance): the live bake draws a texel's rays without drawing the texels before it.
+  constexpr void advance(std::uint64_t delta) {
+    std::uint64_t multiplier = 0x5851f42d4c957f2dULL, increment = inc_;
+    std::uint64_t total_multiplier = 1, total_increment = 0;
+    while (delta > 0) {
+      if (delta & 1u) {
+        total_multiplier *= multiplier;
+        total_increment = total_increment * multiplier + increment;
+      }
+      increment = (multiplier + 1) * increment;
+      multiplier *= multiplier;
+      delta >>= 1u;
+    }
+    state_ = total_multiplier * state_ + total_increment;
+  }
+
+  friend constexpr bool operator==(const Rng&, const Rng&) = default;
+
   // Uniform in [0, 1): 24 random bits, so the result is exactly representable and never 1.
   constexpr float uniform_float() { return static_cast<float>(next_u32() >> 8) * 0x1p-24f; }
   // Uniform in [0, 1) with 53 random bits.

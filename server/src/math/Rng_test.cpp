@@ -27,5 +27,20 @@ TEST(Rng, StreamsAreIndependentAndUniformIsInUnitInterval) {
   EXPECT_NEAR(sum / 10000, 0.5, 0.01);
 }
 
+TEST(Rng, AdvanceSkipsExactlyThatManyNumbers) {
+  for (const std::uint64_t delta : {0ull, 1ull, 2ull, 7ull, 64ull, 1000ull, 12345ull}) {
+    Rng stepped(99u, 1234u), jumped(99u, 1234u);
+    for (std::uint64_t k = 0; k < delta; ++k) stepped.next_u32();
+    jumped.advance(delta);
+    EXPECT_EQ(jumped, stepped) << delta;
+    EXPECT_EQ(jumped.next_u32(), stepped.next_u32()) << delta;
+  }
+  // A full period (2^64) comes back to the start.
+  Rng a(5u, 6u), b(5u, 6u);
+  a.advance(~0ull);
+  a.next_u32();
+  EXPECT_EQ(a, b);
+}
+
 }  // namespace
 }  // namespace vicinity

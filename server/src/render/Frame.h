@@ -11,6 +11,14 @@ namespace vicinity {
 
 inline constexpr std::uint32_t kNoParticle = std::numeric_limits<std::uint32_t>::max();
 
+// A sample that read live textures (textures/LiveTextures.h) not yet final there: its particle
+// (BVH primitive) and the footprint its bilinear lookup reads (bilinear::footprint_base at the
+// live textures' resolution), what the live bake does next for this view.
+struct TexelDemand {
+  std::uint32_t primitive, texel;
+  bool operator==(const TexelDemand&) const = default;
+};
+
 struct FrameTimings {
   double trace_ms = 0;   // primary rays into the G-buffer
   double shade_ms = 0;   // normals, colour, lights, shadow rays, resolve
@@ -26,6 +34,10 @@ struct Frame {
   std::vector<float> linear_rgb;      // 3 floats per pixel, when RenderSettings::keep_linear
   std::vector<std::uint32_t> particles;  // scene index seen at the first sample, when keep_particles
   std::vector<std::uint32_t> primitives; // BVH primitive seen at the first sample (kNoParticle: none), when keep_primitives
+  // With live textures: the samples that read them, those whose texels were all final, and the
+  // footprints of the others (consecutive repeats left out).
+  std::uint64_t live_samples = 0, live_exact_samples = 0;
+  std::vector<TexelDemand> live_demand;
   std::uint64_t primary_rays = 0, shadow_rays = 0;
   FrameTimings timings;
 };

@@ -202,7 +202,8 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
   // Per thread: which of the tile's samples are lit (shadow rays answer it in packets of 16).
   tbb::enumerable_thread_specific<std::vector<std::uint8_t>> lit_scratch(
       [&] { return std::vector<std::uint8_t>(static_cast<std::size_t>(kTile) * kTile * per_pixel); });
-  std::atomic<std::uint64_t> shadow_rays{0};
+  std::atomic<std::uint64_t> shadow_rays{0}, live_samples{0}, live_exact{0};
+  for (std::vector<TexelDemand>& d : live_demand_) d.clear();
 
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
     std::vector<std::uint8_t>& lit = lit_scratch.local();
@@ -214,7 +215,8 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
     alignas(64) RTCRay16 shadow{};
     alignas(64) int valid[kLanes];
     int slot_of_lane[kLanes];
-    std::uint64_t rays = 0;
+    std::uint64_t rays = 0, live_here = 0, exact_here = 0;
+    std::vector<TexelDemand>* const demand = live ? &live_demand_.local() : nullptr;
     for (int tile = range.begin(); tile != range.end(); ++tile) {
       const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
       const int x1 = std::min(x0 + kTile, pixel_width_), y1 = std::min(y0 + kTile, pixel_height_);
@@ -296,7 +298,11 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
               if (baked_light) direct = smp.inside ? 0.f : sh.textures->lookup_light(smp.primitive, uv.u, uv.v);
             } else if (live) {
               const Uv<float> uv = uv_of_direction(smp.inside ? -n : n);
-              ambient *= live->lookup(smp.primitive, uv.u, uv.v);
+              std::uint32_t missing = LiveTextures::kExact;
+              ambient *= live->lookup(smp.primitive, uv.u, uv.v, &missing);
+              ++live_here;
+              if (missing == LiveTextures::kExact) ++exact_here;
+              else if (const TexelDemand d{smp.primitive, missing}; demand->empty() || demand->back() != d) demand->push_back(d);
             }
             Vec3f colour = base * (ambient + sh.diffuse * direct);
             if (sh.phong && n_dot_l > 0.f) {
@@ -329,8 +335,15 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
         }
     }
     shadow_rays += rays;
+    live_samples += live_here;
+    live_exact += exact_here;
   });
   frame.shadow_rays = shadow_rays.load();
+  frame.live_samples = live_samples.load();
+  frame.live_exact_samples = live_exact.load();
+  frame.live_demand.clear();
+  if (live)
+    for (const std::vector<TexelDemand>& d : live_demand_) frame.live_demand.insert(frame.live_demand.end(), d.begin(), d.end());
 }
 
 std::vector<std::uint8_t> Renderer::edges(const EdgeSettings& settings) const {

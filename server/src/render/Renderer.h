@@ -17,6 +17,8 @@
 // keeps its G-buffer between frames (no allocation per frame at a steady size).
 #pragma once
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include <cstdint>
 #include <vector>
 
@@ -56,6 +58,7 @@ class Renderer {
   double mean_radius_ = 1;
   std::vector<Sample> gbuffer_;
   std::vector<float> sample_depth_;
+  tbb::enumerable_thread_specific<std::vector<TexelDemand>> live_demand_;  // per thread, kept warm between frames
 };
 
 }  // namespace vicinity

@@ -31,13 +31,35 @@ inline Tap tap_clamped(float v, int r) {
   return {std::clamp(static_cast<int>(fy0), 0, r - 1), std::clamp(static_cast<int>(fy0) + 1, 0, r - 1), y - fy0};
 }
 
+// The texture's value at (u, v), with texel(k) the value of texel k = j * res + i.
+template <class Texel>
+float lookup_with(const Texel& texel, int res, float u, float v) {
+  if (res == 1) return static_cast<float>(texel(0));
+  const Tap x = tap_wrapped(u, res), y = tap_clamped(v, res);
+  const int r0 = y.i0 * res, r1 = y.i1 * res;
+  return blend(static_cast<float>(texel(r0 + x.i0)), static_cast<float>(texel(r0 + x.i1)), static_cast<float>(texel(r1 + x.i0)),
+               static_cast<float>(texel(r1 + x.i1)), x.w, y.w);
+}
+
 // The texture's value at (u, v), in 8-bit units.
 inline float lookup8(const std::uint8_t* texels, int res, float u, float v) {
-  if (res == 1) return texels[0];
-  const Tap x = tap_wrapped(u, res), y = tap_clamped(v, res);
-  const std::uint8_t* r0 = texels + y.i0 * res;
-  const std::uint8_t* r1 = texels + y.i1 * res;
-  return blend(r0[x.i0], r0[x.i1], r1[x.i0], r1[x.i1], x.w, y.w);
+  return lookup_with([texels](int k) { return texels[k]; }, res, u, v);
+}
+
+// The texels a lookup at (u, v) reads, as the one its footprint starts at: (i0, j0) of the
+// taps, as j0 * res + i0. footprint_texels() gives them back (with j0's row repeated where v
+// clamps at a pole: a superset, never fewer).
+inline int footprint_base(int res, float u, float v) {
+  if (res == 1) return 0;
+  return tap_clamped(v, res).i0 * res + tap_wrapped(u, res).i0;
+}
+struct Footprint {
+  int texels[4];
+};
+inline Footprint footprint_texels(int res, int base) {
+  const int i0 = base % res, j0 = base / res;
+  const int i1 = i0 + 1 == res ? 0 : i0 + 1, j1 = std::min(j0 + 1, res - 1);
+  return {{j0 * res + i0, j0 * res + i1, j1 * res + i0, j1 * res + i1}};
 }
 
 }  // namespace vicinity::bilinear

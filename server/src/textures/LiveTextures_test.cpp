@@ -53,9 +53,49 @@ TEST(LiveTextures, GammaAndOutOfRangeValuesGiveFiniteFactors) {
   EXPECT_NEAR(s.lookup(0, 0.25f, 0.25f), 0.5f, 1.f / 255);  // sqrt(0.25) at texel (0, 0)'s centre
 }
 
-TEST(LiveTextures, MemoryIsOneLevelByteAndBothTextures) {
-  EXPECT_EQ(LiveTextures::bytes_for(1000, 16, 4), 1000u * (1 + 256 + 16));
-  EXPECT_EQ(LiveTextures(10, 16, 4, 2.f, 1.f).memory_bytes(), 10u * 273);
+TEST(LiveTextures, PartialTexturesSayWhichLookupsAreFinal) {
+  LiveTextures t(2, 4, 2, 1.f, 1.f);
+  t.publish_estimate(0, std::vector<float>(4, 0.5f));
+  std::vector<float> ao(16, 1.f);  // only the masked values are read
+  std::vector<std::uint64_t> mask(1, 0);
+  for (const int k : {5, 6, 9, 10}) mask[0] |= std::uint64_t{1} << k;  // texels (1..2, 1..2)
+  t.publish_partial(0, ao, mask);
+  ASSERT_EQ(t.level(0), LiveTextures::Level::partial);
+  EXPECT_EQ(t.exact_texels(0)[0], mask[0]);
+  const LiveTextures::Sampler s = t.sampler();
+  std::uint32_t missing = 0;
+  // uv (0.5, 0.5) reads texels (1, 1), (2, 1), (1, 2) and (2, 2): all final.
+  EXPECT_NEAR(s.lookup(0, 0.5f, 0.5f, &missing), 1.f, 1e-6f);
+  EXPECT_EQ(missing, LiveTextures::kExact);
+  // uv (0.125, 0.125) reads texel (0, 0) and its neighbours, which show the estimate's 0.5.
+  EXPECT_NEAR(s.lookup(0, 0.125f, 0.125f, &missing), 0.5f, 1.f / 255);
+  EXPECT_EQ(missing, 0u);
+  // Between the two: texel (1, 1) is final, (0, 1) is not.
+  s.lookup(0, 0.3f, 0.375f, &missing);
+  EXPECT_EQ(missing, 4u);  // the footprint starts at texel (0, 1)
+  // A texture-less particle and an estimate: never final.
+  s.lookup(1, 0.5f, 0.5f, &missing);
+  EXPECT_EQ(missing, 5u);
+
+  // More texels, then the whole texture: every lookup final.
+  mask[0] = std::uint64_t{1} << 4;
+  ao[4] = 0.25f;
+  t.publish_partial(0, ao, mask);
+  EXPECT_EQ(t.exact_texels(0)[0], (std::uint64_t{1} << 4) | (std::uint64_t{1} << 5) | (std::uint64_t{1} << 6) |
+                                      (std::uint64_t{1} << 9) | (std::uint64_t{1} << 10));
+  EXPECT_NEAR(t.sampler().lookup(0, 0.125f, 0.375f), 0.25f, 1.f / 255);  // texel (0, 1)'s centre
+  t.publish_full(0, std::vector<float>(16, 0.75f));
+  EXPECT_EQ(t.level(0), LiveTextures::Level::full);
+  EXPECT_NEAR(t.sampler().lookup(0, 0.125f, 0.125f, &missing), 0.75f, 1.f / 255);
+  EXPECT_EQ(missing, LiveTextures::kExact);
+  // A partial publish after the full texture changes nothing.
+  t.publish_partial(0, ao, mask);
+  EXPECT_EQ(t.level(0), LiveTextures::Level::full);
+}
+
+TEST(LiveTextures, MemoryIsOneLevelByteBothTexturesAndTheMask) {
+  EXPECT_EQ(LiveTextures::bytes_for(1000, 16, 4), 1000u * (1 + 256 + 16 + 32));
+  EXPECT_EQ(LiveTextures(10, 16, 4, 2.f, 1.f).memory_bytes(), 10u * 305);
 }
 
 }  // namespace
