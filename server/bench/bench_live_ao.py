@@ -11,7 +11,8 @@ Per scene (`vicinity gen KIND -n N`, the crop keeps z <= the middle: a half-spac
             converged and the session switched to its textures.
 
 Reported: when the first frame with an estimate on every visible particle arrived, when the
-visible particles converged (every visible pixel's particle has its full texture), when the
+visible particles converged (every sample of the frame read final texels only; with that
+frame's RMSE against the converged one), when the
 whole crop converged, each also as a fraction of the baseline; the RMSE of the frame shown at
 0.25, 0.5, 1, 2, 4, 8, ... s against the converged frame (8-bit sRGB steps over the pixels that
 show particles: with one particle colour and the same light, only the ambient term differs);
@@ -123,18 +124,22 @@ async def orbit_times(server, welcome, count):
     return times
 
 
-def rmse_table(frames):
+def rmse_against_converged(frames, image):
+    """RMSE in 8-bit steps of `image` against the converged frame, over the pixels showing particles."""
     converged = frames[-1][2]
-    reference = converged.astype(np.float64)
     covered = np.any(converged != converged[0, 0], axis=2)  # the corner shows the background
+    diff = image.astype(np.float64) - converged.astype(np.float64)
+    return math.sqrt(float(np.mean(diff[covered] ** 2)))
+
+
+def rmse_table(frames):
     rows = []
     for t in TIMES:
         shown = [f for f in frames if f[0] <= t]
         if not shown:
             rows.append((t, None))
             continue
-        diff = shown[-1][2].astype(np.float64) - reference
-        rows.append((t, math.sqrt(float(np.mean(diff[covered] ** 2)))))
+        rows.append((t, rmse_against_converged(frames, shown[-1][2])))
         if shown[-1] is frames[-1]:
             break
     return rows
@@ -185,11 +190,15 @@ def bench_scene(binary, data, kind, n, orbit_frames):
             finally:
                 server.stop()
     first_all = next((f[0] for f in frames if f[1].visible_estimated >= 1.0), None)
-    visible = next((f[0] for f in frames if f[1].visible_converged >= 1.0), None)
+    visible_frame = next((f for f in frames if f[1].visible_converged >= 1.0), None)
+    visible = visible_frame[0] if visible_frame else None
     converged = frames[-1][1].seconds
     return {
         "scene": f"{kind} {n}", "particles": particles, "full_s": full, "first_all_visible_s": first_all,
         "visible_converged_s": visible, "crop_converged_s": converged, "frames": len(frames),
+        # The frame that said every sample reads final texels, against the converged frame: 0
+        # unless the gain (the brightest texel baked so far) still moved after it.
+        "visible_rmse": rmse_against_converged(frames, visible_frame[2]) if visible_frame else None,
         "bytes_per_particle": peak_bytes / max(particles, 1), "rmse": rmse_table(frames),
         "full_cpu_s": full_cpu, "visible_cpu_s": cpu[0], "crop_cpu_s": cpu[1],
         "idle_ms": statistics.median(idle) if idle else None, "baking_ms": statistics.median(baking) if baking else None,
@@ -197,14 +206,15 @@ def bench_scene(binary, data, kind, n, orbit_frames):
 
 
 def print_results(results):
-    print("| scene | particles in crop | full re-bake | first frame, every visible particle estimated | visible converged | "
-          "whole crop converged | live bake memory |")
-    print("|---|---|---|---|---|---|---|")
+    print("| scene | particles in crop | full re-bake | first frame, every visible particle estimated | visible converged "
+          "(every sample final) | its RMSE against the converged frame | whole crop converged | live bake memory |")
+    print("|---|---|---|---|---|---|---|---|")
     for r in results:
         f = r["full_s"]
         cell = lambda t: "-" if t is None else f"{t:.2f} s ({t / f:.3f}x)"
+        rmse = "-" if r["visible_rmse"] is None else f"{r['visible_rmse']:.2f}"
         print(f"| {r['scene']} | {r['particles']} | {f:.1f} s | {cell(r['first_all_visible_s'])} | {cell(r['visible_converged_s'])} | "
-              f"{cell(r['crop_converged_s'])} | {r['bytes_per_particle']:.0f} B/particle |")
+              f"{rmse} | {cell(r['crop_converged_s'])} | {r['bytes_per_particle']:.0f} B/particle |")
     print()
     print("CPU seconds (all threads; the server's from /metrics process_cpu_seconds_total, renders included): "
           "robust where other load shares the machine")

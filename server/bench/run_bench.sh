@@ -74,6 +74,8 @@ echo "## live AO (docs/LIVE_AO.md): a crop's vicinity shading baked while it is 
 /usr/bin/python3 "$(dirname "$0")/bench_live_ao.py" "$bin/vicinity" "$data" --scene fireball:200000 --scene cylinder:100000 \
   --scene random:30000 --plot "$data/live-ao-error-vs-time.png"
 echo "plot: $data/live-ao-error-vs-time.png (copy to docs/ to update the one docs/LIVE_AO.md shows)"
+echo "## live AO engine: where a live bake's time goes, against bake_to_file in the same process (no server)"
+"$bin/bench_live_engine" --n 200000 --dir "$data"
 echo "## live AO across crop changes: texels changed by a cut, by distance from it (unbounded rays, and bounded to 4 radii)"
 "$bin/bench_reuse" --n 20000 --samples 16
 

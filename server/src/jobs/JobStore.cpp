@@ -88,6 +88,10 @@ std::string job_key(std::uint64_t scene_hash, const std::string& crop, const std
   return hash_hex(scene_hash) + "|" + crop + "|" + params;
 }
 
+std::string job_key(const JobRequest& request) {
+  return job_key(request.scene_hash, describe(request.crop), canonical_params(request.settings));
+}
+
 JobStore::JobStore(fs::path state_dir, JobLimits limits) : dir_(std::move(state_dir)), limits_(limits) {
   std::error_code ec;
   fs::create_directories(dir_ / "results", ec);

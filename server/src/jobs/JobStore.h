@@ -74,6 +74,7 @@ class QueueFullError : public InputError {
 };
 
 std::string job_key(std::uint64_t scene_hash, const std::string& crop, const std::string& params);
+std::string job_key(const JobRequest& request);  // the key submit() and adopt() give that request
 
 class JobStore {
  public:

@@ -3,9 +3,11 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <exception>
 
 #include "base/InputError.h"
+#include "textures/LoadTextures.h"
 
 namespace vicinity {
 
@@ -212,6 +214,7 @@ void LiveBakeService::build(const std::shared_ptr<Entry>& entry) {
   }
   const std::size_t n = bvh->size();
   if (n == 0) return give_up("live ao unavailable: the crop selects no particles");
+  if (adopt_done(entry, n)) return;
   const std::size_t need = LiveBake::memory_estimate(n, config_.settings, config_.bake) +
                            static_cast<std::size_t>(std::max<std::int64_t>(0, bvh->stats().bvh_bytes)) + bvh->stats().buffer_bytes;
   {
@@ -271,6 +274,40 @@ void LiveBakeService::reuse(const Entry& entry, LiveBake& bake, const std::vecto
   }
   if (!rows) return;
   bake.take_rows(*rows, exact_reuse(entry.scene->scene, *donor, selection, config_.settings));
+}
+
+bool LiveBakeService::adopt_done(const std::shared_ptr<Entry>& entry, std::size_t particles) {
+  if (!jobs_) return false;
+  // A bake of this crop with these settings finished before (a converged live bake since
+  // dropped for memory, or a REST job): loading its file is much faster than baking again.
+  std::shared_ptr<const SceneTextures> textures;
+  std::string bake_id;
+  try {
+    const std::optional<Job> done = jobs_->find_done(job_key(JobRequest{entry->scene->id, entry->scene->hash, entry->crop, config_.settings}));
+    if (!done) return false;
+    arena_.execute([&] {
+      textures = std::make_shared<const SceneTextures>(
+          load_textures_for(done->result_path, entry->scene->scene, entry->crop, particles, config_.texture_tolerance), entry->crop, done->id);
+    });
+    bake_id = done->id;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vicinity: live ao: the done bake of crop %s could not be loaded (%s); baking it again\n", entry->crop_key.c_str(),
+                 e.what());
+    return false;
+  }
+  {
+    std::lock_guard lock(mutex_);
+    entry->pending.clear();
+    entry->particles = particles;
+    entry->result = textures;
+    entry->bake_id = bake_id;
+    entry->charged = textures->set(particles).memory_bytes();
+    charged_ += entry->charged;
+    evict_locked(0);
+  }
+  entry->version.fetch_add(1, std::memory_order_release);
+  notify(true);
+  return true;
 }
 
 void LiveBakeService::finish(const std::shared_ptr<Entry>& entry) {

@@ -137,6 +137,9 @@ class LiveBakeService {
   using Entry = LiveView::Entry;
   void run();
   void build(const std::shared_ptr<Entry>& entry);
+  // Bake thread: takes a done job of the entry's crop and settings as its result; false when
+  // there is none (or its file cannot be loaded).
+  bool adopt_done(const std::shared_ptr<Entry>& entry, std::size_t particles);
   void finish(const std::shared_ptr<Entry>& entry);
   // Before a new bake's first step: the rows it provably shares with the newest other bake of the scene.
   void reuse(const Entry& entry, LiveBake& bake, const std::vector<std::uint32_t>& selection);

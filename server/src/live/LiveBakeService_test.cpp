@@ -73,6 +73,45 @@ TEST_F(LiveBakeServiceTest, AConvergedLiveBakeIsADoneJobWithTheCliFile) {
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
 }
 
+// A crop whose bake is already done (a converged live bake since dropped for memory, or a
+// finished REST job, also from before a restart) loads that job's file instead of baking again.
+TEST_F(LiveBakeServiceTest, ACropWithADoneBakeLoadsItInsteadOfBaking) {
+  const Crop crop = testing::cut_away();
+  std::string bake_id;
+  {
+    LiveBakeService first(config_, &jobs_, count_notifications());
+    const auto view = first.attach(scene_, crop, describe(crop), testing::looking_at_cut().eye);
+    ASSERT_TRUE(first.wait_idle(120s));
+    ASSERT_EQ(view->status().state, LiveStatus::State::converged);
+    bake_id = view->status().bake_id;
+    ASSERT_FALSE(bake_id.empty());
+  }
+  LiveBakeService second(config_, &jobs_, count_notifications());
+  const auto view = second.attach(scene_, crop, describe(crop), testing::looking_at_cut().eye);
+  ASSERT_TRUE(second.wait_idle(120s));
+  const LiveStatus status = view->status();
+  ASSERT_EQ(status.state, LiveStatus::State::converged) << status.message;
+  EXPECT_EQ(status.bake_id, bake_id);
+  EXPECT_EQ(second.stats().steps, 0u);  // nothing baked
+  const auto result = view->result();
+  ASSERT_NE(result, nullptr);
+  EXPECT_EQ(result->bake_id(), bake_id);
+  // The textures are the job file's.
+  const std::optional<Job> job = jobs_.get(bake_id);
+  ASSERT_TRUE(job.has_value());
+  const TextureSet from_file = load_textures_for(job->result_path, scene_->scene, crop, result->set(scene_->bvhs.get(crop, describe(crop))->size()).size());
+  const TextureSet& loaded = result->set(from_file.size());
+  for (std::uint32_t p = 0; p < from_file.size(); p += 11) EXPECT_EQ(loaded.lookup(p, 0.3f, 0.6f), from_file.lookup(p, 0.3f, 0.6f)) << p;
+
+  // A file that cannot be read is baked again, not an error.
+  std::filesystem::resize_file(job->result_path, 100);
+  LiveBakeService third(config_, &jobs_, count_notifications());
+  const auto again = third.attach(scene_, crop, describe(crop), testing::looking_at_cut().eye);
+  ASSERT_TRUE(third.wait_idle(120s));
+  EXPECT_EQ(again->status().state, LiveStatus::State::converged) << again->status().message;
+  EXPECT_GT(third.stats().steps, 0u);
+}
+
 TEST_F(LiveBakeServiceTest, ACropChangeKeepsTheTexturesItCannotHaveChanged) {
   config_.settings.max_distance = 1.5f;  // bounded rays: reuse is exact
   LiveBakeService service(config_, &jobs_, count_notifications());
