@@ -9,7 +9,7 @@ export type AoState =
   | {
       kind: 'live';
       state: 'starting' | 'baking' | 'converged' | 'unavailable';
-      /** Share of the frame's particle pixels whose particle has its full texture (0..1). */
+      /** Share of the frame's samples on particles whose AO is final: every texel read is the converged bake's (0..1). */
       visible: number;
       /** ... and at least a first estimate. */
       estimated: number;
