@@ -3,6 +3,7 @@
 // float colour (for OpenEXR) and the particle seen at each pixel, and the frame's timings.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -10,6 +11,7 @@
 namespace vicinity {
 
 inline constexpr std::uint32_t kNoParticle = std::numeric_limits<std::uint32_t>::max();
+inline constexpr std::size_t kLiveDemandCap = std::size_t{1} << 22;
 
 // A sample that read live textures (textures/LiveTextures.h) not yet final there: its particle
 // (BVH primitive) and the footprint its bilinear lookup reads (bilinear::footprint_base at the
@@ -35,7 +37,8 @@ struct Frame {
   std::vector<std::uint32_t> particles;  // scene index seen at the first sample, when keep_particles
   std::vector<std::uint32_t> primitives; // BVH primitive seen at the first sample (kNoParticle: none), when keep_primitives
   // With live textures: the samples that read them, those whose texels were all final, and the
-  // footprints of the others (consecutive repeats left out).
+  // footprints of the others (consecutive repeats left out; at most kLiveDemandCap of them, 32 MB,
+  // so a huge supersampled frame stays bounded: the next frame asks for the rest).
   std::uint64_t live_samples = 0, live_exact_samples = 0;
   std::vector<TexelDemand> live_demand;
   std::uint64_t primary_rays = 0, shadow_rays = 0;

@@ -5,6 +5,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <atomic>
 #include <chrono>
@@ -204,6 +205,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
       [&] { return std::vector<std::uint8_t>(static_cast<std::size_t>(kTile) * kTile * per_pixel); });
   std::atomic<std::uint64_t> shadow_rays{0}, live_samples{0}, live_exact{0};
   for (std::vector<TexelDemand>& d : live_demand_) d.clear();
+  const std::size_t demand_cap = kLiveDemandCap / static_cast<std::size_t>(std::max(1, tbb::this_task_arena::max_concurrency()));
 
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
     std::vector<std::uint8_t>& lit = lit_scratch.local();
@@ -302,7 +304,9 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
               ambient *= live->lookup(smp.primitive, uv.u, uv.v, &missing);
               ++live_here;
               if (missing == LiveTextures::kExact) ++exact_here;
-              else if (const TexelDemand d{smp.primitive, missing}; demand->empty() || demand->back() != d) demand->push_back(d);
+              else if (const TexelDemand d{smp.primitive, missing};
+                       demand->size() < demand_cap && (demand->empty() || demand->back() != d))
+                demand->push_back(d);
             }
             Vec3f colour = base * (ambient + sh.diffuse * direct);
             if (sh.phong && n_dot_l > 0.f) {
