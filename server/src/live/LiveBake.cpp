@@ -72,22 +72,27 @@ void LiveBake::hint(std::uint64_t view, ViewHint hint) {
       if (h.eye == hint.eye && h.visible == hint.visible && (h.with_demand || !hint.with_demand)) return;
       h = std::move(hint);
       ++hints_serial_;
-      reorder_.store(true, std::memory_order_relaxed);
+      if (reorder_due()) reorder_.store(true, std::memory_order_relaxed);
       return;
     }
   hints_.emplace_back(view, std::move(hint));
   ++hints_serial_;
-  reorder_.store(true, std::memory_order_relaxed);
+  if (reorder_due()) reorder_.store(true, std::memory_order_relaxed);
+}
+
+bool LiveBake::reorder_due() const {
+  return std::chrono::steady_clock::now().time_since_epoch().count() >= reorder_due_ns_.load(std::memory_order_relaxed);
 }
 
 void LiveBake::forget_view(std::uint64_t view) {
   std::lock_guard lock(hints_mutex_);
   std::erase_if(hints_, [&](const auto& h) { return h.first == view; });
   ++hints_serial_;
-  reorder_.store(true, std::memory_order_relaxed);
+  if (reorder_due()) reorder_.store(true, std::memory_order_relaxed);
 }
 
 void LiveBake::rebuild_order() {
+  const auto started = std::chrono::steady_clock::now();
   std::vector<std::pair<std::uint64_t, ViewHint>> hints;
   {
     std::lock_guard lock(hints_mutex_);
@@ -164,6 +169,9 @@ void LiveBake::rebuild_order() {
   for (const std::uint32_t p : rest)
     if (!queued[p]) add(p, Pass::full, false);
   cursor_ = 0;
+  const auto now = std::chrono::steady_clock::now();
+  const auto wait = std::max<std::chrono::steady_clock::duration>(config_.reorder_interval, 4 * (now - started));
+  reorder_due_ns_.store((now + wait).time_since_epoch().count(), std::memory_order_relaxed);
 }
 
 bool LiveBake::needs(const Item& item) const {
@@ -191,7 +199,9 @@ bool LiveBake::step(const std::atomic<bool>* stop) {
   if (converged()) return false;
   {
     std::lock_guard lock(hints_mutex_);
-    if (hints_serial_ != order_serial_) order_serial_ = ~0ull;
+    // A changed hint rebuilds the order once a rebuild is due; until then the batch runs on.
+    if (hints_serial_ != order_serial_ && (order_serial_ == ~0ull || reorder_due())) order_serial_ = ~0ull;
+    else reorder_.store(false, std::memory_order_relaxed);
   }
   if (order_serial_ == ~0ull || cursor_ >= order_.size()) rebuild_order();
   batch_.clear();

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -50,6 +51,9 @@ struct LiveBakeConfig {
   std::size_t estimate_batch = 1024;  // particles per step() while estimating
   std::size_t texels_batch = 256;     // particles per step() while baking the texels views read
   std::size_t full_batch = 512;       // particles per step() while baking full textures (a new hint stops a batch early)
+  // A moving view sends a new hint with every frame: the order is rebuilt at most this often,
+  // and at most a fifth of the time (a rebuild sorts the crop by distance).
+  std::chrono::milliseconds reorder_interval{250};
   std::filesystem::path spill_dir;    // where the float rows are kept (unlinked file); empty: the temp dir
 };
 
@@ -143,7 +147,10 @@ class LiveBake {
   std::mutex hints_mutex_;
   std::vector<std::pair<std::uint64_t, ViewHint>> hints_;  // per view, the newest
   std::uint64_t hints_serial_ = 0;
-  std::atomic<bool> reorder_{false};  // a hint changed since the order was built: the batch stops
+  std::atomic<bool> reorder_{false};  // a hint changed the order and a rebuild is due: the batch stops
+  // When the next rebuild for a changed hint is due (steady clock, ns).
+  std::atomic<std::int64_t> reorder_due_ns_{0};
+  bool reorder_due() const;
 
   // Bake thread only.
   std::uint64_t order_serial_ = ~0ull;

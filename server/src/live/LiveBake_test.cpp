@@ -155,6 +155,7 @@ TEST(LiveBake, TheTexelsAViewReadsAreFinalFirst) {
     bake_to_file(*f.bvh, f.crop, f.settings, progress, cli);
     LiveBakeConfig config;
     config.texels_batch = 16;  // many steps, so the order is observed between them
+    config.reorder_interval = std::chrono::milliseconds(0);  // the second hint reorders at once
     LiveBake live(f.bvh, f.crop, f.settings, config);
     const CameraParams camera = testing::looking_at_cut();
     const ViewHint first = frame_hint(*f.bvh, camera, 96, 64, 2);
