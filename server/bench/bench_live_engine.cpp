@@ -18,7 +18,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <sstream>
 #include <string>
 
@@ -51,15 +50,9 @@ std::string bytes_of(const std::string& path) {
 }
 
 ViewHint hint_of(const Frame& frame, const SphereBvh& bvh, const CameraParams& camera) {
-  std::map<std::uint32_t, std::uint32_t> pixels;
-  for (const std::uint32_t p : frame.primitives)
-    if (p != kNoParticle) ++pixels[p];
-  ViewHint hint;
-  hint.visible.assign(pixels.begin(), pixels.end());
-  hint.eye = camera.eye - bvh.scene().origin();
-  hint.demand = frame.live_demand;
-  hint.with_demand = frame.live_samples > 0;
-  return hint;
+  ViewCoverage coverage;
+  coverage.measure(frame, bvh.size(), nullptr);
+  return coverage.hint(frame, camera.eye - bvh.scene().origin());
 }
 
 void run(const char* kind_name, GeneratorKind kind, std::uint64_t n, int threads, const std::filesystem::path& dir) {

@@ -35,9 +35,9 @@
 #include "bake/BakeScheduler.h"
 #include "bake/BakeSettings.h"
 #include "live/Reuse.h"
+#include "live/ViewCoverage.h"
 #include "live/RowSpill.h"
 #include "math/Vec3.h"
-#include "render/Frame.h"
 #include "scene/Crop.h"
 #include "textures/LiveTextures.h"
 #include "textures/TextureSet.h"
@@ -55,16 +55,6 @@ struct LiveBakeConfig {
   // and at most a fifth of the time (a rebuild sorts the crop by distance).
   std::chrono::milliseconds reorder_interval{250};
   std::filesystem::path spill_dir;    // where the float rows are kept (unlinked file); empty: the temp dir
-};
-
-// One view's hint: the particles its last frame hit, with their pixel counts, its camera, and
-// the texels it read that were not final yet (with_demand: the frame read live textures; a
-// frame before the bake existed did not).
-struct ViewHint {
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> visible;  // (primitive, pixels)
-  Vec3d eye;
-  std::vector<TexelDemand> demand;
-  bool with_demand = false;
 };
 
 class LiveBake {

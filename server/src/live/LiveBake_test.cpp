@@ -5,7 +5,6 @@
 #include <tbb/task_arena.h>
 
 #include <cmath>
-#include <map>
 
 #include "base/TestFiles.h"
 #include "bake/BakeTesting.h"
@@ -28,21 +27,27 @@ void run_to_convergence(LiveBake& live) {
   for (int guard = 0; live.step(nullptr); ++guard) ASSERT_LT(guard, 100000);
 }
 
-// The particles a frame of the crop hits, with their pixel counts.
-ViewHint frame_hint(const SphereBvh& bvh, const CameraParams& camera, int width, int height, int supersample = 1) {
+// A frame of the crop (with the live bake's textures when given) and the hint it gives.
+Frame render_view(const SphereBvh& bvh, const CameraParams& camera, int width, int height, int supersample, const LiveBake* live,
+                  ViewHint& hint) {
   Renderer renderer;
   RenderSettings rs;
   rs.width = width;
   rs.height = height;
   rs.supersample = supersample;
   rs.keep_primitives = true;
-  const Frame frame = renderer.render(bvh, camera, rs);
-  std::map<std::uint32_t, std::uint32_t> pixels;
-  for (const std::uint32_t p : frame.primitives)
-    if (p != kNoParticle) ++pixels[p];
+  if (live) rs.shading.live_textures = &live->textures();
+  Frame frame = renderer.render(bvh, camera, rs);
+  ViewCoverage coverage;
+  coverage.measure(frame, bvh.size(), live ? &live->textures() : nullptr);
+  hint = coverage.hint(frame, camera.eye - bvh.scene().origin());
+  return frame;
+}
+
+// The particles a frame of the crop hits, with their pixel counts.
+ViewHint frame_hint(const SphereBvh& bvh, const CameraParams& camera, int width, int height, int supersample = 1) {
   ViewHint hint;
-  hint.visible.assign(pixels.begin(), pixels.end());
-  hint.eye = camera.eye - bvh.scene().origin();
+  render_view(bvh, camera, width, height, supersample, nullptr, hint);
   return hint;
 }
 
@@ -122,24 +127,10 @@ TEST(LiveBake, TheFramesIdBufferIsScheduledBeforeAnyOtherParticle) {
   });
 }
 
-// A frame rendered with the live textures, and its hint (with the texels it found not final).
+// A frame rendered with the live textures (four samples a pixel: each sample's texels count),
+// and its hint with the texels it found not final.
 Frame live_frame(const LiveBake& live, const CameraParams& camera, ViewHint& hint) {
-  Renderer renderer;
-  RenderSettings rs;
-  rs.width = 96;
-  rs.height = 64;
-  rs.supersample = 2;  // four samples a pixel: each sample's texels count
-  rs.keep_primitives = true;
-  rs.shading.live_textures = &live.textures();
-  Frame frame = renderer.render(live.bvh(), camera, rs);
-  std::map<std::uint32_t, std::uint32_t> pixels;
-  for (const std::uint32_t p : frame.primitives)
-    if (p != kNoParticle) ++pixels[p];
-  hint.visible.assign(pixels.begin(), pixels.end());
-  hint.eye = camera.eye - live.bvh().scene().origin();
-  hint.demand = frame.live_demand;
-  hint.with_demand = true;
-  return frame;
+  return render_view(live.bvh(), camera, 96, 64, 2, &live, hint);
 }
 
 // The texels pass: right after it the view's every sample reads final texels only, before any

@@ -10,10 +10,21 @@
 #include <utility>
 #include <vector>
 
+#include "math/Vec3.h"
 #include "render/Frame.h"
 #include "textures/LiveTextures.h"
 
 namespace vicinity {
+
+// One view's hint: the particles its last frame hit, with their pixel counts, its camera, and
+// the texels it read that were not final yet (with_demand: the frame read live textures; a
+// frame before the bake existed did not).
+struct ViewHint {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> visible;  // (primitive, pixels)
+  Vec3d eye;
+  std::vector<TexelDemand> demand;
+  bool with_demand = false;
+};
 
 class ViewCoverage {
  public:
@@ -22,6 +33,8 @@ class ViewCoverage {
   void measure(const Frame& frame, std::size_t particles, const LiveTextures* textures);
 
   const std::vector<std::pair<std::uint32_t, std::uint32_t>>& visible() const { return visible_; }  // (primitive, pixels)
+  // The live bake's hint from the frame just measured, seen from `eye` (the BVH's frame).
+  ViewHint hint(const Frame& frame, const Vec3d& eye) const { return {visible_, eye, frame.live_demand, frame.live_samples > 0}; }
   std::uint64_t particle_pixels() const { return particle_pixels_; }
   double converged() const { return converged_; }  // 1 for a frame with no particle
   double estimated() const { return fraction(estimated_pixels_); }

@@ -69,7 +69,7 @@ void Session::on_live_progress(Clock::time_point now) {
 
 void Session::set_live_ao(const RenderJob& job, const Frame& frame, const LiveBake* bake, v1::Frame& f) {
   coverage_.measure(frame, bvh_->size(), bake ? &bake->textures() : nullptr);
-  job.live->hint(ViewHint{coverage_.visible(), job.camera.eye - job.scene->scene.origin(), frame.live_demand, frame.live_samples > 0});
+  job.live->hint(coverage_.hint(frame, job.camera.eye - job.scene->scene.origin()));
   const LiveStatus status = job.live->status();
   const bool converged = status.state == LiveStatus::State::converged;
   set_live_ao(status, converged ? 1.0 : bake ? coverage_.converged() : 0.0, converged ? 1.0 : bake ? coverage_.estimated() : 0.0, f);
