@@ -1,5 +1,5 @@
 // vicinity info FILE [--json]: what a file holds: count, bounds, radii, the periodic box, attributes
-// (min, max, NaN/Inf counts), memory, and the notes of what loading decided.
+// (min, max, NaN/Inf counts), exact duplicates, memory, and the notes of what loading decided.
 #include <cinttypes>
 #include <cstdio>
 #include <string>
@@ -50,6 +50,8 @@ void print_json(const Scene& scene, const SceneStats& stats) {
   out += "  \"source\": " + json_string(scene.source()) + ",\n";
   out += "  \"format\": " + json_string(scene.format()) + ",\n";
   out += "  \"count\": " + std::to_string(scene.size()) + ",\n";
+  out += "  \"duplicates\": {\"count\": " + std::to_string(scene.duplicates().size()) +
+         ", \"traced\": " + (scene.keeps_duplicates() ? "true" : "false") + "},\n";
   out += "  \"bounds\": {\"lo\": " + json_vec(scene.bounds().lo) + ", \"hi\": " + json_vec(scene.bounds().hi) + "},\n";
   out += "  \"origin\": " + json_vec(scene.origin()) + ",\n";
   out += "  \"radius\": {\"per_particle\": " + std::string(scene.has_per_particle_radius() ? "true" : "false") +
@@ -84,6 +86,9 @@ void print_text(const Scene& scene, const SceneStats& stats) {
   const Vec3d e = b.extent();
   std::printf("file        %s (%s)\n", scene.source().c_str(), scene.format().c_str());
   std::printf("particles   %zu\n", scene.size());
+  if (!scene.duplicates().empty())
+    std::printf("duplicates  %zu (the same centre and radius as an earlier particle; %s)\n", scene.duplicates().size(),
+                scene.keeps_duplicates() ? "traced like the others" : "traced and baked once, --keep-duplicates to trace them");
   std::printf("bounds      [%.9g, %.9g, %.9g] .. [%.9g, %.9g, %.9g]\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
   std::printf("extent      %.9g x %.9g x %.9g\n", e.x, e.y, e.z);
   if (scene.has_per_particle_radius())

@@ -12,6 +12,7 @@ const std::vector<OptionSpec>& load_option_specs() {
       {"radius-table", true, "FILE of 'KEY RADIUS' lines: radii by element or atom type (XYZ, LAMMPS data, .gro, PDB/mmCIF), before van der Waals radii"},
       {"unwrap", false, "LAMMPS: unwrap positions by the image flags (ix iy iz) and the box"},
       {"drop-invalid", false, "drop and count particles with NaN/Inf position or bad radius instead of failing"},
+      {"keep-duplicates", false, "trace and bake particles whose centre and radius repeat an earlier one's (default: once, as the first)"},
       {"max-particles", true, "refuse files with more particles than this"},
   };
   return specs;
@@ -32,6 +33,7 @@ LoadOptions load_options_from(const Args& args) {
   options.unwrap = args.flag("unwrap");
   if (const auto table = args.value("radius-table")) options.radius_table = *table;
   options.drop_invalid = args.flag("drop-invalid");
+  options.keep_duplicates = args.flag("keep-duplicates");
   if (const auto m = args.integer("max-particles")) {
     if (*m < 1 || static_cast<std::uint64_t>(*m) > kMaxParticleLimit)
       throw UsageError("--max-particles must be between 1 and " + std::to_string(kMaxParticleLimit));

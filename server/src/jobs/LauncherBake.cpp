@@ -112,6 +112,7 @@ std::vector<std::string> bake_arguments(const BakeSettings& s, const Crop& crop,
   if (options.unwrap) a.push_back("--unwrap");
   if (!options.radius_table.empty()) a.insert(a.end(), {"--radius-table", options.radius_table});
   if (options.drop_invalid) a.push_back("--drop-invalid");
+  if (options.keep_duplicates) a.push_back("--keep-duplicates");
   if (options.max_particles != kMaxParticleLimit) a.insert(a.end(), {"--max-particles", std::to_string(options.max_particles)});
   return a;
 }

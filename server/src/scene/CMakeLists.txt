@@ -3,6 +3,7 @@
 add_library(vicinity_scene STATIC
   ColumnNames.cpp
   Crop.cpp
+  Duplicates.cpp
   CsvLoader.cpp
   ElementMasses.cpp
   ElementRadii.cpp
@@ -34,6 +35,7 @@ if(VICINITY_TESTS)
     SOURCES
       CsvLoader_test.cpp
       Crop_test.cpp
+      Duplicates_test.cpp
       Generators_test.cpp
       GroLoader_test.cpp
       LammpsDataLoader_test.cpp

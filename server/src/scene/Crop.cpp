@@ -18,7 +18,7 @@ bool Crop::operator==(const Crop& other) const {
 }
 
 CropSelection select(const Scene& scene, const Crop& crop) {
-  if (crop.empty()) return CropSelection::all(scene.size());
+  if (crop.empty() && scene.keeps_duplicates()) return CropSelection::all(scene.size());
   const Attribute* attribute = nullptr;
   if (crop.attribute) {
     attribute = scene.find_attribute(crop.attribute->name);
@@ -53,7 +53,14 @@ CropSelection select(const Scene& scene, const Crop& crop) {
   // Box test in the scene's local frame, in double, so a crop at 1e6 is as exact as one at 0.
   const Bounds3d local_box = crop.box ? Bounds3d(crop.box->lo - scene.origin(), crop.box->hi - scene.origin()) : Bounds3d();
   std::vector<std::uint32_t> indices;
+  // Exact duplicates are left out (traced once, as the first of their group) unless kept.
+  const std::span<const std::uint32_t> duplicates = scene.keeps_duplicates() ? std::span<const std::uint32_t>() : scene.duplicates();
+  std::size_t next_duplicate = 0;
   for (std::size_t i = 0; i < scene.size(); ++i) {
+    if (next_duplicate < duplicates.size() && duplicates[next_duplicate] == i) {
+      ++next_duplicate;
+      continue;
+    }
     if (crop.box && !local_box.contains(Vec3d(scene.local_position(i)))) continue;
     if (attribute) {
       const float v = attribute->values[i];

@@ -22,6 +22,7 @@ struct LoadOptions {
   std::string radius_table;               // --radius-table FILE: radii by element or type, before van der Waals radii
   bool unwrap = false;                    // LAMMPS: add image flags (ix iy iz) times the box to positions
   bool drop_invalid = false;              // drop (and count) records with NaN/Inf/<=0 instead of failing
+  bool keep_duplicates = false;           // trace and bake exact duplicates too (scene/Duplicates.h)
   std::uint64_t max_particles = kMaxParticleLimit;
 };
 

@@ -11,6 +11,7 @@ Scene::Scene(SceneData data) : data_(std::move(data)) {
   VICINITY_CHECK(data_.radii.empty() || data_.radii.size() == n);
   VICINITY_CHECK(data_.source_ids.empty() || data_.source_ids.size() == n);
   for (const Attribute& a : data_.attributes) VICINITY_CHECK_EQ(a.values.size(), n);
+  VICINITY_CHECK(data_.duplicates.empty() || data_.duplicates.back() < n);
 }
 
 int Attribute::label_index(std::string_view label) const {
@@ -31,7 +32,7 @@ Bounds3f Scene::local_bounds() const {
 
 std::size_t Scene::memory_bytes() const {
   std::size_t bytes = (data_.x.size() + data_.y.size() + data_.z.size() + data_.radii.size()) * sizeof(float) +
-                      data_.source_ids.size() * sizeof(std::uint32_t);
+                      (data_.source_ids.size() + data_.duplicates.size()) * sizeof(std::uint32_t);
   for (const Attribute& a : data_.attributes) bytes += a.values.size() * sizeof(float);
   return bytes;
 }

@@ -5,7 +5,9 @@
 // radius per particle or one global radius; any number of named float32 attributes. Particle ids
 // are the index of the record in the source file, or the file's own atom ids where it has them
 // (LAMMPS data files); they are stored only when they differ from the index.
-// Crops and other subsets are index lists over a Scene, never copies of its data.
+// Crops and other subsets are index lists over a Scene, never copies of its data. Exact
+// duplicates (the same centre and radius as an earlier particle) are listed, and crops leave them
+// out unless the user keeps them (scene/Duplicates.h).
 #pragma once
 
 #include <cstddef>
@@ -52,6 +54,10 @@ struct SceneData {
   Bounds3d bounds;                      // of the spheres (centre +- radius), absolute
   std::optional<SimulationBox> box;     // the file's periodic cell, if it declares one
   std::vector<std::string> notes;       // what loading decided: estimates, dropped records, ...
+  // Particles whose centre and radius repeat an earlier one's bit for bit (scene/Duplicates.h),
+  // ascending; select() leaves them out of every crop unless keep_duplicates.
+  std::vector<std::uint32_t> duplicates;
+  bool keep_duplicates = false;         // --keep-duplicates: trace and bake them like the others
 };
 
 class Scene {
@@ -86,6 +92,9 @@ class Scene {
     return data_.source_ids.empty() ? static_cast<std::uint32_t>(i) : data_.source_ids[i];
   }
   const Bounds3d& bounds() const { return data_.bounds; }
+  // Exact duplicates (scene/Duplicates.h): ascending indices, and whether crops keep them.
+  std::span<const std::uint32_t> duplicates() const { return data_.duplicates; }
+  bool keeps_duplicates() const { return data_.keep_duplicates || data_.duplicates.empty(); }
   const std::optional<SimulationBox>& box() const { return data_.box; }
   Bounds3f local_bounds() const;  // bounds relative to origin
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "scene/Duplicates.h"
 #include "scene/RadiusEstimate.h"
 
 namespace vicinity {
@@ -187,6 +188,12 @@ Scene SceneBuilder::finish() && {
                                layout_.categorical[a] ? labels_[a].take() : std::vector<std::string>{}});
   if (ids_needed_) data.source_ids = ids_.take();
   data.box = box_;
+  data.duplicates = find_duplicates(data.x, data.y, data.z, data.radii);
+  data.keep_duplicates = options_.keep_duplicates;
+  if (!data.duplicates.empty())
+    data.notes.push_back(std::to_string(data.duplicates.size()) + " particle(s) repeat an earlier one's centre and radius: " +
+                         (options_.keep_duplicates ? "traced like the others (--keep-duplicates)"
+                                                   : "traced and baked once, shown with the first of each group's attributes"));
   return Scene(std::move(data));
 }
 

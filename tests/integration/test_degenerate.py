@@ -1,0 +1,87 @@
+"""Degenerate but real-looking inputs (issue 15): repeated particles, all particles at one point,
+a radius that makes every sphere overlap thousands. Each must give the right picture in bounded
+time; the timeouts are generous (a 2-core machine shared with other builds), the assertions are
+on pixels and counts."""
+import json
+import time
+
+from PIL import Image
+
+
+SIZE = "160x120"
+
+
+
+def write_csv(path, rows):
+    path.write_text("x,y,z,radius,temperature\n" + "".join(",".join(map(repr, r)) + "\n" for r in rows))
+    return path
+
+
+def fireball_rows(run, tmp_path, n=3000):
+    """A small fireball's rows (x, y, z, radius, temperature) through the CLI's own CSV writer."""
+    ply = tmp_path / "fireball.csv"
+    r = run("gen", "fireball", "-n", n, "-o", ply)
+    assert r.returncode == 0, r.stderr
+    lines = ply.read_text().splitlines()
+    header = lines[0].split(",")
+    cols = [header.index(c) for c in ("x", "y", "z", "radius", "temperature")]
+    return [tuple(float(line.split(",")[c]) for c in cols) for line in lines[1:]]
+
+
+def info(run, path, *extra):
+    r = run("info", path, "--json", *extra)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def render(run, path, out, *extra, timeout=120, attribute="temperature"):
+    colour = ["--attribute", attribute] if attribute else []
+    r = run("render", path, "-o", out, "--size", SIZE, *colour, "--shadows", *extra, timeout=timeout)
+    assert r.returncode == 0, r.stderr
+    return Image.open(out).convert("RGB").tobytes()
+
+
+def test_repeated_particles_render_and_bake_as_the_file_without_them(run, tmp_path):
+    rows = fireball_rows(run, tmp_path)
+    plain = write_csv(tmp_path / "plain.csv", rows)
+    twice = write_csv(tmp_path / "twice.csv", rows + rows)
+    eight = write_csv(tmp_path / "eight.csv", rows * 8)
+    assert info(run, plain)["duplicates"] == {"count": 0, "traced": True}
+    assert info(run, twice)["duplicates"] == {"count": len(rows), "traced": False}
+    assert info(run, eight)["duplicates"] == {"count": 7 * len(rows), "traced": False}
+    assert info(run, eight, "--keep-duplicates")["duplicates"] == {"count": 7 * len(rows), "traced": True}
+    text = run("info", twice).stdout
+    assert f"duplicates  {len(rows)} (the same centre and radius as an earlier particle" in text
+
+    expected = render(run, plain, tmp_path / "plain.png")
+    assert render(run, twice, tmp_path / "twice.png") == expected
+    assert render(run, eight, tmp_path / "eight.png") == expected
+    # Kept, they are traced again: the same spheres, so the same picture where the copies agree
+    # (every copy here has the first's temperature too).
+    assert render(run, eight, tmp_path / "kept.png", "--keep-duplicates") == expected
+
+    # Baked once: the duplicated file's textures are the plain file's (the first copies have the
+    # same indices, hence the same rays), and shade the same pixels.
+    bake = ["--resolution", "8", "--samples", "16", "--seed", "3"]
+    for name, path in (("plain", plain), ("eight", eight)):
+        r = run("bake", path, "-o", tmp_path / f"{name}.exr", *bake, timeout=300)
+        assert r.returncode == 0, r.stderr
+        assert f"baked {len(rows)} particles" in r.stdout
+    shaded = render(run, plain, tmp_path / "plain-ao.png", "--textures", tmp_path / "plain.exr")
+    assert render(run, eight, tmp_path / "eight-ao.png", "--textures", tmp_path / "eight.exr") == shaded
+    assert shaded != expected
+
+
+def test_particles_all_at_one_point_render_and_bake_one_sphere(run, tmp_path):
+    one = write_csv(tmp_path / "one.csv", [(0.0, 0.0, 0.0, 1.0, 5.0)])
+    pile = write_csv(tmp_path / "pile.csv", [(0.0, 0.0, 0.0, 1.0, 5.0)] * 20000)
+    assert info(run, pile)["duplicates"]["count"] == 19999
+    started = time.monotonic()
+    assert render(run, pile, tmp_path / "pile.png", timeout=60) == render(run, one, tmp_path / "one.png")
+    for inside in ("exact", "off"):
+        r = run("bake", pile, "-o", tmp_path / f"pile-{inside}.exr", "--inside", inside, "--resolution", "16",
+                "--samples", "49", timeout=60)
+        assert r.returncode == 0, r.stderr
+        assert "baked 1 particles" in r.stdout
+    # One sphere's work: seconds, where 20,000 coincident spheres took minutes.
+    assert time.monotonic() - started < 60
