@@ -85,3 +85,21 @@ def test_particles_all_at_one_point_render_and_bake_one_sphere(run, tmp_path):
         assert "baked 1 particles" in r.stdout
     # One sphere's work: seconds, where 20,000 coincident spheres took minutes.
     assert time.monotonic() - started < 60
+
+
+def test_a_radius_that_overlaps_thousands_bakes_exactly_in_bounded_time(run, tmp_path):
+    cube = tmp_path / "cube.ply"
+    assert run("gen", "random", "-n", "3000", "--radius", "0.5", "-o", cube).returncode == 0
+    bake = ["--resolution", "8", "--samples", "16", "--seed", "5"]
+    started = time.monotonic()
+    culled = run("bake", cube, "-o", tmp_path / "culled.exr", *bake, timeout=300)
+    assert culled.returncode == 0, culled.stderr
+    assert time.monotonic() - started < 120
+    traced = run("bake", cube, "-o", tmp_path / "traced.exr", *bake, "--no-culling", timeout=300)
+    assert traced.returncode == 0, traced.stderr
+    # Neighbour culling (capped at 256 neighbours per particle here) answers rays exactly: the
+    # textures shade the picture as Embree alone does, up to a grazing ray.
+    a = render(run, cube, tmp_path / "culled.png", "--textures", tmp_path / "culled.exr", attribute=None)
+    b = render(run, cube, tmp_path / "traced.png", "--textures", tmp_path / "traced.exr", attribute=None)
+    differing = sum(1 for x, y in zip(a, b) if abs(x - y) > 2)
+    assert differing <= len(a) // 1000, differing

@@ -8,13 +8,22 @@ namespace vicinity {
 void NearNeighbours::gather(const SphereGrid& grid, const SphereBvh& bvh, std::uint32_t prim, float reach) {
   grid.neighbours(prim, reach, ids_);
   // Those that cover the most sky first (largest angular radius seen from the centre), so the
-  // test of a texel whose rays are all blocked stops early.
+  // test of a texel whose rays are all blocked stops early. A total order (ties by index), so
+  // the result does not depend on the order the grid lists them in.
   const Vec3f centre = bvh.centre(prim);
-  std::sort(ids_.begin(), ids_.end(), [&](std::uint32_t a, std::uint32_t b) {
+  const auto covers_more = [&](std::uint32_t a, std::uint32_t b) {
     const float sa = bvh.radius(a) / std::max(length(bvh.centre(a) - centre), 1e-30f);
     const float sb = bvh.radius(b) / std::max(length(bvh.centre(b) - centre), 1e-30f);
     return sa != sb ? sa > sb : a < b;
-  });
+  };
+  // Where thousands overlap (a radius far too large for the data), only the kMaxNeighbours that
+  // cover the most sky are kept: a texel then costs O(kMaxNeighbours) here, and Embree answers
+  // the rays they miss (exactly: culling only ever answers rays early).
+  if (ids_.size() > kMaxNeighbours) {
+    std::nth_element(ids_.begin(), ids_.begin() + kMaxNeighbours, ids_.end(), covers_more);
+    ids_.resize(kMaxNeighbours);
+  }
+  std::sort(ids_.begin(), ids_.end(), covers_more);
   for (std::vector<float>* v : {&cx_, &cy_, &cz_, &radius_, &ux_, &uy_, &uz_, &distance_}) v->clear();
   for (std::uint32_t k : ids_) {
     const Vec3f c = bvh.centre(k), d = c - centre;

@@ -20,7 +20,13 @@ namespace vicinity {
 
 class NearNeighbours {
  public:
-  // The spheres other than `prim` whose surface comes within `reach` (scene units) of its surface.
+  // At most this many neighbours per particle. Dense data has a few dozen within the default
+  // reach (a lattice of touching spheres 32; a protein with hydrogens about 130), so the cap
+  // changes nothing there; a radius that makes every sphere overlap thousands is bounded by it.
+  static constexpr std::size_t kMaxNeighbours = 256;
+
+  // The spheres other than `prim` whose surface comes within `reach` (scene units) of its
+  // surface; of more than kMaxNeighbours, those of the largest angular radius seen from its centre.
   void gather(const SphereGrid& grid, const SphereBvh& bvh, std::uint32_t prim, float reach);
   std::size_t size() const { return ids_.size(); }
 

@@ -58,7 +58,16 @@ void TexelSampler::begin_particle(std::uint32_t prim) {
   if (settings_.max_distance) tfar_ = static_cast<float>(*settings_.max_distance * static_cast<double>(bvh_.radius(prim)));
   clear_sums();
   std::fill(light_sums_.begin(), light_sums_.end(), 0.f);
-  if (settings_.neighbour_culling) neighbours_.gather(grid_, bvh_, prim, settings_.neighbour_reach * bvh_.radius(prim));
+  // Gathered on the first texel that traces a ray: a particle whose texels are all inside
+  // others (most of them, where every sphere overlaps thousands) never needs its neighbours.
+  prim_ = prim;
+  neighbours_pending_ = settings_.neighbour_culling;
+}
+
+void TexelSampler::gather_neighbours() {
+  if (!neighbours_pending_) return;
+  neighbours_.gather(grid_, bvh_, prim_, settings_.neighbour_reach * bvh_.radius(prim_));
+  neighbours_pending_ = false;
 }
 
 void TexelSampler::clear_sums() {
@@ -101,6 +110,7 @@ void TexelSampler::sample_light(int texel, bool selected) {
   }
   if (m == 0) return;
   counters_.light_rays += static_cast<std::uint64_t>(m);
+  gather_neighbours();
   if (settings_.neighbour_culling && !selected) {
     const Cone& cone = texel_cones_[static_cast<std::size_t>(texel)];
     neighbours_.select_for_texel(cone.axis, cone.cos_half_angle, cone.sin_half_angle, texel_rays_.lift());
@@ -143,6 +153,7 @@ void TexelSampler::sample(int i, int j, int res, int count, Rng& rng, bool light
   const bool adaptive = settings_.adaptive_tolerance > 0.f && count == samples_ && own_resolution;
   const bool select_cone = own_resolution && count >= kSelectionMinRays;
   texel_rays_.generate(i, j, res, count, rng, background_, adaptive);
+  gather_neighbours();
   if (settings_.neighbour_culling && !select_cone) {
     neighbours_.select_all();
   } else if (settings_.neighbour_culling) {

@@ -104,6 +104,7 @@ class TexelSampler {
     Vec3f axis;
     float cos_half_angle, sin_half_angle;
   };
+  void gather_neighbours();  // once per particle, before the first texel that uses them
   void resolve(int first, int last, int texel);
   void sample_light(int texel, bool selected);
 
@@ -118,6 +119,8 @@ class TexelSampler {
   TexelRays texel_rays_;
   std::vector<std::int32_t> blocked_;  // per ray of the texel: stopped by a near neighbour
   NearNeighbours neighbours_;
+  std::uint32_t prim_ = 0;             // the particle of begin_particle()
+  bool neighbours_pending_ = false;    // its neighbours are not gathered yet
   std::vector<Cone> texel_cones_;      // per texel: the cone of its normals (the same for every particle)
   RTCIntersectContext context_;
   OcclusionPacket packet_;             // AO rays: value = the background's luminance

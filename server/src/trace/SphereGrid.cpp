@@ -80,16 +80,27 @@ void SphereGrid::neighbours(std::uint32_t self, float reach, std::vector<std::ui
     for (int y = lo[1]; y <= hi[1]; ++y)
       for (int x = lo[0]; x <= hi[0]; ++x) {
         const std::size_t cell = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x;
+        const int at[3] = {x, y, z};
         for (std::uint32_t i = cell_start_[cell]; i < cell_start_[cell + 1]; ++i) {
           const std::uint32_t k = items_[i];
           if (k == self) continue;
-          const Vec3f d = bvh_.centre(k) - c;
-          const float limit = r + bvh_.radius(k) + reach;
+          // A sphere listed in several of the visited cells is taken in the first of them only
+          // (the lowest cell of both its span and the query's on each axis), so no sort is
+          // needed to drop repeats: where thousands overlap, sorting them per query dominated.
+          const Vec3f ck = bvh_.centre(k);
+          const float rk = bvh_.radius(k);
+          bool first = true;
+          for (int a = 0; a < 3; ++a) {
+            int klo, khi;
+            span(ck[a] - rk, ck[a] + rk, bounds_.lo[a], inv, dims_[a], klo, khi);
+            first = first && at[a] == std::max(klo, lo[a]);
+          }
+          if (!first) continue;
+          const Vec3f d = ck - c;
+          const float limit = r + rk + reach;
           if (dot(d, d) < limit * limit) out.push_back(k);
         }
       }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
 bool SphereGrid::cell_of(const Vec3f& p, int c[3]) const {

@@ -23,8 +23,8 @@ class SphereGrid {
   // neither. Any thread.
   bool inside_another(const Vec3f& point, std::uint32_t self) const;
 
-  // Appends to `out` (sorted, without duplicates) every sphere other than `self` whose surface
-  // comes within `reach` of the surface of the sphere (c, r): |c_k - c| < r + r_k + reach.
+  // Sets `out` to every sphere other than `self` whose surface comes within `reach` of the
+  // surface of the sphere (c, r): |c_k - c| < r + r_k + reach; each once, in no particular order.
   void neighbours(std::uint32_t self, float reach, std::vector<std::uint32_t>& out) const;
 
   std::size_t memory_bytes() const { return (cell_start_.size() + items_.size()) * sizeof(std::uint32_t); }

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "scene/Generators.h"
 
 namespace vicinity {
@@ -55,6 +58,35 @@ TEST(SphereGrid, ManySpheresAgreeWithBruteForce) {
   }
   EXPECT_EQ(disagreements, 0);
   EXPECT_GT(insides, 10);
+}
+
+// Neighbour lists against brute force, for a normal fireball and for spheres so large that each
+// spans many cells and overlaps every other: each neighbour once, none missing, never self.
+TEST(SphereGrid, NeighboursAgreeWithBruteForceAndListEachOnce) {
+  for (const double radius : {0.0, 0.5}) {
+    GeneratorParams p;
+    p.count = 2000;
+    if (radius > 0) p.radius = radius;
+    const Scene s = generate(radius > 0 ? GeneratorKind::Random : GeneratorKind::Fireball, p);
+    const SphereBvh bvh(device(), s, CropSelection::all(s.size()));
+    const SphereGrid grid(bvh);
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t k = 0; k < 50; ++k) {
+      const float reach = 2.f * bvh.radius(k);
+      grid.neighbours(k, reach, out);
+      std::vector<std::uint32_t> brute;
+      for (std::uint32_t o = 0; o < bvh.size(); ++o) {
+        const Vec3f d = bvh.centre(o) - bvh.centre(k);
+        const float limit = bvh.radius(k) + bvh.radius(o) + reach;
+        if (o != k && dot(d, d) < limit * limit) brute.push_back(o);
+      }
+      std::sort(out.begin(), out.end());
+      ASSERT_EQ(out, brute) << "radius " << radius << ", sphere " << k;
+    }
+    if (radius > 0) {
+      EXPECT_GT(out.size(), 1000u);  // they do overlap by the thousand
+    }
+  }
 }
 
 }  // namespace
