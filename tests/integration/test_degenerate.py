@@ -2,11 +2,14 @@
 a radius that makes every sphere overlap thousands. Each must give the right picture in bounded
 time; the timeouts are generous (a 2-core machine shared with other builds), the assertions are
 on pixels and counts."""
+import asyncio
 import json
 import time
 
 from PIL import Image
 
+import rest_support as rs
+import serve_support as ss
 
 SIZE = "160x120"
 
@@ -103,3 +106,106 @@ def test_a_radius_that_overlaps_thousands_bakes_exactly_in_bounded_time(run, tmp
     b = render(run, cube, tmp_path / "traced.png", "--textures", tmp_path / "traced.exr", attribute=None)
     differing = sum(1 for x, y in zip(a, b) if abs(x - y) > 2)
     assert differing <= len(a) // 1000, differing
+
+
+def camera_from(welcome, seq):
+    m = ss.pb().ClientMessage()
+    m.camera.CopyFrom(welcome.default_camera)
+    m.camera.seq = seq
+    return m.SerializeToString()
+
+
+def select_scene(scene_id):
+    m = ss.pb().ClientMessage()
+    m.select_scene.scene_id = scene_id
+    return m.SerializeToString()
+
+
+def metric(server, name):
+    for line in server.get("/metrics").body.decode().splitlines():
+        if line.startswith(name + " "):
+            return float(line.split()[1])
+    raise AssertionError(f"no metric {name}")
+
+
+async def frames_for(c, welcome, seconds, first_seq):
+    """Camera after camera, each waiting for its frame, for `seconds`: how many frames came."""
+    loop = asyncio.get_running_loop()
+    end, seq, frames = loop.time() + seconds, first_seq, 0
+    while loop.time() < end:
+        await c.send(camera_from(welcome, seq))
+        await c.recv_kind("frame", timeout=30, predicate=lambda f, s=seq: f.camera_seq == s)
+        frames, seq = frames + 1, seq + 1
+    return frames
+
+
+def test_a_stalled_scene_is_cancelled_and_timed_out_while_another_session_keeps_its_frames(vicinity_bin, run, tmp_path):
+    """The coincident scene kept as 20,000 spheres (--keep-duplicates) takes about 100 s per
+    1280x720 frame on 2 cores. While one session renders it, another on a normal scene keeps its
+    frame rate; a new crop cancels the stalled render at once; a frame past the deadline fails
+    with RENDER_FAILED; and shutdown does not wait for the render."""
+    data = tmp_path / "data"
+    data.mkdir()
+    assert run("gen", "fireball", "-n", "20000", "-o", data / "fireball.ply").returncode == 0
+    pile = write_csv(tmp_path / "pile.csv", [(0.0, 0.0, 0.0, 1.0, 5.0)] * 20000)
+    server = rs.RestServer(vicinity_bin, pile, tmp_path / "state", "--keep-duplicates", "--frame-deadline", "8",
+                           "--threads", "2", "--live-ao", "off", data=data)
+    try:
+        fireball = server.post("scenes", {"path": "fireball.ply"}).json()
+
+        async def go():
+            b = await ss.Client.connect(server.ws)
+            await b.send(ss.hello(160, 120))
+            await b.recv_kind("welcome")
+            await b.send(ss.quality(True))
+            await b.send(select_scene(fireball["id"]))
+            b_welcome = await b.recv_kind("welcome")
+            alone = await frames_for(b, b_welcome, 2.0, 1)
+
+            a = await ss.Client.connect(server.ws)
+            await a.send(ss.hello(1280, 720))
+            a_welcome = await a.recv_kind("welcome")
+            await a.send(ss.quality(True))
+            await a.send(camera_from(a_welcome, 1))  # the stalled render starts
+            await asyncio.sleep(0.5)
+            busy = await frames_for(b, b_welcome, 2.0, 1000)
+
+            # A new crop makes the render in flight useless: it stops, and the new crop's frame
+            # (nothing selected: background) comes long before the deadline.
+            stopped_before = metric(server, "vicinity_renders_stopped_total")
+            sent = time.monotonic()
+            await a.send(ss.crop(box=((5, 5, 5), (6, 6, 6))))
+            empty = await a.recv_kind("frame", timeout=30)
+            cancel_s = time.monotonic() - sent
+            stopped_after = metric(server, "vicinity_renders_stopped_total")
+            errors_before = [m for m in a.seen if m.WhichOneof("kind") == "error"]
+
+            # Back to everything: this render runs into the deadline.
+            sent = time.monotonic()
+            await a.send(ss.crop())
+            error = await a.recv_kind("error", timeout=60)
+            deadline_s = time.monotonic() - sent
+            b_after = await frames_for(b, b_welcome, 1.0, 2000)
+
+            await a.send(camera_from(a_welcome, 2))  # stalled again, for the shutdown below
+            await asyncio.sleep(0.5)
+            return alone, busy, empty, cancel_s, stopped_before, stopped_after, errors_before, error, deadline_s, b_after
+
+        alone, busy, empty, cancel_s, stopped_before, stopped_after, errors_before, error, deadline_s, b_after = asyncio.run(go())
+        print(f"frames in 2 s alone {alone}, beside the stalled render {busy}; cancel {cancel_s:.2f} s, deadline error after {deadline_s:.1f} s")
+        assert alone >= 4, alone
+        # The other session keeps most of its rate (it shares 2 cores with the stalled render).
+        assert busy >= max(2, alone // 4), (alone, busy)
+        assert b_after >= 1
+        assert cancel_s < 4.0, cancel_s
+        assert empty.width == 1280 and empty.height == 720
+        assert stopped_after >= stopped_before + 1
+        assert errors_before == []  # a cancelled render says nothing
+        assert error.code == ss.pb().RENDER_FAILED, error
+        assert "frame exceeded the 8 s deadline" in error.message, error.message
+        assert 7.0 < deadline_s < 40.0, deadline_s
+        started = time.monotonic()
+    finally:
+        code = server.stop(timeout=30)
+    assert code == 0
+    assert time.monotonic() - started < 15, "shutdown waited for the stalled render"

@@ -55,6 +55,7 @@ std::vector<OptionSpec> serve_options() {
       {"max-viewport", true, "largest viewport WxH (default 3840x2160)"},
       {"max-sessions", true, "most WebSocket sessions at once (default 16)"},
       {"refine-ms", true, "camera rest before an interactive view is refined to lossless (default 150)"},
+      {"frame-deadline", true, "seconds a frame may render before it fails with RENDER_FAILED and frees its worker (default 10; 0: none)"},
       {"live-ao", true, "on | off: bake the AO of a crop without textures in memory while it is viewed (default on)"},
       {"live-ao-memory", true, "MiB for all live bakes and their BVHs; beyond it the least recently viewed go (default 2048)"},
       {"live-ao-resolution", true, "texels per side of live textures (default 16)"},
@@ -117,6 +118,10 @@ net::ServerConfig config_from(const Args& args) {
   if (const auto ms = args.number("refine-ms")) {
     if (!(*ms >= 0 && *ms <= 60000)) throw UsageError("--refine-ms must be 0..60000");
     c.refine_delay_ms = *ms;
+  }
+  if (const auto s = args.number("frame-deadline")) {
+    if (!(*s >= 0 && *s <= 3600)) throw UsageError("--frame-deadline must be 0..3600 seconds");
+    c.frame_deadline_ms = *s * 1000;
   }
   if (const auto live = args.value("live-ao")) {
     if (*live != "on" && *live != "off") throw UsageError("--live-ao must be on or off, got '" + *live + "'");

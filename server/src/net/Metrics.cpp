@@ -56,6 +56,9 @@ std::string Metrics::text() const {
   out += metric("vicinity_bytes_sent_total", "counter", "WebSocket payload bytes handed to the socket.", u(bytes_sent));
   out += metric("vicinity_messages_received_total", "counter", "Client messages received.", u(messages_received));
   out += metric("vicinity_errors_sent_total", "counter", "Error messages sent to clients.", u(errors_sent));
+  out += metric("vicinity_renders_stopped_total", "counter",
+                "Renders stopped before their frame: superseded by a new crop, scene or viewport, closed, or past the frame deadline.",
+                u(renders_stopped));
   out += render_ms.text("vicinity_render_seconds", "Renderer time per frame (trace, shade, edges).");
   out += encode_ms.text("vicinity_encode_seconds", "Codec time per frame (zstd or JPEG, and the overlay).");
   out += motion_to_photon_ms.text("vicinity_motion_to_photon_seconds",

@@ -36,6 +36,7 @@ struct Metrics {
   std::atomic<std::uint64_t> bytes_sent{0};
   std::atomic<std::uint64_t> messages_received{0};
   std::atomic<std::uint64_t> errors_sent{0};
+  std::atomic<std::uint64_t> renders_stopped{0};  // cancelled (superseded, closed) or past the frame deadline
   Histogram render_ms, encode_ms;
   // Camera message received to the last fragment of the first frame showing it handed to lws
   // (refinements of a camera already shown are not counted again).

@@ -24,7 +24,9 @@ void RenderScheduler::submit(std::function<void()> task) {
     const std::lock_guard lock(mutex_);
     ++running_;
   }
+  queued_.fetch_add(1);
   arena_.enqueue([this, task = std::move(task)] {
+    queued_.fetch_sub(1);
     task();
     const std::lock_guard lock(mutex_);
     if (--running_ == 0) idle_.notify_all();

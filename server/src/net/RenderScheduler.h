@@ -7,6 +7,7 @@
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <functional>
 #include <memory>
@@ -29,6 +30,8 @@ class RenderScheduler {
   int threads() const { return threads_; }
   // Tasks submitted and not finished (queued or rendering); any thread.
   int depth();
+  // Tasks submitted and not started yet: a long render leaves helpers to them (render/TileDealer.h).
+  const std::atomic<int>& queued() const { return queued_; }
 
  private:
   int threads_;
@@ -39,6 +42,7 @@ class RenderScheduler {
   std::mutex mutex_;
   std::condition_variable idle_;
   int running_ = 0;
+  std::atomic<int> queued_{0};
 };
 
 }  // namespace vicinity::net

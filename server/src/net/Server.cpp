@@ -12,7 +12,7 @@ Server::Server(SceneCatalog& scenes, std::shared_ptr<const CatalogScene> initial
                std::function<void()> job_submitted, ServerConfig config)
     : scenes_(scenes), initial_scene_(std::move(initial)), jobs_(jobs), config_(std::move(config)),
       api_(scenes_, jobs_, std::move(job_submitted)), scheduler_(config_.threads),
-      session_context_{scenes_, &jobs_, config_, metrics_}, write_buffer_(LWS_PRE + kFragmentBytes) {
+      session_context_{scenes_, &jobs_, config_, metrics_, nullptr, &scheduler_.queued()}, write_buffer_(LWS_PRE + kFragmentBytes) {
   if (!is_loopback(config_.host) && config_.token.empty())
     throw InputError(InputLocation{"--listen", std::nullopt, std::nullopt, "listen"},
                      "refusing to listen on " + config_.host +
@@ -74,7 +74,7 @@ Server::~Server() {
   progress_stop_.notify_all();
   progress_thread_.join();
   rest_workers_.reset();  // finishes the requests in flight; they wake this context
-  for (auto& [wsi, c] : connections_) c.session->closed = true;
+  for (auto& [wsi, c] : connections_) c.session->close();
   scheduler_.wait();  // a render in flight still calls lws_cancel_service on this context
   {
     const std::lock_guard lock(live_waker_->mutex);
@@ -176,7 +176,7 @@ int Server::on_event(lws* wsi, lws_callback_reasons reason, void* in, std::size_
     case LWS_CALLBACK_CLOSED: {
       const auto it = connections_.find(wsi);
       if (it == connections_.end()) return 0;
-      it->second.session->closed = true;
+      it->second.session->close();
       connections_.erase(it);
       metrics_.sessions.fetch_sub(1, std::memory_order_relaxed);
       return 0;

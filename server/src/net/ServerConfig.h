@@ -22,6 +22,7 @@ struct ServerConfig {
   std::uint32_t max_viewport_width = 3840, max_viewport_height = 2160;
   int max_sessions = 16;
   double refine_delay_ms = 150;    // INTERACTIVE: camera rest before the lossless refinement
+  double frame_deadline_ms = 10000;  // a frame still rendering after this fails (RENDER_FAILED); 0: none
   int zstd_level = 1;
   int default_jpeg_quality = 85;
   LiveAoConfig live;               // vicinity shading that follows the crop (docs/LIVE_AO.md)

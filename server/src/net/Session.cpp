@@ -100,7 +100,10 @@ void Session::on_hello(const v1::Hello& hello) {
     close_after_flush_ = true;
     return;
   }
-  hello_choice_ = validate_hello(hello, config_);
+  const HelloChoice choice = validate_hello(hello, config_);
+  if (hello_ && (choice.viewport.width != hello_choice_.viewport.width || choice.viewport.height != hello_choice_.viewport.height))
+    supersede_render();
+  hello_choice_ = choice;
   const bool again = hello_;
   hello_ = true;
   send(welcome_message(*scene_, textures_.get(), config_, hello_choice_.viewport));
@@ -111,6 +114,7 @@ void Session::on_select_scene(const v1::SelectScene& select) {
   auto scene = context_.scenes.find(select.scene_id());
   if (!scene) field_error("select_scene.scene_id", "no scene '" + select.scene_id() + "' on this server (GET /api/v1/scenes)");
   scene_ = std::move(scene);
+  supersede_render();
   textures_ = scene_->textures;
   crop_ = scene_->initial_crop;
   crop_key_ = describe(crop_);
@@ -177,6 +181,7 @@ void Session::handle(const v1::ClientMessage& message, Clock::time_point now) {
     }
     case K::kCrop: {
       Crop crop = validate_crop(message.crop(), scene_->scene);
+      if (!(crop == crop_)) supersede_render();
       crop_ = std::move(crop);
       crop_key_ = describe(crop_);
       // Back to the crop of the scene's own textures: they apply again.
@@ -233,12 +238,18 @@ void Session::request(Work work) {
   metrics_.requests_coalesced.fetch_add(state_.counters().coalesced - coalesced, std::memory_order_relaxed);
 }
 
+void Session::supersede_render() {
+  std::lock_guard lock(mutex_);
+  if (state_.in_flight()) cancel_render_ = true;
+}
+
 std::optional<RenderJob> Session::take_job(Clock::time_point now) {
   Work work;
   {
     std::lock_guard lock(mutex_);
     if (!state_.can_start()) return std::nullopt;
     work = state_.start();
+    if (!closed.load()) cancel_render_ = false;  // none in flight: a cancel was for an earlier render
   }
   RenderJob job;
   job.work = work;
@@ -363,6 +374,7 @@ std::string Session::overlay_message(std::uint64_t frame_id, int width, int heig
 }
 
 Outgoing Session::render_frame(const RenderJob& job) {
+  const auto started = Clock::now();
   const std::string bvh_key = job.scene->id + "|" + job.crop_key;
   if (!bvh_ || bvh_key_ != bvh_key) {
     bvh_.reset();  // let the old crop's BVH go first if this session was its last user
@@ -387,7 +399,14 @@ Outgoing Session::render_frame(const RenderJob& job) {
     if (!live_bake && (live_result = job.live->result())) settings.shading.textures = &live_result->set(bvh_->size());
     settings.keep_primitives = true;  // the bake's view hint
   }
-  const Frame frame = renderer_.render(*bvh_, job.camera, settings);
+  RenderStop stop;
+  stop.cancel = &cancel_render_;
+  stop.others_waiting = context_.renders_waiting;  // a long frame shares its workers with them
+  if (config_.frame_deadline_ms > 0) {
+    stop.deadline = started + std::chrono::microseconds(static_cast<std::int64_t>(config_.frame_deadline_ms * 1000));
+    stop.deadline_ms = config_.frame_deadline_ms;
+  }
+  const Frame frame = renderer_.render(*bvh_, job.camera, settings, stop);
   metrics_.render_ms.observe_ms(frame.timings.total_ms);
   last_render_ms_ = frame.timings.total_ms;
   last_frame_id_ = job.frame_id;
@@ -480,6 +499,11 @@ void Session::run(const RenderJob& job) {
       tbb::this_task_arena::isolate([&] { out = job.work == Work::edges ? render_overlay(job) : render_frame(job); });
     } catch (const InputError& e) {
       fail(v1::INVALID_VALUE, e.where() ? e.where()->field : "", e.what());
+    } catch (const RenderStopped& e) {
+      // Cancelled: a newer request replaces it (or the session closed), nothing to say.
+      // Past the deadline: the client learns why no frame came, and the worker is free.
+      if (e.reason() == RenderStopped::Reason::deadline) fail(v1::RENDER_FAILED, "", e.what());
+      metrics_.renders_stopped.fetch_add(1, std::memory_order_relaxed);
     } catch (const std::exception& e) {
       fail(v1::RENDER_FAILED, "", std::string("render failed: ") + e.what());
     }

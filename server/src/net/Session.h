@@ -47,6 +47,7 @@ struct SessionContext {
   const ServerConfig& config;
   Metrics& metrics;
   LiveBakeService* live = nullptr;  // live AO of crops without baked textures; null: off
+  const std::atomic<int>* renders_waiting = nullptr;  // submitted renders not started yet; null: none (unit tests)
 };
 
 // What one render does: a snapshot of the session's state when it started, so later messages
@@ -119,12 +120,18 @@ class Session {
   std::uint64_t frames_sent() const { return frames_sent_; }
   Clock::time_point opened() const { return opened_; }
   std::atomic<bool> closed{false};
+  // Service thread (socket closed) or shutdown: marks the session closed and stops its render.
+  void close() {
+    closed = true;
+    cancel_render_ = true;
+  }
 
  private:
   void send(const v1::ServerMessage& message);  // control queue
   void send_error(v1::ErrorCode code, const std::string& field, const std::string& message);
   void handle(const v1::ClientMessage& message, Clock::time_point now);
   void request(Work work);
+  void supersede_render();  // a request that makes the render in flight useless: cancel it
   void on_hello(const v1::Hello& hello);
   void on_select_scene(const v1::SelectScene& select);
   void on_use_textures(const v1::UseTextures& use);
@@ -176,6 +183,9 @@ class Session {
   std::optional<LiveStatus> live_converged_;     // of the live bake whose result textures_ holds
 
   // Shared with the render worker.
+  // Set by a request that makes the render in flight useless (crop, scene, viewport) and by
+  // close(); the Renderer checks it per tile. Cleared when the next job is taken (none in flight).
+  std::atomic<bool> cancel_render_{false};
   std::mutex mutex_;
   SessionState state_;
   // Written by the render worker, read by the service thread: whether the last live frame still

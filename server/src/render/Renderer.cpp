@@ -5,15 +5,19 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "base/InputError.h"
 #include "render/PrimaryRays.h"
 #include "render/Srgb8.h"
+#include "render/TileDealer.h"
 #include "textures/UvMapping.h"
 #include "trace/RayPacket.h"
 #include "trace/SphereIntersect.h"
@@ -40,6 +44,17 @@ void validate(const RenderSettings& s) {
   if (s.edges.enabled && !(s.edges.threshold >= 0)) throw InputError("render: the edge threshold must be >= 0");
 }
 
+// Runs `work` (which deals itself tiles from `dealer`) on as many tasks as the arena has threads,
+// four times over so a helper that left can come back once nothing waits; then the calling
+// thread renders whatever helpers gave back or never took.
+template <typename Work>
+void run_dealt(TileDealer& dealer, const RenderStop& stop, const Work& work) {
+  const int tasks = 4 * tbb::this_task_arena::max_concurrency();
+  tbb::parallel_for(tbb::blocked_range<int>(0, tasks, 1), [&](const tbb::blocked_range<int>&) { work(); },
+                    tbb::simple_partitioner());
+  if (!dealer.all_done() && !stop.requested()) work();
+}
+
 }  // namespace
 
 Vec3d light_direction(const ShadingSettings& shading, const Camera& camera) {
@@ -49,7 +64,18 @@ Vec3d light_direction(const ShadingSettings& shading, const Camera& camera) {
   return normalize(light);
 }
 
-Frame Renderer::render(const SphereBvh& bvh, const CameraParams& camera_params, const RenderSettings& settings) {
+void Renderer::throw_if_stopped(const RenderStop& stop) {
+  if (!stop.requested()) return;
+  sample_depth_.clear();  // half a frame's depth: no overlay may be computed from it
+  if (stop.cancel && stop.cancel->load(std::memory_order_relaxed))
+    throw RenderStopped(RenderStopped::Reason::cancelled, "render: cancelled");
+  char limit[32];
+  std::snprintf(limit, sizeof limit, "%.3g", stop.deadline_ms / 1000.0);
+  throw RenderStopped(RenderStopped::Reason::deadline, std::string("frame exceeded the ") + limit + " s deadline");
+}
+
+Frame Renderer::render(const SphereBvh& bvh, const CameraParams& camera_params, const RenderSettings& settings,
+                       const RenderStop& stop) {
   validate(settings);
   const auto t_start = Clock::now();
   pixel_width_ = std::max(1, settings.width / settings.reduce);
@@ -70,11 +96,13 @@ Frame Renderer::render(const SphereBvh& bvh, const CameraParams& camera_params, 
   frame.primary_rays = samples;
 
   auto t0 = Clock::now();
-  trace(bvh, camera);
+  trace(bvh, camera, stop);
+  throw_if_stopped(stop);
   frame.timings.trace_ms = ms_since(t0);
 
   t0 = Clock::now();
-  shade(bvh, camera, settings, frame);
+  shade(bvh, camera, settings, stop, frame);
+  throw_if_stopped(stop);
   frame.timings.shade_ms = ms_since(t0);
 
   if (settings.edges.enabled) {
@@ -86,11 +114,12 @@ Frame Renderer::render(const SphereBvh& bvh, const CameraParams& camera_params, 
   return frame;
 }
 
-void Renderer::trace(const SphereBvh& bvh, const Camera& camera) {
+void Renderer::trace(const SphereBvh& bvh, const Camera& camera, const RenderStop& stop) {
   const PrimaryRays rays(camera, bvh, factor_, sample_width_, seed_);
   const int tiles_x = (sample_width_ + kTile - 1) / kTile, tiles_y = (sample_height_ + kTile - 1) / kTile;
 
-  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
+  TileDealer dealer(tiles_x * tiles_y, stop);
+  const auto work = [&] {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -99,10 +128,11 @@ void Renderer::trace(const SphereBvh& bvh, const Camera& camera) {
     Vec3d origin[kLanes], direction[kLanes];
     double start[kLanes];
     std::size_t index[kLanes];
-    for (int tile = range.begin(); tile != range.end(); ++tile) {
+    dealer.work([&](int tile, auto&& yield) {
       const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
       for (int by = y0; by < y0 + kTile; by += 4)
         for (int bx = x0; bx < x0 + kTile; bx += 4) {
+          if (yield()) return false;  // within a block of 16 rays of leaving for another render
           bool any = false;
           for (int lane = 0; lane < kLanes; ++lane) {
             valid[lane] = 0;
@@ -145,11 +175,14 @@ void Renderer::trace(const SphereBvh& bvh, const Camera& camera) {
             sample_depth_[index[lane]] = s.t;
           }
         }
-    }
-  });
+      return true;
+    });
+  };
+  run_dealt(dealer, stop, work);
 }
 
-void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSettings& settings, Frame& frame) {
+void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSettings& settings, const RenderStop& stop,
+                     Frame& frame) {
   const ShadingSettings& sh = settings.shading;
   const Scene& scene = bvh.scene();
   const Attribute* attribute = nullptr;
@@ -204,7 +237,8 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
       [&] { return std::vector<std::uint8_t>(static_cast<std::size_t>(kTile) * kTile * per_pixel); });
   std::atomic<std::uint64_t> shadow_rays{0};
 
-  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
+  TileDealer dealer(tiles_x * tiles_y, stop);
+  const auto work = [&] {
     std::vector<std::uint8_t>& lit = lit_scratch.local();
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
@@ -215,7 +249,8 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
     alignas(64) int valid[kLanes];
     int slot_of_lane[kLanes];
     std::uint64_t rays = 0;
-    for (int tile = range.begin(); tile != range.end(); ++tile) {
+    dealer.work([&](int tile, auto&& yield) {
+      if (yield()) return false;
       const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
       const int x1 = std::min(x0 + kTile, pixel_width_), y1 = std::min(y0 + kTile, pixel_height_);
       const auto sample_at = [&](int x, int y, int s) -> const Sample& {
@@ -327,9 +362,11 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
           }
           if (settings.keep_primitives) frame.primitives[p] = sample_at(x, y, 0).primitive;
         }
-    }
+      return true;
+    });
     shadow_rays += rays;
-  });
+  };
+  run_dealt(dealer, stop, work);
   frame.shadow_rays = shadow_rays.load();
 }
 

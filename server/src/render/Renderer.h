@@ -1,6 +1,7 @@
 // Renderer: ray traces a SphereBvh into a Frame.
 //
-// Two passes over 16x16-sample tiles in parallel (TBB, the caller's arena):
+// Two passes over 16x16-sample tiles in parallel (TBB, the caller's arena; render/TileDealer.h
+// deals the tiles, so a long frame shares its workers with other waiting renders):
 //   1. trace: primary rays (render/PrimaryRays.h) in packets of 16 (4x4 samples) into a G-buffer
 //      of (t, primitive, normal). For a far camera each ray is clipped to the BVH's bounds in
 //      double precision and re-based to start where it enters them, so distance costs no float
@@ -23,6 +24,7 @@
 #include "render/Camera.h"
 #include "render/Frame.h"
 #include "render/RenderSettings.h"
+#include "render/RenderStop.h"
 #include "trace/SphereBvh.h"
 
 namespace vicinity {
@@ -34,8 +36,9 @@ Vec3d light_direction(const ShadingSettings& shading, const Camera& camera);
 class Renderer {
  public:
   // Throws InputError for settings that make no image (size, supersampling, reduce, unknown
-  // attribute).
-  Frame render(const SphereBvh& bvh, const CameraParams& camera, const RenderSettings& settings);
+  // attribute), and RenderStopped when `stop` asks for it (checked per tile; the depth buffer of
+  // a stopped frame is dropped, so edges() then marks nothing).
+  Frame render(const SphereBvh& bvh, const CameraParams& camera, const RenderSettings& settings, const RenderStop& stop = {});
 
   // The edge overlay for a new threshold from the last frame's cached depth: traces no ray.
   std::vector<std::uint8_t> edges(const EdgeSettings& edges) const;
@@ -48,8 +51,9 @@ class Renderer {
     bool inside;       // the camera is inside this sphere: no shadow ray
   };
 
-  void trace(const SphereBvh& bvh, const Camera& camera);
-  void shade(const SphereBvh& bvh, const Camera& camera, const RenderSettings& settings, Frame& frame);
+  void trace(const SphereBvh& bvh, const Camera& camera, const RenderStop& stop);
+  void shade(const SphereBvh& bvh, const Camera& camera, const RenderSettings& settings, const RenderStop& stop, Frame& frame);
+  void throw_if_stopped(const RenderStop& stop);
 
   int sample_width_ = 0, sample_height_ = 0, factor_ = 1, pixel_width_ = 0, pixel_height_ = 0;
   std::uint64_t seed_ = 0;

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -173,6 +176,49 @@ TEST(Renderer, ThresholdChangeReusesTheDepthBuffer) {
     const Frame rerendered = renderer.render(bvh, looking({0, 0, 10}, {0, 0, 0}), s);
     EXPECT_EQ(relaxed, rerendered.edges);
     EXPECT_NE(relaxed, first.edges);
+  });
+}
+
+// A cancelled render and one past its deadline throw RenderStopped with their reason; the
+// Renderer then renders the next frame exactly as a fresh one would.
+TEST(Renderer, StoppedRendersThrowAndLeaveTheRendererUsable) {
+  const Scene scene = scene_of({{0, 0, 0, 1.0}, {0.5, 0, -3, 1.5}});
+  tbb::task_arena arena(2);
+  arena.execute([&] {
+    const SphereBvh bvh(testing::device(), scene, select(scene, {}));
+    RenderSettings s = small_settings(64, 64);
+    s.edges.enabled = true;
+    const CameraParams camera = looking({0, 0, 10}, {0, 0, 0});
+    Renderer renderer;
+    std::atomic<bool> cancel{true};
+    RenderStop by_flag;
+    by_flag.cancel = &cancel;
+    try {
+      renderer.render(bvh, camera, s, by_flag);
+      FAIL() << "a cancelled render returned a frame";
+    } catch (const RenderStopped& e) {
+      EXPECT_EQ(e.reason(), RenderStopped::Reason::cancelled);
+    }
+    // Edges of a stopped frame's depth: nothing, not half a frame's edges.
+    const auto mask = renderer.edges(s.edges);
+    EXPECT_EQ(std::count(mask.begin(), mask.end(), 0), static_cast<std::ptrdiff_t>(mask.size()));
+    RenderStop late;
+    late.deadline = std::chrono::steady_clock::now() - std::chrono::milliseconds(1);
+    late.deadline_ms = 10000;
+    try {
+      renderer.render(bvh, camera, s, late);
+      FAIL() << "a render past its deadline returned a frame";
+    } catch (const RenderStopped& e) {
+      EXPECT_EQ(e.reason(), RenderStopped::Reason::deadline);
+      EXPECT_STREQ(e.what(), "frame exceeded the 10 s deadline");
+    }
+    cancel = false;
+    const Frame after = renderer.render(bvh, camera, s, by_flag);
+    Renderer fresh;
+    const Frame expected = fresh.render(bvh, camera, s);
+    EXPECT_EQ(after.rgb, expected.rgb);
+    EXPECT_EQ(after.edges, expected.edges);
+    EXPECT_GT(testing::hits(after), 100u);
   });
 }
 
