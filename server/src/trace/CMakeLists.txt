@@ -4,5 +4,5 @@ add_library(vicinity_trace STATIC EmbreeDevice.cpp SphereBvh.cpp SphereGrid.cpp)
 target_link_libraries(vicinity_trace PUBLIC vicinity_scene embree)
 
 if(VICINITY_TESTS)
-  vicinity_add_test(trace_tests SOURCES SphereGrid_test.cpp SphereIntersect_test.cpp SphereBvh_test.cpp LIBS vicinity_trace)
+  vicinity_add_test(trace_tests SOURCES EmbreeDevice_test.cpp SphereGrid_test.cpp SphereIntersect_test.cpp SphereBvh_test.cpp LIBS vicinity_trace)
 endif()

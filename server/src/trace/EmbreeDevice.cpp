@@ -15,9 +15,9 @@ EmbreeDevice::~EmbreeDevice() { rtcReleaseDevice(device_); }
 
 void EmbreeDevice::on_error(void* self, RTCError code, const char* message) {
   auto* device = static_cast<EmbreeDevice*>(self);
+  std::string text = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
   const std::lock_guard lock(device->error_mutex_);
-  if (device->pending_error_.empty())
-    device->pending_error_ = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
+  device->pending_errors_.try_emplace(std::this_thread::get_id(), std::move(text));  // the first is kept
 }
 
 bool EmbreeDevice::on_memory(void* self, ssize_t bytes, bool /*post*/) {
@@ -26,12 +26,15 @@ bool EmbreeDevice::on_memory(void* self, ssize_t bytes, bool /*post*/) {
 }
 
 void EmbreeDevice::check(const char* what) {
-  const std::lock_guard lock(error_mutex_);
-  if (!pending_error_.empty()) {
-    std::string message = std::string(what) + ": " + pending_error_;
-    pending_error_.clear();
-    throw std::runtime_error(message);
+  std::string message;
+  {
+    const std::lock_guard lock(error_mutex_);
+    const auto it = pending_errors_.find(std::this_thread::get_id());
+    if (it == pending_errors_.end()) return;
+    message = std::string(what) + ": " + it->second;
+    pending_errors_.erase(it);
   }
+  throw std::runtime_error(message);
 }
 
 }  // namespace vicinity

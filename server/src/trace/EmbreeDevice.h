@@ -1,7 +1,10 @@
 // EmbreeDevice: the process's one Embree device (RAII), owned by main and passed down.
 // Embree reports errors through a callback; this is the one bridge from it to our error path:
-// the callback records the error, and check() (called after every group of Embree calls)
-// throws it as std::runtime_error. It also counts the bytes Embree allocates, which is how BVH
+// the callback records the error for the thread that made the failing call (Embree calls it on
+// that thread, as its own error code is per thread), and check() (called after every group of
+// Embree calls) throws the calling thread's error as std::runtime_error. Render workers, REST
+// workers and the bake runner build BVHs on this one device at once, so one slot for all threads
+// would let a check() throw another thread's error, or miss its own. It also counts the bytes Embree allocates, which is how BVH
 // memory is measured.
 #pragma once
 
@@ -11,6 +14,8 @@
 #include <cstdint>
 #include <mutex>
 #include <string>
+#include <thread>
+#include <unordered_map>
 
 namespace vicinity {
 
@@ -22,7 +27,8 @@ class EmbreeDevice {
   EmbreeDevice& operator=(const EmbreeDevice&) = delete;
 
   RTCDevice handle() const { return device_; }
-  // Throws std::runtime_error with the first error Embree reported since the last check.
+  // Throws std::runtime_error with the first error Embree reported to this thread since this
+  // thread's last check; other threads' errors stay theirs.
   void check(const char* what);
   // Bytes Embree currently holds (BVHs, internal buffers); any thread.
   std::int64_t allocated_bytes() const { return allocated_.load(std::memory_order_relaxed); }
@@ -33,8 +39,8 @@ class EmbreeDevice {
 
   RTCDevice device_ = nullptr;
   std::atomic<std::int64_t> allocated_{0};
-  std::mutex error_mutex_;
-  std::string pending_error_;
+  std::mutex error_mutex_;  // guards pending_errors_
+  std::unordered_map<std::thread::id, std::string> pending_errors_;  // per thread: its first unchecked error
 };
 
 }  // namespace vicinity

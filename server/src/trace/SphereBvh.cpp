@@ -24,25 +24,22 @@ SphereBvh::SphereBvh(EmbreeDevice& device, const Scene& scene, CropSelection sel
   mean_radius_ = n ? radius_sum / static_cast<double>(n) : 0.0;
 
   const std::int64_t bytes_before = device.allocated_bytes();
-  scene_ = rtcNewScene(device.handle());
-  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);  // HIGH builds the same BVH for spheres
+  scene_.reset(rtcNewScene(device.handle()));
+  device.check("creating the sphere BVH's scene");
+  rtcSetSceneBuildQuality(scene_.get(), RTC_BUILD_QUALITY_MEDIUM);  // HIGH builds the same BVH for spheres
   if (n > 0) {
     RTCGeometry geometry = rtcNewGeometry(device.handle(), RTC_GEOMETRY_TYPE_SPHERE_POINT);
     rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, spheres_.data(), 0,
                                4 * sizeof(float), n);
     rtcCommitGeometry(geometry);
-    rtcAttachGeometry(scene_, geometry);
+    rtcAttachGeometry(scene_.get(), geometry);
     rtcReleaseGeometry(geometry);  // the scene holds it now
   }
-  rtcCommitScene(scene_);
+  rtcCommitScene(scene_.get());
   device.check("building the sphere BVH");
   stats_.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   stats_.bvh_bytes = device.allocated_bytes() - bytes_before;
   stats_.buffer_bytes = spheres_.size() * sizeof(float) + (selection_.selects_all() ? 0 : n * sizeof(std::uint32_t));
-}
-
-SphereBvh::~SphereBvh() {
-  if (scene_) rtcReleaseScene(scene_);
 }
 
 }  // namespace vicinity

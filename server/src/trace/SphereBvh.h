@@ -7,6 +7,7 @@
 #include <embree3/rtcore.h>
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "math/Bounds3.h"
@@ -26,11 +27,10 @@ class SphereBvh {
  public:
   // Builds on the calling thread's TBB arena (so callers choose the thread count).
   SphereBvh(EmbreeDevice& device, const Scene& scene, CropSelection selection);
-  ~SphereBvh();
   SphereBvh(const SphereBvh&) = delete;
   SphereBvh& operator=(const SphereBvh&) = delete;
 
-  RTCScene handle() const { return scene_; }
+  RTCScene handle() const { return scene_.get(); }
   const Scene& scene() const { return *source_; }
   std::size_t size() const { return selection_.size(); }
   std::uint32_t particle(std::uint32_t primitive) const { return selection_[primitive]; }
@@ -49,7 +49,11 @@ class SphereBvh {
   std::vector<float> spheres_;  // x, y, z, r per primitive, plus one float4 of padding
   Bounds3f bounds_;
   double mean_radius_ = 0;
-  RTCScene scene_ = nullptr;
+  struct SceneRelease {
+    void operator()(RTCScene scene) const { rtcReleaseScene(scene); }
+  };
+  // Owned from rtcNewScene on, so a check() that throws in the constructor releases it.
+  std::unique_ptr<RTCSceneTy, SceneRelease> scene_;
   SphereBvhStats stats_;
 };
 
