@@ -538,6 +538,9 @@ components:
             available: {type: boolean}
             crop: {type: string}
             resolution: {type: integer, minimum: 0, maximum: 64}
+        radius_warning:
+          type: [string, "null"]
+          description: Set when the radius looks wrong (the median sphere overlaps more than 12 others, so the scene renders as one blob; check --radius and its unit); null otherwise.
 
     LoadSceneRequest:
       type: object

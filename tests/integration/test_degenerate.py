@@ -209,3 +209,28 @@ def test_a_stalled_scene_is_cancelled_and_timed_out_while_another_session_keeps_
         code = server.stop(timeout=30)
     assert code == 0
     assert time.monotonic() - started < 15, "shutdown waited for the stalled render"
+
+
+def test_a_radius_that_looks_wrong_is_reported_by_info_welcome_and_rest(vicinity_bin, run, tmp_path):
+    blob = tmp_path / "blob.ply"
+    assert run("gen", "random", "-n", "5000", "--radius", "0.5", "-o", blob).returncode == 0
+    normal = tmp_path / "normal.ply"
+    assert run("gen", "random", "-n", "5000", "-o", normal).returncode == 0
+    warning = info(run, blob)["overlaps"]["radius_warning"]
+    assert warning.startswith("the radius looks wrong: the median sphere overlaps at least 1000 others (more than 12)")
+    assert info(run, normal)["overlaps"]["radius_warning"] is None
+    assert f"warning     {warning}" in run("info", blob).stdout
+    server = rs.RestServer(vicinity_bin, blob, tmp_path / "state", "--live-ao", "off")
+    try:
+        assert server.ok_json("scenes/blob")["radius_warning"] == warning
+
+        async def go():
+            c = await ss.Client.connect(server.ws)
+            await c.send(ss.hello(64, 48))
+            welcome = await c.recv_kind("welcome")
+            await c.close()
+            return welcome
+
+        assert asyncio.run(go()).radius_warning == warning
+    finally:
+        assert server.stop() == 0

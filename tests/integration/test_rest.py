@@ -98,6 +98,7 @@ def assert_scene_matches_info(scene, info_json, path):
     for a, b in zip(scene["attributes"], info_json["attributes"]):
         assert (g(a["min"]), g(a["max"])) == (b["stats"]["min"], b["stats"]["max"]), a["name"]
     assert re.fullmatch(r"[0-9a-f]{16}", scene["hash"]), scene["hash"]
+    assert scene["radius_warning"] == info_json["overlaps"]["radius_warning"]
 
 
 def exr_attr(path, name):

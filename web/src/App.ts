@@ -36,6 +36,8 @@ export interface ViewerStats extends DrawStats {
   framesReceived: number;
   overlaysReceived: number;
   sceneId: string;
+  /** The Welcome's radius warning ('' when the radius looks plausible). */
+  radiusWarning: string;
   textures: { available: boolean; crop: string; bakeId: string } | null;
   /** The last frame's AO: baked, or the live bake's progress for the view. */
   ao: AoState;
@@ -94,6 +96,7 @@ export class App {
     lastFrame: null,
     codecs: { zstd: 0, jpeg: 0 },
     sceneId: '',
+    radiusWarning: '',
     textures: null,
     ao: { kind: 'off' },
     camera: null,
@@ -304,6 +307,9 @@ export class App {
     this.stats.status = 'live';
     this.status.dataset.state = 'live';
     this.status.textContent = 'live';
+    // A radius that makes the median sphere overlap many others renders as one blob: say why.
+    this.stats.radiusWarning = w.radiusWarning;
+    if (w.radiusWarning) this.say(`scene: ${w.radiusWarning}`, true);
   }
 
   /** The server's default view, with the user's up axis if they chose one (on any visit). */

@@ -341,6 +341,8 @@ Json scene_json(const CatalogScene& s) {
                    {"crop", s.textures ? s.textures->crop_key() : ""},
                    {"resolution", s.textures ? s.textures->resolution() : 0}};
   j["textures"] = std::move(textures);
+  const std::string warning = radius_warning(s.stats.overlaps);
+  j["radius_warning"] = warning.empty() ? Json(nullptr) : Json(warning);
   return j;
 }
 

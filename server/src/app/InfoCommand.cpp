@@ -74,6 +74,9 @@ void print_json(const Scene& scene, const SceneStats& stats) {
            ", \"c\": " + json_vec(box->c) + "},\n";
   else
     out += "  \"box\": null,\n";
+  const std::string warning = radius_warning(stats.overlaps);
+  out += "  \"overlaps\": {\"median\": " + std::to_string(stats.overlaps.median) + ", \"sampled\": " +
+         std::to_string(stats.overlaps.sampled) + ", \"radius_warning\": " + (warning.empty() ? "null" : json_string(warning)) + "},\n";
   out += "  \"memory_bytes\": " + std::to_string(scene.memory_bytes()) + ",\n";
   out += "  \"notes\": [";
   for (std::size_t i = 0; i < scene.notes().size(); ++i) out += std::string(i ? ", " : "") + json_string(scene.notes()[i]);
@@ -118,6 +121,7 @@ void print_text(const Scene& scene, const SceneStats& stats) {
   std::printf("memory      %s (%.1f bytes per particle)\n", human_bytes(scene.memory_bytes()).c_str(),
               static_cast<double>(scene.memory_bytes()) / static_cast<double>(scene.size()));
   for (const std::string& note : scene.notes()) std::printf("note        %s\n", note.c_str());
+  if (const std::string warning = radius_warning(stats.overlaps); !warning.empty()) std::printf("warning     %s\n", warning.c_str());
 }
 
 }  // namespace

@@ -22,6 +22,7 @@ v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures
   w->set_count(scene.scene.size());
   w->set_scene_id(scene.id);
   w->set_scene_source(scene.source.string());
+  w->set_radius_warning(radius_warning(scene.stats.overlaps));
   set(w->mutable_bounds()->mutable_min(), scene.scene.bounds().lo);
   set(w->mutable_bounds()->mutable_max(), scene.scene.bounds().hi);
   for (const auto& [name, stats] : scene.stats.attributes) {

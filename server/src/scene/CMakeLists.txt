@@ -14,6 +14,7 @@ add_library(vicinity_scene STATIC
   LammpsDataLoader.cpp
   LammpsLoader.cpp
   Loader.cpp
+  OverlapCheck.cpp
   PdbLoader.cpp
   PlyLoader.cpp
   RadiusEstimate.cpp
@@ -41,6 +42,7 @@ if(VICINITY_TESTS)
       LammpsDataLoader_test.cpp
       LammpsLoader_test.cpp
       LoaderRobustness_test.cpp
+      OverlapCheck_test.cpp
       PdbLoader_test.cpp
       PlyLoader_test.cpp
       RadiusEstimate_test.cpp

@@ -34,6 +34,7 @@ SceneStats compute_stats(const Scene& scene) {
     stats.radius.finite = scene.size();
   }
   for (const Attribute& a : scene.attributes()) stats.attributes.emplace_back(a.name, compute_stats(a.values));
+  stats.overlaps = estimate_overlaps(scene);
   return stats;
 }
 

@@ -1,4 +1,4 @@
-// Summary statistics of a scene's radii and attributes (for `vicinity info`, and for the colour
+// Summary statistics of a scene's radii, attributes and overlaps (for `vicinity info`, and for the colour
 // map ranges a client is offered). NaN and Inf values are counted, not folded into min/max.
 #pragma once
 
@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "scene/OverlapCheck.h"
 #include "scene/Scene.h"
 
 namespace vicinity {
@@ -21,6 +22,7 @@ ValueStats compute_stats(std::span<const float> values);
 struct SceneStats {
   ValueStats radius;
   std::vector<std::pair<std::string, ValueStats>> attributes;
+  OverlapEstimate overlaps;  // whether the radius looks wrong (scene/OverlapCheck.h)
 };
 
 SceneStats compute_stats(const Scene& scene);
