@@ -77,6 +77,9 @@ echo "plot: $data/live-ao-error-vs-time.png (copy to docs/ to update the one doc
 echo "## live AO across crop changes: texels changed by a cut, by distance from it (unbounded rays, and bounded to 4 radii)"
 "$bin/bench_reuse" --n 20000 --samples 16
 
+echo "## degenerate inputs (issue 15): repeated, coincident and overlapping particles against the normal 20k fireball"
+/usr/bin/python3 "$(dirname "$0")/bench_degenerate.py" "$bin/vicinity" "$data" --limit 120
+
 echo "## memory per particle (docs/SCALING.md): peak RSS of info, render, bake, serve on the 1M fireball vs 1k"
 /usr/bin/python3 "$(dirname "$0")/bench_memory.py" "$bin/vicinity" "$data"
 
