@@ -139,6 +139,12 @@ def shading(attribute="", colormap="", shadows=False, log=False, value_range=Non
     return m.SerializeToString()
 
 
+def select_scene(scene_id):
+    m = pb().ClientMessage()
+    m.select_scene.scene_id = scene_id
+    return m.SerializeToString()
+
+
 def crop(box=None, attribute=None):
     m = pb().ClientMessage()
     m.crop.SetInParent()

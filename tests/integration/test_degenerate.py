@@ -115,12 +115,6 @@ def camera_from(welcome, seq):
     return m.SerializeToString()
 
 
-def select_scene(scene_id):
-    m = ss.pb().ClientMessage()
-    m.select_scene.scene_id = scene_id
-    return m.SerializeToString()
-
-
 def metric(server, name):
     for line in server.get("/metrics").body.decode().splitlines():
         if line.startswith(name + " "):
@@ -158,7 +152,7 @@ def test_a_stalled_scene_is_cancelled_and_timed_out_while_another_session_keeps_
             await b.send(ss.hello(160, 120))
             await b.recv_kind("welcome")
             await b.send(ss.quality(True))
-            await b.send(select_scene(fireball["id"]))
+            await b.send(ss.select_scene(fireball["id"]))
             b_welcome = await b.recv_kind("welcome")
             alone = await frames_for(b, b_welcome, 2.0, 1)
 

@@ -705,12 +705,6 @@ def use_textures(bake_id):
     return m.SerializeToString()
 
 
-def select_scene(scene_id):
-    m = ss.pb().ClientMessage()
-    m.select_scene.scene_id = scene_id
-    return m.SerializeToString()
-
-
 def test_websocket_progress_textures_and_scene_switch(server, big, files, run, tmp_path):
     _, small_done = submit(server, "small", dict(FAST, seed=81))
     server.wait_bake(small_done["id"], "done")
@@ -723,11 +717,11 @@ def test_websocket_progress_textures_and_scene_switch(server, big, files, run, t
         w0 = await c.recv_kind("welcome")
         await c.send(ss.quality(True))
         # Another scene: a new Welcome for it.
-        await c.send(select_scene(other["id"]))
+        await c.send(ss.select_scene(other["id"]))
         w1 = await c.recv_kind("welcome")
-        await c.send(select_scene("nope"))
+        await c.send(ss.select_scene("nope"))
         e0 = await c.recv_kind("error")
-        await c.send(select_scene(big["id"]))
+        await c.send(ss.select_scene(big["id"]))
         w2 = await c.recv_kind("welcome")
         # A bake of big's cut-away; progress arrives until done.
         _, b = await asyncio.to_thread(submit, server, big["id"], dict(MEDIUM, seed=82), {"box": BOX})

@@ -12,6 +12,7 @@ namespace vicinity {
 namespace {
 
 using testing::expect_input_error;
+using testing::ids;
 
 // A 10-particle row along x at `offset`, attribute "v" = index (particle 7 has NaN).
 Scene row(double offset = 0) {
@@ -25,12 +26,6 @@ Scene row(double offset = 0) {
     b.add(p, 0.25, &v, RecordRef::line(static_cast<std::uint64_t>(i) + 1));
   }
   return std::move(b).finish();
-}
-
-std::vector<std::uint32_t> ids(const CropSelection& s) {
-  std::vector<std::uint32_t> out;
-  for (std::size_t i = 0; i < s.size(); ++i) out.push_back(s[i]);
-  return out;
 }
 
 TEST(Crop, EmptyCropSelectsAllWithoutAnIndexList) {

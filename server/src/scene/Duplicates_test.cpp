@@ -6,9 +6,12 @@
 
 #include "scene/Crop.h"
 #include "scene/SceneBuilder.h"
+#include "scene/TestFiles.h"
 
 namespace vicinity {
 namespace {
+
+using testing::ids;
 
 // Particles at the given x (y = z = 0) with the given radii, attribute "v" = the row's index.
 Scene scene_of(const std::vector<double>& xs, const std::vector<double>& radii, bool keep_duplicates = false) {
@@ -24,12 +27,6 @@ Scene scene_of(const std::vector<double>& xs, const std::vector<double>& radii, 
     b.add(p, radii[i], &v, RecordRef::line(i + 1));
   }
   return std::move(b).finish();
-}
-
-std::vector<std::uint32_t> ids(const CropSelection& s) {
-  std::vector<std::uint32_t> out;
-  for (std::size_t i = 0; i < s.size(); ++i) out.push_back(s[i]);
-  return out;
 }
 
 TEST(Duplicates, BitEqualCentreAndRadiusRepeatTheFirst) {

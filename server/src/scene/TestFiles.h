@@ -1,4 +1,4 @@
-// Helpers for the scene tests: throw-away files and assertions on InputError messages.
+// Helpers for the scene tests: throw-away files, assertions on InputError messages, a selection's indices.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -11,8 +11,10 @@
 #include <initializer_list>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "base/InputError.h"
+#include "scene/Crop.h"
 #include "scene/Loader.h"
 
 namespace vicinity::testing {
@@ -99,6 +101,13 @@ inline std::string expect_input_error(const std::function<void()>& f, std::initi
   }
   ADD_FAILURE() << "expected an InputError";
   return {};
+}
+
+// The scene indices a selection holds, in order.
+inline std::vector<std::uint32_t> ids(const CropSelection& s) {
+  std::vector<std::uint32_t> out;
+  for (std::size_t i = 0; i < s.size(); ++i) out.push_back(s[i]);
+  return out;
 }
 
 }  // namespace vicinity::testing
