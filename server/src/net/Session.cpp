@@ -477,6 +477,11 @@ Outgoing Session::render_overlay(const RenderJob& job) {
   const auto t0 = Clock::now();
   const std::vector<std::uint8_t> mask = renderer_.edges(job.settings.edges);
   const double edges_ms = ms_since(t0);
+  // A stopped frame (cancelled, past its deadline) left no depth of the frame on screen: no edges.
+  if (mask.size() != static_cast<std::size_t>(last_width_) * static_cast<std::size_t>(last_height_)) {
+    out.messages.push_back(overlay_message(last_frame_id_, 0, 0, nullptr, 0));
+    return out;
+  }
   out.messages.push_back(overlay_message(last_frame_id_, last_width_, last_height_, &mask, edges_ms));
   return out;
 }

@@ -139,6 +139,64 @@ TEST_F(SessionTest, ASnapshotIsTheFullResolutionFrameAsOpenExrWithDepth) {
   for (const auto& message : drain()) EXPECT_NE(message.kind_case(), v1::ServerMessage::kSnapshotFile);
 }
 
+// A crop that arrives while a render is in flight cancels it: that render sends nothing, and
+// the next one shows the new crop. A camera alone does not cancel (it coalesces).
+TEST_F(SessionTest, ANewCropCancelsTheRenderInFlightAndACameraDoesNot) {
+  hello(64, 48);
+  still();
+  camera(1);
+  drain();
+  auto job = session_.take_job(now_);
+  ASSERT_TRUE(job);
+  camera(2);  // in flight: pending, coalesces
+  session_.run(*job);
+  auto out = drain();
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].frame().camera_seq(), 1u);
+  EXPECT_EQ(metrics_.renders_stopped.load(), 0u);
+
+  job = session_.take_job(now_);
+  ASSERT_TRUE(job);
+  v1::ClientMessage crop;
+  crop.mutable_crop()->mutable_box()->mutable_min()->set_x(5);  // beyond the ball: nothing selected
+  crop.mutable_crop()->mutable_box()->mutable_min()->set_y(5);
+  crop.mutable_crop()->mutable_box()->mutable_min()->set_z(5);
+  crop.mutable_crop()->mutable_box()->mutable_max()->set_x(6);
+  crop.mutable_crop()->mutable_box()->mutable_max()->set_y(6);
+  crop.mutable_crop()->mutable_box()->mutable_max()->set_z(6);
+  send(crop);
+  session_.run(*job);  // the old crop's render: cancelled before its first tile
+  EXPECT_EQ(metrics_.renders_stopped.load(), 1u);
+  EXPECT_TRUE(drain().empty());
+  EXPECT_EQ(render(), Work::frame);  // the new crop's
+  out = drain();
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_EQ(out[0].kind_case(), v1::ServerMessage::kFrame);
+  EXPECT_EQ(out[0].frame().camera_seq(), 2u);
+  EXPECT_EQ(metrics_.renders_stopped.load(), 1u);
+}
+
+// A frame past the deadline fails with RENDER_FAILED naming it; the session renders on.
+TEST_F(SessionTest, AFramePastItsDeadlineIsAnErrorAndTheSessionGoesOn) {
+  config_.frame_deadline_ms = 1e-6;  // any frame is past it before its first tile
+  hello(64, 48);
+  still();
+  camera(1);
+  drain();
+  EXPECT_EQ(render(), Work::frame);
+  auto out = drain();
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_EQ(out[0].kind_case(), v1::ServerMessage::kError);
+  EXPECT_EQ(out[0].error().code(), v1::RENDER_FAILED);
+  EXPECT_EQ(out[0].error().message(), "frame exceeded the 1e-09 s deadline");
+  config_.frame_deadline_ms = 10000;
+  camera(2);
+  EXPECT_EQ(render(), Work::frame);
+  out = drain();
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].frame().camera_seq(), 2u);
+}
+
 TEST_F(SessionTest, HelloGetsWelcomeAndNothingRendersBeforeACamera) {
   hello(64, 48);
   const auto out = drain();
