@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "scene/Crop.h"
+#include "scene/SceneHash.h"
 #include "scene/SceneBuilder.h"
 #include "scene/TestFiles.h"
 
@@ -51,6 +52,13 @@ TEST(Duplicates, KeptWhenAsked) {
   EXPECT_TRUE(s.keeps_duplicates());
   EXPECT_TRUE(select(s, {}).selects_all());
   EXPECT_EQ(select(s, {}).size(), 3u);
+}
+
+// Textures baked with the duplicates traced once have fewer rows than with them kept: the
+// geometry hash tells the two apart, and is unchanged for a scene without duplicates.
+TEST(Duplicates, TracedOnceIsAnotherGeometryThanKept) {
+  EXPECT_NE(geometry_hash(scene_of({1, 1, 2}, {0.5, 0.5, 0.5})), geometry_hash(scene_of({1, 1, 2}, {0.5, 0.5, 0.5}, true)));
+  EXPECT_EQ(geometry_hash(scene_of({1, 3, 2}, {0.5, 0.5, 0.5})), geometry_hash(scene_of({1, 3, 2}, {0.5, 0.5, 0.5}, true)));
 }
 
 TEST(Duplicates, AllAtOnePointLeaveOne) {

@@ -63,6 +63,14 @@ std::uint64_t geometry_hash(const Scene& scene) {
     const float r = scene.global_radius();
     h.add_bytes(&r, sizeof r);
   }
+  // Traced once, exact duplicates make other BVHs and textures with fewer rows than kept ones:
+  // two different geometries for the bakes' content addresses and the textures' check. A
+  // scene without duplicates (or keeping them) hashes as before.
+  if (!scene.keeps_duplicates()) {
+    h.add_word(0x6475706c69636174ull);  // "duplicat"
+    h.add_word(scene.duplicates().size());
+    h.add(scene.duplicates());
+  }
   return h.value();
 }
 

@@ -1,5 +1,6 @@
 // geometry_hash: a 64-bit fingerprint of what shapes a scene's occlusion (count, origin,
-// positions and radii, bit for bit), so baked textures can refuse to be used with another scene.
+// positions and radii, bit for bit, and which exact duplicates are traced once), so baked
+// textures can refuse to be used with another scene.
 // Attributes are not part of it: they do not change the geometry (a crop by attribute is
 // recorded with the textures separately). Not cryptographic; collisions are only accidental.
 #pragma once
