@@ -22,6 +22,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -34,9 +35,9 @@
 #include "bake/BakeScheduler.h"
 #include "bake/BakeSettings.h"
 #include "live/Reuse.h"
+#include "live/ViewCoverage.h"
 #include "live/RowSpill.h"
 #include "math/Vec3.h"
-#include "render/Frame.h"
 #include "scene/Crop.h"
 #include "textures/LiveTextures.h"
 #include "textures/TextureSet.h"
@@ -50,17 +51,10 @@ struct LiveBakeConfig {
   std::size_t estimate_batch = 1024;  // particles per step() while estimating
   std::size_t texels_batch = 256;     // particles per step() while baking the texels views read
   std::size_t full_batch = 512;       // particles per step() while baking full textures (a new hint stops a batch early)
+  // A moving view sends a new hint with every frame: the order is rebuilt at most this often,
+  // and at most a fifth of the time (a rebuild sorts the crop by distance).
+  std::chrono::milliseconds reorder_interval{250};
   std::filesystem::path spill_dir;    // where the float rows are kept (unlinked file); empty: the temp dir
-};
-
-// One view's hint: the particles its last frame hit, with their pixel counts, its camera, and
-// the texels it read that were not final yet (with_demand: the frame read live textures; a
-// frame before the bake existed did not).
-struct ViewHint {
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> visible;  // (primitive, pixels)
-  Vec3d eye;
-  std::vector<TexelDemand> demand;
-  bool with_demand = false;
 };
 
 class LiveBake {
@@ -143,7 +137,10 @@ class LiveBake {
   std::mutex hints_mutex_;
   std::vector<std::pair<std::uint64_t, ViewHint>> hints_;  // per view, the newest
   std::uint64_t hints_serial_ = 0;
-  std::atomic<bool> reorder_{false};  // a hint changed since the order was built: the batch stops
+  std::atomic<bool> reorder_{false};  // a hint changed the order and a rebuild is due: the batch stops
+  // When the next rebuild for a changed hint is due (steady clock, ns).
+  std::atomic<std::int64_t> reorder_due_ns_{0};
+  bool reorder_due() const;
 
   // Bake thread only.
   std::uint64_t order_serial_ = ~0ull;
