@@ -1,5 +1,5 @@
 // vicinity info FILE [--json]: what a file holds: count, bounds, radii, the periodic box, attributes
-// (min, max, NaN/Inf counts), memory, and the notes of what loading decided.
+// (min, max, NaN/Inf counts), exact duplicates, memory, and the notes of what loading decided.
 #include <cinttypes>
 #include <cstdio>
 #include <string>
@@ -50,6 +50,8 @@ void print_json(const Scene& scene, const SceneStats& stats) {
   out += "  \"source\": " + json_string(scene.source()) + ",\n";
   out += "  \"format\": " + json_string(scene.format()) + ",\n";
   out += "  \"count\": " + std::to_string(scene.size()) + ",\n";
+  out += "  \"duplicates\": {\"count\": " + std::to_string(scene.duplicates().size()) +
+         ", \"traced\": " + (scene.keeps_duplicates() ? "true" : "false") + "},\n";
   out += "  \"bounds\": {\"lo\": " + json_vec(scene.bounds().lo) + ", \"hi\": " + json_vec(scene.bounds().hi) + "},\n";
   out += "  \"origin\": " + json_vec(scene.origin()) + ",\n";
   out += "  \"radius\": {\"per_particle\": " + std::string(scene.has_per_particle_radius() ? "true" : "false") +
@@ -72,6 +74,9 @@ void print_json(const Scene& scene, const SceneStats& stats) {
            ", \"c\": " + json_vec(box->c) + "},\n";
   else
     out += "  \"box\": null,\n";
+  const std::string warning = radius_warning(stats.overlaps);
+  out += "  \"overlaps\": {\"median\": " + std::to_string(stats.overlaps.median) + ", \"sampled\": " +
+         std::to_string(stats.overlaps.sampled) + ", \"radius_warning\": " + (warning.empty() ? "null" : json_string(warning)) + "},\n";
   out += "  \"memory_bytes\": " + std::to_string(scene.memory_bytes()) + ",\n";
   out += "  \"notes\": [";
   for (std::size_t i = 0; i < scene.notes().size(); ++i) out += std::string(i ? ", " : "") + json_string(scene.notes()[i]);
@@ -84,6 +89,9 @@ void print_text(const Scene& scene, const SceneStats& stats) {
   const Vec3d e = b.extent();
   std::printf("file        %s (%s)\n", scene.source().c_str(), scene.format().c_str());
   std::printf("particles   %zu\n", scene.size());
+  if (!scene.duplicates().empty())
+    std::printf("duplicates  %zu (the same centre and radius as an earlier particle; %s)\n", scene.duplicates().size(),
+                scene.keeps_duplicates() ? "traced like the others" : "traced and baked once, --keep-duplicates to trace them");
   std::printf("bounds      [%.9g, %.9g, %.9g] .. [%.9g, %.9g, %.9g]\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
   std::printf("extent      %.9g x %.9g x %.9g\n", e.x, e.y, e.z);
   if (scene.has_per_particle_radius())
@@ -113,6 +121,7 @@ void print_text(const Scene& scene, const SceneStats& stats) {
   std::printf("memory      %s (%.1f bytes per particle)\n", human_bytes(scene.memory_bytes()).c_str(),
               static_cast<double>(scene.memory_bytes()) / static_cast<double>(scene.size()));
   for (const std::string& note : scene.notes()) std::printf("note        %s\n", note.c_str());
+  if (const std::string warning = radius_warning(stats.overlaps); !warning.empty()) std::printf("warning     %s\n", warning.c_str());
 }
 
 }  // namespace

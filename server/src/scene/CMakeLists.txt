@@ -3,6 +3,7 @@
 add_library(vicinity_scene STATIC
   ColumnNames.cpp
   Crop.cpp
+  Duplicates.cpp
   CsvLoader.cpp
   ElementMasses.cpp
   ElementRadii.cpp
@@ -13,6 +14,7 @@ add_library(vicinity_scene STATIC
   LammpsDataLoader.cpp
   LammpsLoader.cpp
   Loader.cpp
+  OverlapCheck.cpp
   PdbLoader.cpp
   PlyLoader.cpp
   RadiusEstimate.cpp
@@ -34,11 +36,13 @@ if(VICINITY_TESTS)
     SOURCES
       CsvLoader_test.cpp
       Crop_test.cpp
+      Duplicates_test.cpp
       Generators_test.cpp
       GroLoader_test.cpp
       LammpsDataLoader_test.cpp
       LammpsLoader_test.cpp
       LoaderRobustness_test.cpp
+      OverlapCheck_test.cpp
       PdbLoader_test.cpp
       PlyLoader_test.cpp
       RadiusEstimate_test.cpp
