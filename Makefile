@@ -131,7 +131,7 @@ bench: build
 # (chroot isolation: no runc, no cgroups) into a vfs storage of its own in build/image/storage:
 # target runtime, then mpi on its cached layers. Needs root and the
 # network (npm ci and apt-get run inside, as on a fresh machine). `make test-image` runs the
-# image (tests/image/); CI runs it after `make test`.
+# image (tests/image/); CI does not run it yet (docker/README.md).
 IMAGE_DIR    := $(abspath $(BUILD))/image
 IMAGE_SUITE  ?= bookworm
 IMAGE_MIRROR ?= http://deb.debian.org/debian
