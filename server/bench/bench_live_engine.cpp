@@ -93,7 +93,8 @@ void run(const char* kind_name, GeneratorKind kind, std::uint64_t n, int threads
     const double estimated_wall = live_clock.wall(), estimated_cpu = live_clock.cpu_used();
     rs.shading.live_textures = &live.textures();
     const Frame first = renderer.render(*bvh, camera, rs);
-    live.hint(1, hint_of(first, *bvh, camera));
+    const ViewHint first_hint = hint_of(first, *bvh, camera);
+    live.hint(1, first_hint);
     while (live.milestones() == 1 && live.step(nullptr)) {
     }
     const double final_wall = live_clock.wall(), final_cpu = live_clock.cpu_used();
@@ -110,8 +111,9 @@ void run(const char* kind_name, GeneratorKind kind, std::uint64_t n, int threads
       std::printf(" %.2f s / %.2f s (%.3fx / %.3fx) |", wall, cpu, wall / base_wall, cpu / base_cpu);
     };
     std::printf("| %s %llu | %zu | %zu | %.1f%% | %.2f s / %.2f s |", kind_name, static_cast<unsigned long long>(n), bvh->size(),
-                hint_of(first, *bvh, camera).visible.size(), 100.0 * static_cast<double>(first.live_demand.size()) /
-                static_cast<double>(std::max<std::size_t>(1, hint_of(first, *bvh, camera).visible.size()) * 256), base_wall, base_cpu);
+                first_hint.visible.size(), 100.0 * static_cast<double>(first.live_demand.size()) /
+                static_cast<double>(std::max<std::size_t>(1, first_hint.visible.size()) * static_cast<std::size_t>(settings.resolution * settings.resolution)),
+                base_wall, base_cpu);
     cell(estimated_wall, estimated_cpu);
     cell(final_wall, final_cpu);
     cell(converged_wall, converged_cpu);

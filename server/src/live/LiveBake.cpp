@@ -133,16 +133,15 @@ void LiveBake::rebuild_order() {
   const std::size_t words = texel_mask::words(settings_.resolution);
   visible_index_.assign(n, ~0u);
   for (std::size_t k = 0; k < visible.size(); ++k) visible_index_[visible[k].first] = static_cast<std::uint32_t>(k);
-  for (const auto& [id, h] : hints)
-    for (const TexelDemand& d : h.demand)
-      if (d.primitive < n && visible_index_[d.primitive] == ~0u) {
-        visible_index_[d.primitive] = static_cast<std::uint32_t>(visible.size());
-        visible.emplace_back(d.primitive, 0);
-      }
   wanted_.assign(visible.size() * words, 0);
   for (const auto& [id, h] : hints)
     for (const TexelDemand& d : h.demand) {
       if (d.primitive >= n || d.texel >= texels_) continue;
+      if (visible_index_[d.primitive] == ~0u) {
+        visible_index_[d.primitive] = static_cast<std::uint32_t>(visible.size());
+        visible.emplace_back(d.primitive, 0);
+        wanted_.resize(wanted_.size() + words, 0);
+      }
       const std::span<std::uint64_t> mask(wanted_.data() + visible_index_[d.primitive] * words, words);
       for (const int t : bilinear::footprint_texels(settings_.resolution, static_cast<int>(d.texel)).texels) texel_mask::set(mask, t);
     }
