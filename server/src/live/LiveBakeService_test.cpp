@@ -237,7 +237,7 @@ TEST_F(LiveBakeServiceTest, ACropThatSelectsNothingIsUnavailable) {
   const auto view = service.attach(scene_, crop, describe(crop), {0, 0, 5});
   ASSERT_TRUE(service.wait_idle(30s));
   EXPECT_EQ(view->status().state, LiveStatus::State::unavailable);
-  EXPECT_FALSE(view->status().message.empty());
+  EXPECT_NE(view->status().message.find("the crop selects no particles"), std::string::npos) << view->status().message;
 }
 
 TEST_F(LiveBakeServiceTest, UnviewedBakesAreDroppedLeastRecentlyUsedFirst) {
