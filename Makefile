@@ -19,6 +19,18 @@ ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_test
               src/textures/textures_tests src/net/net_tests src/jobs/jobs_tests src/catalog/catalog_tests src/api/api_tests \
               src/live/live_tests
 
+# `make test` prints one line per phase, "time: NAME W s wall, C s CPU" (bash's `time`: the wall
+# clock, and the user + system seconds of everything the phase ran), so a CI log shows where the
+# minutes went; the CPU seconds stay comparable on a machine shared with other builds.
+# Use: @$(call timed,NAME) COMMAND (a subshell: its exit status is the command's).
+MAKE_START := $(shell date +%s)
+timed = TIMEFORMAT="time: $(1) %0R s wall, %0U+%0S s CPU (user+sys)"; time
+
+# The sanitizer build's optimisation: -O1 (the level AddressSanitizer's documentation suggests:
+# the same checks, less code inlined away) and -g1 (line tables only: reports keep file:line);
+# it compiles in far less time than RelWithDebInfo's -O2 -g (docs/BENCHMARKS.md, "make test time").
+ASAN_FLAGS := -O1 -g1 -DNDEBUG
+
 .PHONY: deps build web venv run test test-unit test-asan test-integration test-web test-e2e test-load loadtest bench image test-image clean
 
 deps:
@@ -26,7 +38,7 @@ deps:
 
 build: deps web
 	@cmake -S server -B $(RELEASE) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-	@cmake --build $(RELEASE) -j $(JOBS)
+	@$(call timed,release build) cmake --build $(RELEASE) -j $(JOBS)
 
 # The browser client (web/, docs/WEB.md): `npm ci` whenever package-lock.json is newer than the
 # installed tree, then the Vite build into web/dist (what `vicinity serve` serves), redone only
@@ -39,11 +51,11 @@ WEB_INPUTS  := $(shell find web/src web/test web/scripts -type f -not -path 'web
 web: deps $(WEB_DIST)
 
 $(WEB_MODULES): web/package-lock.json | deps
-	@cd web && npm ci --no-audit --no-fund --loglevel=error
+	@$(call timed,npm ci) (cd web && npm ci --no-audit --no-fund --loglevel=error)
 	@touch $@
 
 $(WEB_DIST): $(WEB_MODULES) $(WEB_INPUTS)
-	@cd web && npm run --silent build
+	@$(call timed,web build) (cd web && npm run --silent build)
 
 # The most complete thing the project does so far: generate the demo scene, bake vicinity
 # shading for a cut-away of it (once; under a minute on 2 cores), render that with shadows,
@@ -66,18 +78,18 @@ run: build
 	  --data $(dir $(DEMO)) --state-dir $(BUILD)/demo-state
 
 test: test-unit test-asan test-integration test-web test-e2e test-load
-	@echo "make test: all suites passed"
+	@echo "make test: all suites passed in $$(( $$(date +%s) - $(MAKE_START) )) s"
 
 test-unit: build
-	@cd $(RELEASE) && ctest --output-on-failure -j $(JOBS)
+	@$(call timed,ctest) (cd $(RELEASE) && ctest --output-on-failure -j $(JOBS))
 
 test-asan: deps
-	@cmake -S server -B $(ASAN) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	@cmake -S server -B $(ASAN) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(ASAN_FLAGS)" \
 	  -DVICINITY_SANITIZE=address,undefined -DVICINITY_BENCH=OFF >/dev/null
-	@cmake --build $(ASAN) -j $(JOBS) --target $(notdir $(ASAN_TESTS))
+	@$(call timed,asan build) cmake --build $(ASAN) -j $(JOBS) --target $(notdir $(ASAN_TESTS))
 	@for t in $(ASAN_TESTS); do \
 	  echo "== $$t (address,undefined)"; \
-	  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 $(ASAN)/$$t --gtest_brief=1; \
+	  $(call timed,asan $$t) ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 $(ASAN)/$$t --gtest_brief=1; \
 	done
 
 # PyPI test tools (schemathesis, for proto/openapi.yaml against the live server) in a virtual
@@ -91,21 +103,21 @@ venv: deps $(VENV_STAMP)
 $(VENV_STAMP): deps/python-test-requirements.txt | deps
 	@rm -rf $(VENV)
 	@$(PYTHON) -m venv $(VENV)
-	@$(VENV)/bin/pip install --quiet --disable-pip-version-check --no-input -r $<
+	@$(call timed,venv pip install) $(VENV)/bin/pip install --quiet --disable-pip-version-check --no-input -r $<
 	@cp $< $@
 
 test-integration: build venv
-	@VICINITY_BIN=$(abspath $(VICINITY)) VICINITY_VENV=$(abspath $(VENV)) $(PYTHON) -m pytest -q tests/integration
+	@$(call timed,integration) VICINITY_BIN=$(abspath $(VICINITY)) VICINITY_VENV=$(abspath $(VENV)) $(PYTHON) -m pytest -q tests/integration
 
 # The browser client's unit tests (vitest: camera math, protocol, frame decoder).
 test-web: $(WEB_MODULES)
-	@cd web && npm test --silent
+	@$(call timed,vitest) (cd web && npm test --silent)
 
 # The viewer in headless Chromium (Debian's) against the real server: tests/e2e/, screenshots in
 # $(BUILD)/e2e-artifacts/.
 E2E_SPECS := tests/e2e/viewer.test.mjs tests/e2e/rest.test.mjs tests/e2e/live.test.mjs
 test-e2e: build
-	@VICINITY_BIN=$(abspath $(VICINITY)) node --test $(E2E_SPECS)
+	@$(call timed,e2e) env VICINITY_BIN=$(abspath $(VICINITY)) node --test $(E2E_SPECS)
 
 # Load tests (tests/load/, docs/LOADTEST.md): Locust (Debian's python3-locust) users against
 # `vicinity serve` on a generated fireball, headless, with the report under build/loadtest/PROFILE/
@@ -119,10 +131,11 @@ loadtest: build
 # In `make test` (about a minute): the load suite's unit tests, its SLO check against a server
 # throttled to one render thread, then the smoke profile.
 test-load: build
-	@VICINITY_BIN=$(abspath $(VICINITY)) $(PYTHON) -m pytest -q tests/load
-	@$(PYTHON) tests/load/run_profile.py --profile smoke --bin $(abspath $(VICINITY))
+	@$(call timed,load pytest) env VICINITY_BIN=$(abspath $(VICINITY)) $(PYTHON) -m pytest -q tests/load
+	@$(call timed,load smoke) $(PYTHON) tests/load/run_profile.py --profile smoke --bin $(abspath $(VICINITY))
 
 bench: build
+	@cmake --build $(RELEASE) -j $(JOBS) --target benchmarks
 	@server/bench/run_bench.sh $(RELEASE) $(BUILD)/bench
 
 # The container image (docker/Dockerfile) without a daemon or a registry (docker/README.md):

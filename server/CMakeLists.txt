@@ -67,6 +67,10 @@ function(vicinity_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main vicinity_flags)
+  # A test's own sources (GoogleTest's macros, the expected values) at -O2 in Release: the code
+  # under test is the modules' libraries, built at Release's -O3 as the binary uses them; -O3 on
+  # the test files cost a third more compile time for nothing they check (docs/BENCHMARKS.md, "make test time").
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O2>)
   target_compile_definitions(${name} PRIVATE
     VICINITY_TESTDATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/testdata"
     VICINITY_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../../shared/data")
@@ -94,5 +98,5 @@ add_subdirectory(src/proto)
 add_subdirectory(src/net)
 add_subdirectory(src/app)
 if(VICINITY_BENCH)
-  add_subdirectory(bench)
+  add_subdirectory(bench EXCLUDE_FROM_ALL)
 endif()

@@ -1,4 +1,6 @@
 # Benchmarks (`make bench`), never run as tests: they report figures for docs/BENCHMARKS.md.
+# Not in `all` (added with EXCLUDE_FROM_ALL): `make build`, and so `make test`, which runs none of
+# them, skips them; `make bench` builds the `benchmarks` target, every executable added here.
 add_executable(bench_load bench_load.cpp)
 target_link_libraries(bench_load PRIVATE vicinity_scene vicinity_flags)
 set_target_properties(bench_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -24,3 +26,7 @@ set_target_properties(bench_reuse PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_
 add_executable(bench_live_engine bench_live_engine.cpp)
 target_link_libraries(bench_live_engine PRIVATE vicinity_live vicinity_render vicinity_flags)
 set_target_properties(bench_live_engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+get_property(bench_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+add_custom_target(benchmarks)
+add_dependencies(benchmarks ${bench_targets})
