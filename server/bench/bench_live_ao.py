@@ -12,8 +12,9 @@ Per scene (`vicinity gen KIND -n N`, the crop keeps z <= the middle: a half-spac
 
 Reported: when the first frame with an estimate on every visible particle arrived, when the
 visible particles converged (every sample of the frame read final texels only; with that
-frame's RMSE against the converged one), when the
-whole crop converged, each also as a fraction of the baseline; the RMSE of the frame shown at
+frame's RMSE against the converged one), when the whole crop converged (the first frame of the
+converged textures) and when it was saved (its bake job done: the file is written after the
+sessions switched), each also as a fraction of the baseline; the RMSE of the frame shown at
 0.25, 0.5, 1, 2, 4, 8, ... s against the converged frame (8-bit sRGB steps over the pixels that
 show particles: with one particle colour and the same light, only the ambient term differs);
 the bytes per particle the live bake held (/metrics vicinity_live_bytes); and interactive frame
@@ -98,8 +99,12 @@ async def live_session(server, timeout):
         if f.live_ao.state == "unavailable":
             raise RuntimeError(f"live AO unavailable: {f.live_ao.message}")
     cpu = metric(server, "process_cpu_seconds_total") - cpu0
+    # The file is written after the sessions switched: when its job is done, the bake is saved.
+    bake_id = frames[-1][1].bake_id
+    server.wait_bake(bake_id, {"done"}, timeout=600)
+    saved = time.perf_counter() - t0
     await c.close()
-    return welcome, crop, frames, peak_bytes, (cpu_visible, cpu)
+    return welcome, crop, frames, peak_bytes, (cpu_visible, cpu), saved
 
 
 async def orbit_times(server, welcome, count):
@@ -153,7 +158,7 @@ def bench_scene(binary, data, kind, n, orbit_frames):
         tmp = pathlib.Path(tmp)
         server = rs.RestServer(binary, scene, tmp / "state", "--threads", "2")
         try:
-            welcome, crop, frames, peak_bytes, cpu = asyncio.run(live_session(server, timeout=7200))
+            welcome, crop, frames, peak_bytes, cpu, saved = asyncio.run(live_session(server, timeout=7200))
             idle = asyncio.run(orbit_times(server, welcome, orbit_frames)) if orbit_frames else []
         finally:
             server.stop()
@@ -192,10 +197,10 @@ def bench_scene(binary, data, kind, n, orbit_frames):
     first_all = next((f[0] for f in frames if f[1].visible_estimated >= 1.0), None)
     visible_frame = next((f for f in frames if f[1].visible_converged >= 1.0), None)
     visible = visible_frame[0] if visible_frame else None
-    converged = frames[-1][1].seconds
+    converged = frames[-1][0]  # the first frame of the converged textures, after the crop message
     return {
         "scene": f"{kind} {n}", "particles": particles, "full_s": full, "first_all_visible_s": first_all,
-        "visible_converged_s": visible, "crop_converged_s": converged, "frames": len(frames),
+        "visible_converged_s": visible, "crop_converged_s": converged, "crop_saved_s": saved, "frames": len(frames),
         # The frame that said every sample reads final texels, against the converged frame: 0
         # unless the gain (the brightest texel baked so far) still moved after it.
         "visible_rmse": rmse_against_converged(frames, visible_frame[2]) if visible_frame else None,
@@ -207,14 +212,15 @@ def bench_scene(binary, data, kind, n, orbit_frames):
 
 def print_results(results):
     print("| scene | particles in crop | full re-bake | first frame, every visible particle estimated | visible converged "
-          "(every sample final) | its RMSE against the converged frame | whole crop converged | live bake memory |")
-    print("|---|---|---|---|---|---|---|---|")
+          "(every sample final) | its RMSE against the converged frame | whole crop converged | saved as a done job | "
+          "live bake memory |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in results:
         f = r["full_s"]
         cell = lambda t: "-" if t is None else f"{t:.2f} s ({t / f:.3f}x)"
         rmse = "-" if r["visible_rmse"] is None else f"{r['visible_rmse']:.2f}"
         print(f"| {r['scene']} | {r['particles']} | {f:.1f} s | {cell(r['first_all_visible_s'])} | {cell(r['visible_converged_s'])} | "
-              f"{rmse} | {cell(r['crop_converged_s'])} | {r['bytes_per_particle']:.0f} B/particle |")
+              f"{rmse} | {cell(r['crop_converged_s'])} | {cell(r['crop_saved_s'])} | {r['bytes_per_particle']:.0f} B/particle |")
     print()
     print("CPU seconds (all threads; the server's from /metrics process_cpu_seconds_total, renders included): "
           "robust where other load shares the machine")

@@ -85,16 +85,22 @@ def test_live_ao_converges_to_the_cli_bake_and_becomes_a_done_job(vicinity_bin, 
         assert live[-1].bake_id == textures.bake_id
         assert textures.available and textures.crop.startswith("box ") and re.fullmatch(r"[0-9a-f]{16}", textures.bake_id)
 
-        # The live bake is a done job whose file is the CLI's, byte for byte ...
+        # The sessions switch before the file is written: meanwhile the job is running, so
+        # submitting that bake answers with it (and never queues a second bake) ...
+        submit = {"scene": welcome.scene_id, "crop": {"box": {"min": list(CUT[0]), "max": list(CUT[1])}}, "params": PARAMS}
+        r = s.post("bakes", submit)
+        assert (r.status, r.json()["state"]) in ((202, "running"), (200, "done")), r
+        assert r.json()["existing"] is True and r.json()["id"] == textures.bake_id
+        # ... then it is a done job whose file is the CLI's, byte for byte ...
         expected, baked = rs.cli_bake(vicinity_bin, scene, tmp_path / "cli.exr", PARAMS, {"box": {"min": list(CUT[0]), "max": list(CUT[1])}})
-        job = s.bake(textures.bake_id)
-        assert job["state"] == "done" and job["particles_done"] == baked
+        job = s.wait_bake(textures.bake_id, "done")
+        assert job["particles_done"] == baked
         r = s.get(f"bakes/{textures.bake_id}/result")
         assert r.status == 200 and r.body == expected
-        # ... so submitting that bake answers with it at once.
-        r = s.post("bakes", {"scene": welcome.scene_id, "crop": {"box": {"min": list(CUT[0]), "max": list(CUT[1])}}, "params": PARAMS})
+        # ... and submitting it again answers with the done job at once.
+        r = s.post("bakes", submit)
         assert r.status == 200, r
-        assert r.json()["existing"] is True and r.json()["id"] == textures.bake_id
+        assert r.json()["existing"] is True and r.json()["id"] == textures.bake_id and r.json()["state"] == "done"
 
         # The converged frame is `vicinity render --textures` of that file, byte for byte.
         cli = render_cli(run, scene, tmp_path / "ao.png", "--crop-box", CUT_ARG, "--textures", tmp_path / "cli.exr")
@@ -118,7 +124,8 @@ def test_two_sessions_on_one_crop_share_one_live_bake(vicinity_bin, scene, tmp_p
 
         ta, tb = asyncio.run(go())
         assert ta.bake_id == tb.bake_id
-        assert [j["id"] for j in s.bakes("done")] == [ta.bake_id]
+        s.wait_bake(ta.bake_id, "done")  # its file is written after the sessions switched
+        assert [j["id"] for j in s.bakes()] == [ta.bake_id]
         metrics = s.get("/metrics").body.decode()
         particles = int(re.search(r"^vicinity_live_textures_total (\d+)$", metrics, re.M).group(1))
         assert particles == s.bake(ta.bake_id)["particles_done"], "each particle baked once for both sessions"

@@ -206,36 +206,58 @@ Job JobStore::new_job(const JobRequest& request) {
   return job;
 }
 
-JobStore::Submitted JobStore::adopt(const JobRequest& request, const fs::path& file, std::uint64_t particles, std::uint64_t rays) {
+JobStore::Adoption JobStore::begin_adoption(const JobRequest& request, std::uint64_t particles, std::uint64_t rays) {
   Job job = new_job(request);
   const std::string& key = job.key;
   std::lock_guard lock(mutex_);
   sqlite::Transaction t(*db_);
-  if (auto done = select_one("key = ?1 AND state = 'done'", key); done && fs::exists(done->result_path)) {
-    std::error_code ec;
-    fs::remove(file, ec);
-    return {*done, true};
-  }
+  if (auto done = select_one("key = ?1 AND state = 'done'", key); done && fs::exists(done->result_path)) return {*done, false};
+  if (auto running = select_one("key = ?1 AND state = 'running'", key)) return {*running, false};
   const std::int64_t now = now_ms();
-  if (auto queued = select_one("key = ?1 AND state = 'queued'", key)) {
-    fs::rename(file, queued->result_path);
+  const auto counts = [&](const std::string& id) {
     sqlite::Statement st(*db_,
-                         "UPDATE jobs SET state = 'done', progress = 1, particles_done = ?2, rays = ?3, started_ms = ?4, "
-                         "finished_ms = ?4 WHERE id = ?1 AND state = 'queued'");
-    st.bind(1, queued->id).bind(2, static_cast<std::int64_t>(particles)).bind(3, static_cast<std::int64_t>(rays)).bind(4, now).run();
+                         "UPDATE jobs SET state = 'running', progress = 1, particles_done = ?2, rays = ?3, started_ms = ?4 "
+                         "WHERE id = ?1");
+    st.bind(1, id).bind(2, static_cast<std::int64_t>(particles)).bind(3, static_cast<std::int64_t>(rays)).bind(4, now).run();
+  };
+  if (auto queued = select_one("key = ?1 AND state = 'queued'", key)) {
+    counts(queued->id);
     t.commit();
     return {*select_one("id = ?1", queued->id), true};
   }
   job.id = new_id();
   job.result_path = (dir_ / "results" / (job.id + ".exr")).string();
-  fs::rename(file, job.result_path);
   sqlite::Statement insert(*db_,
-                           "INSERT INTO jobs (id, key, scene, crop, params, state, progress, particles_done, rays, result_path, "
-                           "created_ms, started_ms, finished_ms) VALUES (?1, ?2, ?3, ?4, ?5, 'done', 1, ?6, ?7, ?8, ?9, ?9, ?9)");
-  insert.bind(1, job.id).bind(2, job.key).bind(3, job.scene).bind(4, job.crop).bind(5, job.params);
-  insert.bind(6, static_cast<std::int64_t>(particles)).bind(7, static_cast<std::int64_t>(rays)).bind(8, job.result_path).bind(9, now).run();
+                           "INSERT INTO jobs (id, key, scene, crop, params, state, result_path, created_ms) "
+                           "VALUES (?1, ?2, ?3, ?4, ?5, 'running', ?6, ?7)");
+  insert.bind(1, job.id).bind(2, job.key).bind(3, job.scene).bind(4, job.crop).bind(5, job.params).bind(6, job.result_path);
+  insert.bind(7, now).run();
+  counts(job.id);
   t.commit();
-  return {*select_one("id = ?1", job.id), false};
+  return {*select_one("id = ?1", job.id), true};
+}
+
+bool JobStore::complete_adoption(const std::string& id, const fs::path& file) {
+  std::lock_guard lock(mutex_);
+  sqlite::Transaction t(*db_);
+  const auto job = select_one("id = ?1", id);
+  std::error_code ec;
+  if (!job || job->state != JobState::running) {
+    fs::remove(file, ec);
+    return false;
+  }
+  if (job->cancel_requested) {
+    fs::remove(file, ec);
+    sqlite::Statement st(*db_, "UPDATE jobs SET state = 'cancelled', error = 'cancelled while running', finished_ms = ?2 WHERE id = ?1");
+    st.bind(1, id).bind(2, now_ms()).run();
+    t.commit();
+    return false;
+  }
+  fs::rename(file, job->result_path);
+  sqlite::Statement st(*db_, "UPDATE jobs SET state = 'done', finished_ms = ?2 WHERE id = ?1");
+  st.bind(1, id).bind(2, now_ms()).run();
+  t.commit();
+  return true;
 }
 
 std::optional<Job> JobStore::get(const std::string& id) {

@@ -74,7 +74,7 @@ class QueueFullError : public InputError {
 };
 
 std::string job_key(std::uint64_t scene_hash, const std::string& crop, const std::string& params);
-std::string job_key(const JobRequest& request);  // the key submit() and adopt() give that request
+std::string job_key(const JobRequest& request);  // the key submit() and begin_adoption() give that request
 
 class JobStore {
  public:
@@ -96,13 +96,23 @@ class JobStore {
   // queued job, or throws QueueFullError when max_queued jobs are queued.
   Submitted submit(const JobRequest& request);
 
-  // A bake finished elsewhere (a converged live bake, live/LiveBakeService.h) whose file is
-  // `file` (in the state directory's file system, complete): recorded as a done job with the
-  // request's key, the file renamed to the job's result path, in one transaction. An existing
-  // done job with that key (and its file) wins and `file` is removed; a queued one becomes done
-  // with this file. Returns the done job, `existing` when it was not created here.
-  Submitted adopt(const JobRequest& request, const std::filesystem::path& file, std::uint64_t particles, std::uint64_t rays);
-  // Where adopt() wants its files made (then renamed): results/, which recover() cleans of
+  // A bake finished elsewhere (a converged live bake, live/LiveBakeService.h), in two steps, so
+  // its textures are used at once while its file is still being written:
+  // - begin_adoption(): the request's job is recorded as running (progress 1) before the file
+  //   exists, so a POST for it meanwhile answers `existing` and waits for it; a queued job with
+  //   that key becomes this running job. `save` is false, and nothing changes, when there is a
+  //   done job with that key (and its file) or a running one (its runner writes the same file).
+  // - complete_adoption(): `file` (complete, in the state directory's file system) is renamed to
+  //   the job's result path and the job is done, in one transaction; a cancel requested meanwhile
+  //   cancels it instead and removes `file`. False (and `file` removed) when the job is no longer
+  //   running. A failed write calls fail(); a crash in between requeues the job (recover()).
+  struct Adoption {
+    Job job;
+    bool save = false;  // the job is this caller's to complete
+  };
+  Adoption begin_adoption(const JobRequest& request, std::uint64_t particles, std::uint64_t rays);
+  bool complete_adoption(const std::string& id, const std::filesystem::path& file);
+  // Where complete_adoption() wants its files made (then renamed): results/, which recover() cleans of
   // stray temporaries.
   std::filesystem::path results_dir() const { return dir_ / "results"; }
 

@@ -251,6 +251,77 @@ TEST(JobStore, IdenticalRequestsAreOneJob) {
   EXPECT_NE(store.submit(request(3)).job.id, failed);
 }
 
+// A converged live bake: running (so a POST waits for it) while its file is written, then done.
+TEST(JobStore, AnAdoptionRunsUntilItsFileIsCompleteThenIsDone) {
+  TempDir dir("jobs");
+  JobStore store(dir.path(), {.max_queued = 10, .max_running = 10});
+  const JobStore::Adoption adoption = store.begin_adoption(request(1), 7, 70);
+  ASSERT_TRUE(adoption.save);
+  EXPECT_EQ(adoption.job.state, JobState::running);
+  EXPECT_EQ(adoption.job.progress, 1.0);
+  EXPECT_EQ(adoption.job.particles_done, 7u);
+  EXPECT_EQ(adoption.job.rays, 70u);
+  const auto meanwhile = store.submit(request(1));
+  EXPECT_TRUE(meanwhile.existing);
+  EXPECT_EQ(meanwhile.job.id, adoption.job.id);
+  EXPECT_EQ(meanwhile.job.state, JobState::running);
+  EXPECT_FALSE(store.claim_next());  // nothing for the runner to bake
+  const fs::path file = store.results_dir() / "live.tmp-1.exr";
+  testing::write_all(file.string(), "the converged bake");
+  ASSERT_TRUE(store.complete_adoption(adoption.job.id, file));
+  EXPECT_FALSE(fs::exists(file));
+  const Job done = *store.get(adoption.job.id);
+  EXPECT_EQ(done.state, JobState::done);
+  EXPECT_TRUE(done.finished_ms.has_value());
+  EXPECT_EQ(testing::read_all(done.result_path), "the converged bake");
+  EXPECT_EQ(store.submit(request(1)).job.state, JobState::done);
+  // Done already: nothing to save.
+  const JobStore::Adoption again = store.begin_adoption(request(1), 7, 70);
+  EXPECT_FALSE(again.save);
+  EXPECT_EQ(again.job.id, adoption.job.id);
+  // A queued job with the key is the one adopted; a running one is its runner's.
+  const std::string queued = store.submit(request(2)).job.id;
+  const JobStore::Adoption taken = store.begin_adoption(request(2), 1, 1);
+  EXPECT_TRUE(taken.save);
+  EXPECT_EQ(taken.job.id, queued);
+  EXPECT_EQ(taken.job.state, JobState::running);
+  const std::string claimed = store.submit(request(3)).job.id;
+  ASSERT_EQ(store.claim_next()->id, claimed);
+  const JobStore::Adoption theirs = store.begin_adoption(request(3), 1, 1);
+  EXPECT_FALSE(theirs.save);
+  EXPECT_EQ(theirs.job.id, claimed);
+  EXPECT_EQ(store.list().size(), 3u);
+}
+
+TEST(JobStore, AnAdoptionCancelledOrLostInTheMiddleLeavesNoFileAndACorrectState) {
+  TempDir dir("jobs");
+  std::string crashed;
+  {
+    JobStore store(dir.path(), {.max_queued = 10, .max_running = 10});
+    const std::string id = store.begin_adoption(request(1), 1, 1).job.id;
+    EXPECT_EQ(store.cancel(id), JobState::running);  // the file is being written
+    const fs::path file = store.results_dir() / "live.tmp-2.exr";
+    testing::write_all(file.string(), "x");
+    EXPECT_FALSE(store.complete_adoption(id, file));
+    EXPECT_FALSE(fs::exists(file));
+    EXPECT_EQ(store.get(id)->state, JobState::cancelled);
+    EXPECT_FALSE(fs::exists(store.get(id)->result_path));
+    // Failed while writing: a later request bakes afresh.
+    const std::string failed = store.begin_adoption(request(2), 1, 1).job.id;
+    store.fail(failed, "disk full");
+    EXPECT_FALSE(store.complete_adoption(failed, file));
+    EXPECT_NE(store.submit(request(2)).job.id, failed);
+    crashed = store.begin_adoption(request(3), 1, 1).job.id;
+    testing::write_all((store.results_dir() / "live.tmp-3.exr").string(), "half");
+  }
+  // The server died while writing: the job is baked again by the queue, the half file removed.
+  JobStore store(dir.path(), {.max_queued = 10, .max_running = 10});
+  const JobStore::Recovery r = store.recover();
+  EXPECT_EQ(r.requeued, 1u);
+  EXPECT_EQ(r.temporaries_removed, 1u);
+  EXPECT_EQ(store.get(crashed)->state, JobState::queued);
+}
+
 TEST(JobStore, TheDatabaseAllowsOneActiveJobPerKey) {
   TempDir dir("jobs");
   JobStore store(dir.path());

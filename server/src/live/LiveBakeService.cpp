@@ -5,6 +5,8 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <optional>
 
 #include "base/InputError.h"
 #include "textures/LoadTextures.h"
@@ -32,7 +34,9 @@ struct LiveView::Entry {
 
   std::shared_ptr<LiveBake> bake;                 // built by the bake thread; dropped once converged
   std::shared_ptr<const SceneTextures> result;    // converged
-  std::string bake_id;                            // the done job it was recorded as
+  std::string bake_id;                            // the job it is recorded as
+  bool saving = false;                            // its file is queued or being written
+  std::string save_error;                         // why it was not saved
   std::string unavailable;                        // why this crop gets no live AO
   std::map<std::uint64_t, ViewHint> pending;      // hints that came before the bake was built
   std::size_t views = 0;
@@ -78,6 +82,8 @@ LiveStatus LiveView::status() const {
     s.estimated = s.full = e.particles;
     s.rays = e.rays;
     s.seconds = e.seconds;
+    s.saving = e.saving;
+    s.message = e.saving ? "saving as bake " + e.bake_id.substr(0, 8) + "…" : e.save_error;
   } else if (e.bake) {
     s.state = LiveStatus::State::baking;
     s.estimated = e.bake->estimated();
@@ -108,6 +114,7 @@ LiveBakeService::LiveBakeService(LiveAoConfig config, JobStore* jobs, std::funct
     : config_(std::move(config)), jobs_(jobs), notify_(std::move(notify)), arena_(config_.threads, 1, tbb::task_arena::priority::low) {
   if (const std::string problem = config_.settings.validate(); !problem.empty()) throw InputError("live ao: " + problem);
   if (config_.settings.light) throw InputError("live ao: baked light is not supported live");
+  saver_ = std::thread([this] { save_loop(); });
   thread_ = std::thread([this] { run(); });
 }
 
@@ -118,7 +125,13 @@ LiveBakeService::~LiveBakeService() {
     preempt_.store(true);
   }
   wake_.notify_all();
-  thread_.join();
+  thread_.join();  // no save is queued after this
+  {
+    std::lock_guard lock(mutex_);
+    saver_stopping_ = true;
+  }
+  save_wake_.notify_all();
+  saver_.join();
 }
 
 std::shared_ptr<LiveView> LiveBakeService::attach(std::shared_ptr<const CatalogScene> scene, const Crop& crop,
@@ -317,23 +330,28 @@ void LiveBakeService::finish(const std::shared_ptr<Entry>& entry) {
     bake = entry->bake;
   }
   if (!bake || !bake->converged()) return;
-  std::string bake_id, failure;
+  // The textures first: the sessions switch to them now. The job is recorded as running, so a
+  // POST for it while the saver writes the file waits for that file instead of baking again.
   std::shared_ptr<const SceneTextures> textures;
+  std::optional<JobStore::Adoption> adoption;
+  std::string failure;
   try {
-    if (jobs_) {
-      // A name recover() removes if the server dies before adopt() renames it.
-      const std::filesystem::path path = jobs_->results_dir() / ("live.tmp-" + std::to_string(::getpid()) + "-" +
-                                                                 std::to_string(reinterpret_cast<std::uintptr_t>(entry.get())) + ".exr");
-      bake->write_file(path.string());
-      const JobRequest request{entry->scene->id, entry->scene->hash, entry->crop, config_.settings};
-      bake_id = jobs_->adopt(request, path, bake->particles(), bake->rays()).job.id;
-    }
-    textures = std::make_shared<const SceneTextures>(bake->build_texture_set(config_.texture_tolerance), entry->crop, bake_id);
+    if (jobs_) adoption = jobs_->begin_adoption({entry->scene->id, entry->scene->hash, entry->crop, config_.settings}, bake->particles(), bake->rays());
+    textures = std::make_shared<const SceneTextures>(bake->build_texture_set(config_.texture_tolerance), entry->crop,
+                                                     adoption ? adoption->job.id : std::string());
   } catch (const std::exception& e) {
     failure = std::string("live ao: the converged bake could not be kept: ") + e.what();
+    if (adoption && adoption->save) {
+      try {
+        jobs_->fail(adoption->job.id, failure);
+      } catch (const std::exception&) {  // the store's own error: the job is requeued at the next start
+      }
+    }
   }
+  const bool save = textures && adoption && adoption->save;
   {
     std::lock_guard lock(mutex_);
+    const std::size_t bake_bytes = entry->charged;
     charged_ -= entry->charged;
     entry->charged = 0;
     entry->rays = bake->rays();
@@ -341,14 +359,67 @@ void LiveBakeService::finish(const std::shared_ptr<Entry>& entry) {
     entry->bake.reset();
     if (textures) {
       entry->result = textures;
-      entry->bake_id = bake_id;
-      entry->charged = textures->set(bake->particles()).memory_bytes() + entry->selection->size() * sizeof(std::uint32_t);
+      entry->bake_id = textures->bake_id();
+      entry->saving = save;
+      // Until saved, the saver holds the bake (its rows are the file's).
+      entry->charged = textures->set(bake->particles()).memory_bytes() + entry->selection->size() * sizeof(std::uint32_t) +
+                       (save ? bake_bytes : 0);
       charged_ += entry->charged;
+      if (save) {
+        saves_.push_back({entry, bake, adoption->job.id});
+        save_wake_.notify_one();
+      }
     } else {
       entry->unavailable = failure;
     }
   }
   entry->version.fetch_add(1, std::memory_order_release);
+  notify(true);
+}
+
+void LiveBakeService::save_loop() {
+  setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 19);  // as the bake thread
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    save_wake_.wait(lock, [&] { return !saves_.empty() || saver_stopping_; });
+    if (saves_.empty()) return;  // stopping, every save written
+    const PendingSave pending = saves_.front();
+    lock.unlock();
+    save(pending);
+    lock.lock();
+    saves_.pop_front();
+    idle_.notify_all();
+  }
+}
+
+void LiveBakeService::save(const PendingSave& pending) {
+  std::string problem;
+  // A name recover() removes if the server dies before complete_adoption() renames it.
+  const std::filesystem::path path = jobs_->results_dir() / ("live.tmp-" + std::to_string(::getpid()) + "-" + pending.job_id + ".exr");
+  try {
+    pending.bake->write_file(path.string());
+    if (!jobs_->complete_adoption(pending.job_id, path)) problem = "not saved: bake job " + pending.job_id + " was cancelled";
+  } catch (const std::exception& e) {
+    problem = std::string("not saved: ") + e.what();
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+    try {
+      jobs_->fail(pending.job_id, "the converged live bake could not be saved: " + std::string(e.what()));
+    } catch (const std::exception&) {  // the store's own error: the job is requeued at the next start
+    }
+  }
+  Entry& entry = *pending.entry;
+  {
+    std::lock_guard lock(mutex_);
+    entry.saving = false;
+    entry.save_error = problem;
+    if (entry.charged > 0) {  // not evicted meanwhile: the bake's rows are no longer held
+      charged_ -= entry.charged;
+      entry.charged = entry.result->set(entry.particles).memory_bytes() + entry.selection->size() * sizeof(std::uint32_t);
+      charged_ += entry.charged;
+    }
+  }
+  entry.version.fetch_add(1, std::memory_order_release);
   notify(true);
 }
 
@@ -422,7 +493,7 @@ LiveBakeService::Stats LiveBakeService::stats() const {
 
 bool LiveBakeService::wait_idle(std::chrono::milliseconds timeout) {
   std::unique_lock lock(mutex_);
-  return idle_.wait_for(lock, timeout, [&] { return !working_ && !pick_locked(); });
+  return idle_.wait_for(lock, timeout, [&] { return !working_ && !pick_locked() && saves_.empty(); });
 }
 
 }  // namespace vicinity

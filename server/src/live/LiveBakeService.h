@@ -13,9 +13,11 @@
 //   unviewed bakes are dropped least recently used first to stay under config.memory_limit.
 //   Viewed bakes are kept, so a crop that does not fit beside them, or alone, is refused with a
 //   message (its sessions render without AO).
-// - A converged bake is written as the CLI's file into the job store's results and recorded as
-//   a done job (JobStore::adopt: a later POST /api/v1/bakes for it answers `existing`), and its
-//   TextureSet replaces the live textures: the sessions switch to it.
+// - A converged bake's TextureSet replaces the live textures at once: the sessions switch to it.
+//   Then the saver thread writes it as the CLI's file into the job store's results and records
+//   it as a done job (JobStore::begin_adoption / complete_adoption: the job is running while the
+//   file is written, so a POST /api/v1/bakes for it answers `existing` throughout). The file is
+//   persistence, not convergence: neither the sessions nor the next crop's bake wait for it.
 // - notify() is called (any thread; the Server wakes its loop) at most every notify_interval while
 //   textures improve, and at once when the visible particles got all their estimates or
 //   textures, when a bake converges and when it becomes unavailable.
@@ -27,6 +29,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -66,10 +69,11 @@ struct LiveStatus {
   State state = State::starting;
   std::string message;  // unavailable: why
   std::uint64_t particles = 0, estimated = 0, full = 0, rays = 0;
-  std::uint64_t milestones = 0;
-  std::uint64_t reused = 0;  // full textures taken from another crop's bake (exact: bounded rays only)  // LiveBake::milestones(): the visible particles' estimates or textures completed
+  std::uint64_t milestones = 0;  // LiveBake::milestones(): the visible particles' estimates or textures completed
+  std::uint64_t reused = 0;  // full textures taken from another crop's bake (exact: bounded rays only)
   double seconds = 0;   // since the bake started (to convergence once converged)
-  std::string bake_id;  // converged and recorded as a done job
+  std::string bake_id;  // converged: the bake job it is recorded as
+  bool saving = false;  // converged, its file still being written (the job is running until then)
 };
 const char* to_string(LiveStatus::State state);
 
@@ -129,7 +133,7 @@ class LiveBakeService {
   };
   Stats stats() const;
   // Tests: waits until the bake thread has nothing to do (every viewed bake converged or
-  // unavailable) or `timeout` passed; returns whether it is idle.
+  // unavailable) and every converged bake is saved, or `timeout` passed; returns whether it is idle.
   bool wait_idle(std::chrono::milliseconds timeout);
 
  private:
@@ -140,7 +144,16 @@ class LiveBakeService {
   // Bake thread: takes a done job of the entry's crop and settings as its result; false when
   // there is none (or its file cannot be loaded).
   bool adopt_done(const std::shared_ptr<Entry>& entry, std::size_t particles);
+  // Bake thread: the converged bake's TextureSet becomes the entry's result; its file is queued
+  // for the saver thread.
   void finish(const std::shared_ptr<Entry>& entry);
+  struct PendingSave {
+    std::shared_ptr<Entry> entry;
+    std::shared_ptr<const LiveBake> bake;  // its rows are the file's
+    std::string job_id;
+  };
+  void save_loop();
+  void save(const PendingSave& pending);
   // Before a new bake's first step: the rows it provably shares with the newest other bake of the scene.
   void reuse(const Entry& entry, LiveBake& bake, const std::vector<std::uint32_t>& selection);
   void detach(Entry& entry, std::uint64_t view);
@@ -165,6 +178,10 @@ class LiveBakeService {
   std::uint64_t evictions_ = 0, steps_ = 0, estimates_ = 0, full_textures_ = 0;
   std::atomic<bool> preempt_{false};
   std::chrono::steady_clock::time_point last_notify_{};
+  std::deque<PendingSave> saves_;  // oldest first; the one being written stays in front
+  bool saver_stopping_ = false;    // the bake thread has stopped: write what is queued, then end
+  std::condition_variable save_wake_;
+  std::thread saver_;   // writes every pending save before the service is destroyed
   std::thread thread_;  // last: started when everything above exists
 };
 

@@ -53,6 +53,8 @@ TEST_F(LiveBakeServiceTest, AConvergedLiveBakeIsADoneJobWithTheCliFile) {
   EXPECT_EQ(result->crop_key(), describe(crop));
   ASSERT_FALSE(status.bake_id.empty());
   EXPECT_EQ(result->bake_id(), status.bake_id);
+  EXPECT_FALSE(status.saving);
+  EXPECT_EQ(status.message, "");
 
   // The job store has it as done, under the key a REST submission of these parameters makes.
   const JobStore::Submitted again = jobs_.submit({scene_->id, scene_->hash, crop, config_.settings});
@@ -71,6 +73,29 @@ TEST_F(LiveBakeServiceTest, AConvergedLiveBakeIsADoneJobWithTheCliFile) {
   // No temporaries are left in results/.
   for (const auto& entry : std::filesystem::directory_iterator(jobs_.results_dir()))
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+}
+
+// The file is persistence, not convergence: when it cannot be written the sessions keep the
+// converged textures, the status says why, and the job is failed (a later POST bakes afresh).
+TEST_F(LiveBakeServiceTest, AConvergedBakeWhoseFileCannotBeWrittenKeepsItsTexturesAndSaysWhy) {
+  // results/ is a plain file: every write into it fails, also for root.
+  std::filesystem::remove_all(jobs_.results_dir());
+  testing::write_all(jobs_.results_dir().string(), "not a directory");
+  LiveBakeService service(config_, &jobs_, count_notifications());
+  const Crop crop = testing::cut_away();
+  const auto view = service.attach(scene_, crop, describe(crop), testing::looking_at_cut().eye);
+  ASSERT_TRUE(service.wait_idle(120s));
+  const LiveStatus status = view->status();
+  ASSERT_EQ(status.state, LiveStatus::State::converged) << status.message;
+  EXPECT_FALSE(status.saving);
+  EXPECT_TRUE(status.message.starts_with("not saved: ")) << status.message;
+  const auto result = view->result();
+  ASSERT_NE(result, nullptr);
+  EXPECT_EQ(result->set(status.particles).size(), status.particles);
+  const std::optional<Job> job = jobs_.get(status.bake_id);
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->state, JobState::failed);
+  EXPECT_NE(job->error.find("could not be saved"), std::string::npos) << job->error;
 }
 
 // A crop whose bake is already done (a converged live bake since dropped for memory, or a

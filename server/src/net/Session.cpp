@@ -274,6 +274,9 @@ std::optional<RenderJob> Session::take_job(Clock::time_point now) {
       t->set_resolution(static_cast<std::uint32_t>(textures_->resolution()));
       t->set_bake_id(textures_->bake_id());
       send(m);
+      // Its file may still be being written: watched until the job is done (no re-render, the
+      // pixels are final; the next frame says it is saved).
+      if (live_converged_->saving) live_saving_ = std::move(live_view_);
       live_view_.reset();
     }
   }

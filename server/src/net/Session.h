@@ -181,6 +181,7 @@ class Session {
   std::uint64_t live_milestones_seen_ = 0;
   bool live_unavailable_reported_ = false;
   std::optional<LiveStatus> live_converged_;     // of the live bake whose result textures_ holds
+  std::shared_ptr<LiveView> live_saving_;        // that live bake while its file is written
 
   // Shared with the render worker.
   // Set by a request that makes the render in flight useless (crop, scene, viewport) and by

@@ -37,6 +37,13 @@ void Session::report_live_unavailable(const LiveStatus& status) {
 }
 
 void Session::on_live_progress(Clock::time_point now) {
+  if (live_saving_) {
+    const LiveStatus saved = live_saving_->status();
+    if (!saved.saving) {
+      if (live_converged_ && live_converged_->bake_id == saved.bake_id) live_converged_ = saved;
+      live_saving_.reset();
+    }
+  }
   if (!live_view_ || !camera_) return;
   const std::uint64_t version = live_view_->version();
   if (version == live_version_checked_) return;

@@ -216,7 +216,7 @@ export class BakesPanel {
       ao.state === 'unavailable'
         ? [ao.message]
         : ao.state === 'converged'
-          ? [`converged in ${formatSeconds(ao.seconds)}`, ao.bakeId ? `saved as ${ao.bakeId.slice(0, 8)}` : 'not saved (no state directory)']
+          ? [`converged in ${formatSeconds(ao.seconds)}`, savedFact(ao.bakeId, ao.message)]
           : [`view ${percent(ao.visible)}`, `crop ${percent(ao.particles > 0 ? ao.converged / ao.particles : 0)}`, formatSeconds(ao.seconds)];
     const cropShare = ao.particles > 0 ? ao.converged / ao.particles : 0;
     this.liveRow.replaceChildren(
@@ -258,4 +258,11 @@ export class BakesPanel {
 function formatSeconds(s: number): string {
   if (s < 60) return `${Math.ceil(s)} s`;
   return `${Math.floor(s / 60)} min ${Math.round(s % 60)} s`;
+}
+
+// A converged live bake's file: being written (the server's message says so), written as a job,
+// or why it was not.
+function savedFact(bakeId: string, message: string): string {
+  if (message) return message;
+  return bakeId ? `saved as ${bakeId.slice(0, 8)}` : 'not saved (no state directory)';
 }
