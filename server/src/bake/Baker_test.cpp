@@ -11,6 +11,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "bake/TexelSampler.h"
 #include "math/Rng.h"
 #include "scene/SceneBuilder.h"
 #include "textures/UvMapping.h"
@@ -421,7 +422,9 @@ TEST(Baker, ProbeDoesNotMistakeADarkBackgroundForCover) {
   s.background.uniform = 0.f;
   const Baked b = bake_all(scene_of({{0, 0, 0, 1}}), s);
   EXPECT_EQ(b.result.hidden_particles, 0u);
-  EXPECT_EQ(b.result.rays, 256u * (4 + 4));
+  // The bake's 4 rays a texel, and of the probe's 1024 only the first packet of 16: every ray of
+  // an isolated sphere escapes, and the probe stops at the first that does.
+  EXPECT_EQ(b.result.rays, 256u * 4 + OcclusionPacket::kLanes);
 }
 
 }  // namespace

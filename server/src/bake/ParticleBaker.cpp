@@ -54,14 +54,7 @@ bool ParticleBaker::bake(std::uint32_t prim, const ParticleRows& rows, std::uint
   // Leave out hidden particles: a few rays per texel first, on a stream of their own so a bake
   // with the probe gives the same textures as one without wherever the particle is visible.
   if (settings_.hidden_probe > 0 && outside > 0) {
-    Rng probe(settings_.seed ^ kProbeStream, id);
-    const std::uint64_t escaped_before = sampler_.counters().escaped;
-    for (int j = 0; j < res_; ++j)
-      for (int i = 0; i < res_; ++i)
-        if (!inside[j * res_ + i]) sampler_.sample(i, j, res_, settings_.hidden_probe, probe);
-    sampler_.flush();
-    // Whether any ray escaped, not whether any light came back: a dark sky bottom is not cover.
-    if (sampler_.counters().escaped == escaped_before) {
+    if (!probe_escapes(id, inside, [](int) { return true; })) {
       std::fill(ao, ao + texels, 0.f);
       if (with_light) std::fill(light, light + texels, 0.f);
       return false;
@@ -129,21 +122,7 @@ ParticleBaker::Texels ParticleBaker::bake_subset(std::uint32_t prim, std::span<c
   sampler_.begin_particle(prim);
 
   if (!visible && settings_.hidden_probe > 0 && outside > 0) {
-    // The probe's verdict is whether any of its rays escapes, whichever order they are traced
-    // in: the wanted texels' rays first, and no more once one escaped.
-    const std::uint64_t per_texel = TexelRays::draws(settings_.hidden_probe, false);
-    const std::uint64_t escaped_before = sampler_.counters().escaped;
-    const auto escaped = [&] { return sampler_.counters().escaped != escaped_before; };
-    for (const bool wanted_pass : {true, false}) {
-      for (int k = 0; k < texels && !escaped(); ++k) {
-        if (inside[k] || wanted(k) != wanted_pass) continue;
-        Rng probe(settings_.seed ^ kProbeStream, id);
-        probe.advance(per_texel * outside_before_[static_cast<std::size_t>(k)]);
-        sampler_.sample(k % res_, k / res_, res_, settings_.hidden_probe, probe);
-      }
-    }
-    sampler_.flush();
-    if (!escaped()) {
+    if (!probe_escapes(id, inside, wanted)) {  // the wanted texels' rays first
       std::fill(ao, ao + texels, 0.f);  // what bake() gives a hidden particle
       return Texels::whole;
     }
@@ -165,6 +144,26 @@ ParticleBaker::Texels ParticleBaker::bake_subset(std::uint32_t prim, std::span<c
   for (int k = 0; k < texels; ++k)
     if (wanted(k)) ao[k] = sampler_.mean(k);
   return Texels::texels;
+}
+
+template <typename FirstPass>
+bool ParticleBaker::probe_escapes(std::uint64_t id, const std::uint8_t* inside, FirstPass first_pass) {
+  // Whether any ray escaped, not whether any light came back: a dark sky bottom is not cover.
+  const std::uint64_t per_texel = TexelRays::draws(settings_.hidden_probe, false);
+  const std::uint64_t escaped_before = sampler_.counters().escaped;
+  const auto escaped = [&] { return sampler_.counters().escaped != escaped_before; };
+  const int texels = res_ * res_;
+  for (const bool pass : {true, false}) {
+    for (int k = 0; k < texels && !escaped(); ++k) {
+      if (inside[k] || static_cast<bool>(first_pass(k)) != pass) continue;
+      // The texel's rays at their offset in the probe's stream: the same rays in any order.
+      Rng probe(settings_.seed ^ kProbeStream, id);
+      probe.advance(per_texel * outside_before_[static_cast<std::size_t>(k)]);
+      sampler_.sample(k % res_, k / res_, res_, settings_.hidden_probe, probe);
+    }
+  }
+  sampler_.flush();
+  return escaped();
 }
 
 void ParticleBaker::finish_texels(const ParticleRows& rows) {

@@ -71,6 +71,11 @@ class ParticleBaker {
   Texels bake_subset(std::uint32_t prim, std::span<const std::uint64_t> mask, bool complement, bool& visible, const ParticleRows& rows,
                      std::uint64_t& inside_count);
   void finish_texels(const ParticleRows& rows);
+  // The hidden-particle probe of the particle begun in the sampler: whether any of its rays
+  // escapes. That verdict does not depend on the order the rays are traced in, so the texels
+  // `first_pass(k)` accepts go first and tracing stops at the first escape (within a packet).
+  template <typename FirstPass>
+  bool probe_escapes(std::uint64_t id, const std::uint8_t* inside, FirstPass first_pass);
 
   const SphereBvh& bvh_;
   const SphereGrid& grid_;
