@@ -21,7 +21,7 @@ the bytes per particle the live bake held (/metrics vicinity_live_bytes); and in
 times of a second session orbiting while the live bake runs against the same orbit idle (the
 issue's target: within 1.2x).
 
-Usage: bench_live_ao.py VICINITY_BIN DATA_DIR [--scene KIND:N ...] [--no-orbit] [--plot PNG]
+Usage: bench_live_ao.py VICINITY_BIN DATA_DIR [--scene KIND:N ...] [--orbit N] [--repeat K] [--plot PNG] [--json J]
 """
 import argparse
 import asyncio
@@ -253,6 +253,22 @@ def print_results(results):
                   f"{r['baking_ms']:.1f} ms ({r['baking_ms'] / r['idle_ms']:.2f}x)")
 
 
+def print_pairs(runs):
+    """Each live run against the baseline right after it, and the median of those ratios."""
+    keys = (("visible converged", "visible_converged_s", "full_s"), ("whole crop converged", "crop_converged_s", "full_s"),
+            ("whole crop converged, CPU", "crop_cpu_s", "full_cpu_s"), ("saved", "crop_saved_s", "full_s"))
+    print(f"{runs[0]['scene']}: {len(runs)} live runs, each against the baseline run after it")
+    print()
+    print("| ratio to the baseline | " + " | ".join(f"run {k + 1}" for k in range(len(runs))) + " | median |")
+    print("|---|" + "---|" * (len(runs) + 1))
+    for label, key, base in keys:
+        ratios = [r[key] / r[base] for r in runs if r[key] is not None]
+        cells = " | ".join(f"{x:.3f}x" for x in ratios)
+        print(f"| {label} | {cells} | **{statistics.median(ratios):.3f}x** |")
+    print("| baseline (s) | " + " | ".join(f"{r['full_s']:.1f}" for r in runs) + " | |")
+    print()
+
+
 def plot(results, path):
     import matplotlib
     matplotlib.use("Agg")
@@ -280,14 +296,20 @@ def main():
     parser.add_argument("--orbit", type=int, default=20, help="frames per orbit for the frame-priority check (0: skip)")
     parser.add_argument("--plot", type=pathlib.Path)
     parser.add_argument("--json", type=pathlib.Path)
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="live run and baseline K times per scene: the ratio of each pair, and their median "
+                             "(a shared VM's speed drifts by tens of percent over minutes)")
     args = parser.parse_args()
     args.data.mkdir(parents=True, exist_ok=True)
     scenes = args.scene or ["fireball:200000", "cylinder:100000", "random:50000"]
     results = []
     for i, spec in enumerate(scenes):
         kind, n = spec.split(":")
-        results.append(bench_scene(args.binary, args.data, kind, int(n), args.orbit if i == 0 else 0))
-    print_results(results)
+        runs = [bench_scene(args.binary, args.data, kind, int(n), args.orbit if i == 0 and k == 0 else 0) for k in range(args.repeat)]
+        results.append(runs[0])
+        if args.repeat > 1:
+            print_pairs(runs)
+    print_results(results)  # the first run of each scene; the others are in their pairs table
     if args.plot:
         plot(results, args.plot)
         print(f"plot: {args.plot}")

@@ -5,7 +5,7 @@
 //   live      the visible particles' estimates (a frame's id buffer as the hint), then a frame
 //             with the live textures and its texel demand as the next hint, then steps until
 //             the view reads final texels only ("visible final": rendered again to check), then
-//             until the crop converged, then write_file() and build_texture_set().
+//             until the crop converged, then build_texture_set() (what sessions switch to) and write_file().
 // Each phase in wall seconds and in CPU seconds of the process (getrusage: every thread), and
 // as a ratio to the baseline. The files are compared byte for byte.
 //
@@ -102,10 +102,11 @@ void run(const char* kind_name, GeneratorKind kind, std::uint64_t n, int threads
     while (live.step(nullptr)) {
     }
     const double converged_wall = live_clock.wall(), converged_cpu = live_clock.cpu_used();
-    live.write_file(live_file);
-    const double written_wall = live_clock.wall(), written_cpu = live_clock.cpu_used();
+    // As the service: the TextureSet the sessions switch to, then the file (the saver thread's).
     const TextureSet set = live.build_texture_set(kDefaultTextureTolerance);
     const double set_wall = live_clock.wall(), set_cpu = live_clock.cpu_used();
+    live.write_file(live_file);
+    const double written_wall = live_clock.wall(), written_cpu = live_clock.cpu_used();
 
     const auto cell = [&](double wall, double cpu) {
       std::printf(" %.2f s / %.2f s (%.3fx / %.3fx) |", wall, cpu, wall / base_wall, cpu / base_cpu);
@@ -117,10 +118,10 @@ void run(const char* kind_name, GeneratorKind kind, std::uint64_t n, int threads
     cell(estimated_wall, estimated_cpu);
     cell(final_wall, final_cpu);
     cell(converged_wall, converged_cpu);
-    cell(written_wall, written_cpu);
     cell(set_wall, set_cpu);
-    std::printf(" %s | %s |\n", check.live_exact_samples == check.live_samples ? "yes" : "NO",
-                bytes_of(live_file) == bytes_of(cli) ? "yes" : "NO");
+    cell(written_wall, written_cpu);
+    std::printf(" %.3fx | %s | %s |\n", static_cast<double>(live.rays()) / static_cast<double>(std::max<std::uint64_t>(1, progress.rays.load())),
+                check.live_exact_samples == check.live_samples ? "yes" : "NO", bytes_of(live_file) == bytes_of(cli) ? "yes" : "NO");
     std::fflush(stdout);
     (void)set;
   });
@@ -145,6 +146,6 @@ int main(int argc, char** argv) {
   std::printf("live bake engine against bake_to_file of the same crop (z <= middle), 16x16, S = 49, probe 4, %d threads; "
               "wall / CPU seconds (ratio to the file bake)\n\n", threads);
   std::printf("| scene | crop | visible | demanded footprints per visible texel | file bake | visible estimated | visible final | "
-              "crop converged | + file written | + TextureSet | view final | same file |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "crop converged | + TextureSet | + file written | rays traced (ratio) | view final | same file |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   run(kind.c_str(), k, n, threads, dir);
 }

@@ -109,6 +109,6 @@ fi
 if [ "${VICINITY_BENCH_FULL:-0}" = 1 ]; then
   echo "## bake: the 955k fireball, 16x16, S=49, full and with leave-outs"
   "$bin/bench_bake" --fireball-full 955464
-  echo "## live AO on the 955k fireball: half-space cut, 1280x720 (the issue's targets)"
-  /usr/bin/python3 "$(dirname "$0")/bench_live_ao.py" "$bin/vicinity" "$data" --scene fireball:955464
+  echo "## live AO on the 955k fireball: half-space cut, 1280x720 (the issue's targets), three live runs each against a full re-bake after it"
+  /usr/bin/python3 "$(dirname "$0")/bench_live_ao.py" "$bin/vicinity" "$data" --scene fireball:955464 --orbit 0 --repeat 3
 fi

@@ -5,12 +5,12 @@
 #include <algorithm>
 #include <bit>
 #include <limits>
-#include <numeric>
 
 #include "bake/BakeToFile.h"
 #include "base/Check.h"
 #include "base/InputError.h"
 #include "textures/Bilinear.h"
+#include "trace/MortonOrder.h"
 #include "textures/TexelMask.h"
 #include "textures/TextureFile.h"
 
@@ -46,19 +46,21 @@ LiveBake::LiveBake(std::shared_ptr<const SphereBvh> bvh, Crop crop, BakeSettings
       scratch_(std::make_unique<Scratch>()), probe_passed_(std::make_unique<std::uint8_t[]>(bvh_->size())) {
   if (settings_.light) throw InputError("live bake: baked light is not supported live (bake it as a job)");
   rows_ = std::make_shared<RowSpill>(bvh_->size(), texels_, config_.spill_dir);
+  morton_ = morton_order(*bvh_);
 }
 
 LiveBake::~LiveBake() = default;
 
 std::size_t LiveBake::memory_estimate(std::size_t particles, const BakeSettings& settings, const LiveBakeConfig& config) {
-  // Textures, the order (at most two items a particle, three for a visible one), the probe flags
-  // and the sphere grid (about 12 B a particle: a cell index per particle and a few cells per
-  // particle). The texels pass's masks are per visible particle (a view's pixels at most).
-  return LiveTextures::bytes_for(particles, settings.resolution, config.estimate_resolution) + particles * (2 * sizeof(Item) + 1 + 12);
+  // Textures, the order (at most two items a particle, three for a visible one), the probe flags,
+  // the Morton order and the sphere grid (about 12 B a particle: a cell index per particle and a
+  // few cells per particle). The texels pass's masks are per visible particle (a view's pixels at most).
+  return LiveTextures::bytes_for(particles, settings.resolution, config.estimate_resolution) +
+         particles * (2 * sizeof(Item) + 1 + sizeof(std::uint32_t) + 12);
 }
 
 std::size_t LiveBake::memory_bytes() const {
-  return textures_.memory_bytes() + order_.capacity() * sizeof(Item) + bvh_->size() + scheduler_.grid_bytes() +
+  return textures_.memory_bytes() + order_.capacity() * sizeof(Item) + bvh_->size() + morton_.size() * sizeof(std::uint32_t) + scheduler_.grid_bytes() +
          wanted_.capacity() * sizeof(std::uint64_t);
 }
 
@@ -114,18 +116,29 @@ void LiveBake::rebuild_order() {
   visible.resize(merged);
   std::stable_sort(visible.begin(), visible.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
 
-  // The rest by distance to the nearest camera (squared, in the BVH's frame); without a camera, in order.
-  std::vector<std::uint32_t> rest(n);
-  std::iota(rest.begin(), rest.end(), 0u);
-  if (!hints.empty()) {
-    std::vector<float> distance(n);
-    for (std::uint32_t p = 0; p < n; ++p) {
-      const Vec3d c(bvh_->centre(p));
+  // The rest nearest the cameras first, in chunks of particles next to each other in space:
+  // kRestChunk consecutive in Morton order, the chunks by their particle nearest to a camera
+  // (squared distance, in the BVH's frame); without a camera, in Morton order. A plain distance
+  // order spreads every batch over a spherical shell, and its rays then miss the caches.
+  std::vector<std::uint32_t> rest;
+  if (hints.empty()) {
+    rest = morton_;
+  } else {
+    const std::size_t chunks = (n + kRestChunk - 1) / kRestChunk;
+    std::vector<std::pair<float, std::uint32_t>> nearest(chunks);
+    for (std::size_t c = 0; c < chunks; ++c) {
       double best = std::numeric_limits<double>::infinity();
-      for (const auto& [id, h] : hints) best = std::min(best, dot(c - h.eye, c - h.eye));
-      distance[p] = static_cast<float>(best);
+      for (std::size_t k = c * kRestChunk; k < std::min(n, (c + 1) * kRestChunk); ++k) {
+        const Vec3d centre(bvh_->centre(morton_[k]));
+        for (const auto& [id, h] : hints) best = std::min(best, dot(centre - h.eye, centre - h.eye));
+      }
+      nearest[c] = {static_cast<float>(best), static_cast<std::uint32_t>(c)};
     }
-    std::stable_sort(rest.begin(), rest.end(), [&](std::uint32_t a, std::uint32_t b) { return distance[a] < distance[b]; });
+    std::sort(nearest.begin(), nearest.end());
+    rest.reserve(n);
+    for (const auto& [distance, c] : nearest)
+      rest.insert(rest.end(), morton_.begin() + static_cast<std::ptrdiff_t>(c * kRestChunk),
+                  morton_.begin() + static_cast<std::ptrdiff_t>(std::min(n, (c + 1) * kRestChunk)));
   }
 
   // The texels each visible particle's samples read and found not final, as masks.

@@ -145,6 +145,8 @@ class LiveBake {
   // Bake thread only.
   std::uint64_t order_serial_ = ~0ull;
   std::vector<Item> order_;
+  static constexpr std::size_t kRestChunk = 256;  // particles reordered together (rebuild_order)
+  std::vector<std::uint32_t> morton_;  // the primitives in Morton order (trace/MortonOrder.h)
   std::vector<std::uint64_t> wanted_;  // texel masks of the texels pass (texel_mask words each)
   std::vector<std::uint32_t> visible_index_;  // per primitive: its mask in wanted_ (scratch of rebuild_order)
   std::size_t cursor_ = 0;
