@@ -330,8 +330,12 @@ std::size_t LiveBake::take_rows(const RowSpill& donor, std::span<const ReusePair
 
 void LiveBake::write_file(const std::string& path) const {
   VICINITY_CHECK(converged());
-  TextureFileWriter writer(path, bake_file_info(*bvh_, crop_, settings_));
-  rows_->read_all([&](std::span<const float> ao, std::span<const std::uint8_t> inside) { writer.append(ao, inside); });
+  write_file(*rows_, *bvh_, crop_, settings_, path);
+}
+
+void LiveBake::write_file(const RowSpill& rows, const SphereBvh& bvh, const Crop& crop, const BakeSettings& settings, const std::string& path) {
+  TextureFileWriter writer(path, bake_file_info(bvh, crop, settings));
+  rows.read_all([&](std::span<const float> ao, std::span<const std::uint8_t> inside) { writer.append(ao, inside); });
   writer.commit();
 }
 

@@ -351,7 +351,6 @@ void LiveBakeService::finish(const std::shared_ptr<Entry>& entry) {
   const bool save = textures && adoption && adoption->save;
   {
     std::lock_guard lock(mutex_);
-    const std::size_t bake_bytes = entry->charged;
     charged_ -= entry->charged;
     entry->charged = 0;
     entry->rays = bake->rays();
@@ -361,12 +360,11 @@ void LiveBakeService::finish(const std::shared_ptr<Entry>& entry) {
       entry->result = textures;
       entry->bake_id = textures->bake_id();
       entry->saving = save;
-      // Until saved, the saver holds the bake (its rows are the file's).
-      entry->charged = textures->set(bake->particles()).memory_bytes() + entry->selection->size() * sizeof(std::uint32_t) +
-                       (save ? bake_bytes : 0);
+      // The live textures go with the bake; the saver reads the rows from the spill (on disk).
+      entry->charged = textures->set(bake->particles()).memory_bytes() + entry->selection->size() * sizeof(std::uint32_t);
       charged_ += entry->charged;
       if (save) {
-        saves_.push_back({entry, bake, adoption->job.id});
+        saves_.push_back({entry, bake->rows(), bake->bvh_ptr(), adoption->job.id});
         save_wake_.notify_one();
       }
     } else {
@@ -397,7 +395,7 @@ void LiveBakeService::save(const PendingSave& pending) {
   // A name recover() removes if the server dies before complete_adoption() renames it.
   const std::filesystem::path path = jobs_->results_dir() / ("live.tmp-" + std::to_string(::getpid()) + "-" + pending.job_id + ".exr");
   try {
-    pending.bake->write_file(path.string());
+    LiveBake::write_file(*pending.rows, *pending.bvh, pending.entry->crop, config_.settings, path.string());
     if (!jobs_->complete_adoption(pending.job_id, path)) problem = "not saved: bake job " + pending.job_id + " was cancelled";
   } catch (const std::exception& e) {
     problem = std::string("not saved: ") + e.what();
@@ -413,11 +411,6 @@ void LiveBakeService::save(const PendingSave& pending) {
     std::lock_guard lock(mutex_);
     entry.saving = false;
     entry.save_error = problem;
-    if (entry.charged > 0) {  // not evicted meanwhile: the bake's rows are no longer held
-      charged_ -= entry.charged;
-      entry.charged = entry.result->set(entry.particles).memory_bytes() + entry.selection->size() * sizeof(std::uint32_t);
-      charged_ += entry.charged;
-    }
   }
   entry.version.fetch_add(1, std::memory_order_release);
   notify(true);

@@ -147,9 +147,10 @@ class LiveBakeService {
   // Bake thread: the converged bake's TextureSet becomes the entry's result; its file is queued
   // for the saver thread.
   void finish(const std::shared_ptr<Entry>& entry);
-  struct PendingSave {
+  struct PendingSave {  // what the file is made of (LiveBake::write_file), not the live bake
     std::shared_ptr<Entry> entry;
-    std::shared_ptr<const LiveBake> bake;  // its rows are the file's
+    std::shared_ptr<const RowSpill> rows;
+    std::shared_ptr<const SphereBvh> bvh;
     std::string job_id;
   };
   void save_loop();
