@@ -80,8 +80,11 @@ class LiveBake {
   bool converged() const { return full_.load(std::memory_order_acquire) == bvh_->size(); }
 
   // Once converged: the file `vicinity bake` writes for this crop and settings (atomically), and
-  // the TextureSet loading it would give (at `tolerance`, LoadTextures.h's default).
+  // the TextureSet loading it would give (at `tolerance`, LoadTextures.h's default). The file is
+  // made of the rows, the BVH, the crop and the settings only: the static form writes it after
+  // the bake, and its live textures, are gone.
   void write_file(const std::string& path) const;
+  static void write_file(const RowSpill& rows, const SphereBvh& bvh, const Crop& crop, const BakeSettings& settings, const std::string& path);
   TextureSet build_texture_set(int tolerance) const;
 
   // Takes the rows `pairs` names from another crop's bake (exact_reuse(): the same texels bit for
@@ -145,6 +148,8 @@ class LiveBake {
   // Bake thread only.
   std::uint64_t order_serial_ = ~0ull;
   std::vector<Item> order_;
+  static constexpr std::size_t kRestChunk = 256;  // particles reordered together (rebuild_order)
+  std::vector<std::uint32_t> morton_;  // the primitives in Morton order (trace/MortonOrder.h)
   std::vector<std::uint64_t> wanted_;  // texel masks of the texels pass (texel_mask words each)
   std::vector<std::uint32_t> visible_index_;  // per primitive: its mask in wanted_ (scratch of rebuild_order)
   std::size_t cursor_ = 0;
