@@ -107,7 +107,7 @@ $(VENV_STAMP): deps/python-test-requirements.txt | deps
 	@cp $< $@
 
 test-integration: build venv
-	@$(call timed,integration) VICINITY_BIN=$(abspath $(VICINITY)) VICINITY_VENV=$(abspath $(VENV)) $(PYTHON) -m pytest -q tests/integration
+	@$(call timed,integration) VICINITY_BIN=$(abspath $(VICINITY)) VICINITY_VENV=$(abspath $(VENV)) $(PYTHON) -m pytest -q --durations=15 tests/integration
 
 # The browser client's unit tests (vitest: camera math, protocol, frame decoder).
 test-web: $(WEB_MODULES)
