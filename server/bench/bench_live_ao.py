@@ -4,7 +4,10 @@ of the same crop measured in the same run. Not a test: the figures depend on the
 
 Per scene (`vicinity gen KIND -n N`, the crop keeps z <= the middle: a half-space cut):
 
-  baseline  `vicinity bake` of the crop with the live bake's settings (16x16, S=49, probe 4), timed.
+  baseline  `vicinity bake` of the crop with the live bake's settings (16x16, S=49, probe 4), timed;
+            and the re-bake the viewer offers without live AO (`serve --live-ao off`): the same
+            session crops, POSTs /api/v1/bakes of the crop with those settings, and waits for the
+            first frame shaded with the job's textures.
   live      `vicinity serve` (2 render threads), one WebSocket session at STILL quality, 1280x720,
             uniform particle colour, looking at the cut face. AO off and a first frame, then the
             crop and AO on in one go (t = 0): every Frame is recorded with its LiveAo until the bake
@@ -107,6 +110,40 @@ async def live_session(server, timeout):
     return welcome, crop, frames, peak_bytes, (cpu_visible, cpu), saved
 
 
+def use_textures(bake_id):
+    m = ss.pb().ClientMessage()
+    m.use_textures.bake_id = bake_id
+    return m.SerializeToString()
+
+
+async def viewer_rebake(server):
+    """The re-bake a viewer offers without live AO: the same session and crop, a POST /api/v1/bakes
+    of the crop with the live bake's settings, and the first frame shaded with its textures.
+    Returns (seconds from the crop message to that frame, server CPU seconds meanwhile)."""
+    c = await ss.Client.connect(server.ws)
+    await c.send(ss.hello(W, H))
+    welcome = await c.recv_kind("welcome")
+    crop, eye, target = views(welcome)
+    await c.send(ss.quality(True))
+    await c.send(ss.shading(ao=False))
+    await c.send(ss.camera(1, eye, target))
+    await c.recv_kind("frame", predicate=lambda f: f.camera_seq == 1, timeout=120)
+    cpu0 = metric(server, "process_cpu_seconds_total")
+    t0 = time.perf_counter()
+    await c.send(ss.crop(box=crop))
+    await c.send(ss.shading(ao=True))
+    body = {"scene": welcome.scene_id, "crop": {"box": {"min": list(crop[0]), "max": list(crop[1])}}, "params": {"hidden_probe": 4}}
+    job = (await asyncio.to_thread(server.post, "bakes", body)).json()
+    await asyncio.to_thread(server.wait_bake, job["id"], {"done"}, 7200)
+    await c.send(use_textures(job["id"]))
+    await c.recv_kind("textures", timeout=600)
+    await c.recv_kind("frame", timeout=600)
+    seconds = time.perf_counter() - t0
+    cpu = metric(server, "process_cpu_seconds_total") - cpu0
+    await c.close()
+    return seconds, cpu
+
+
 async def orbit_times(server, welcome, count):
     """render_ms of `count` STILL frames of a second session orbiting the crop (closed loop)."""
     crop, _, centre = views(welcome)
@@ -172,6 +209,12 @@ def bench_scene(binary, data, kind, n, orbit_frames):
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         full_cpu = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime)
         particles = int(re.search(r"baked (\d+) particles", out).group(1))
+        # The other baseline: the re-bake the viewer offers (a bake job, then its textures).
+        server = rs.RestServer(binary, scene, tmp / "state-rebake", "--threads", "2", "--live-ao", "off")
+        try:
+            rebake, rebake_cpu = asyncio.run(viewer_rebake(server))
+        finally:
+            server.stop()
         # Frame priority: the orbit again while a live bake of another crop (the other half) runs.
         baking = []
         if orbit_frames:
@@ -205,7 +248,7 @@ def bench_scene(binary, data, kind, n, orbit_frames):
         # unless the gain (the brightest texel baked so far) still moved after it.
         "visible_rmse": rmse_against_converged(frames, visible_frame[2]) if visible_frame else None,
         "bytes_per_particle": peak_bytes / max(particles, 1), "rmse": rmse_table(frames),
-        "full_cpu_s": full_cpu, "visible_cpu_s": cpu[0], "crop_cpu_s": cpu[1],
+        "full_cpu_s": full_cpu, "visible_cpu_s": cpu[0], "crop_cpu_s": cpu[1], "rebake_s": rebake, "rebake_cpu_s": rebake_cpu,
         "idle_ms": statistics.median(idle) if idle else None, "baking_ms": statistics.median(baking) if baking else None,
     }
 
@@ -213,24 +256,25 @@ def bench_scene(binary, data, kind, n, orbit_frames):
 def print_results(results):
     print("| scene | particles in crop | full re-bake | first frame, every visible particle estimated | visible converged "
           "(every sample final) | its RMSE against the converged frame | whole crop converged | saved as a done job | "
-          "live bake memory |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "viewer re-bake (job, then its textures) | whole crop converged / viewer re-bake | live bake memory |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in results:
         f = r["full_s"]
         cell = lambda t: "-" if t is None else f"{t:.2f} s ({t / f:.3f}x)"
         rmse = "-" if r["visible_rmse"] is None else f"{r['visible_rmse']:.2f}"
         print(f"| {r['scene']} | {r['particles']} | {f:.1f} s | {cell(r['first_all_visible_s'])} | {cell(r['visible_converged_s'])} | "
-              f"{rmse} | {cell(r['crop_converged_s'])} | {cell(r['crop_saved_s'])} | {r['bytes_per_particle']:.0f} B/particle |")
+              f"{rmse} | {cell(r['crop_converged_s'])} | {cell(r['crop_saved_s'])} | {cell(r['rebake_s'])} | "
+              f"{r['crop_converged_s'] / r['rebake_s']:.3f}x | {r['bytes_per_particle']:.0f} B/particle |")
     print()
     print("CPU seconds (all threads; the server's from /metrics process_cpu_seconds_total, renders included): "
           "robust where other load shares the machine")
     print()
-    print("| scene | full re-bake | live: visible converged | live: whole crop converged |")
-    print("|---|---|---|---|")
+    print("| scene | full re-bake | live: visible converged | live: whole crop converged | viewer re-bake (server) |")
+    print("|---|---|---|---|---|")
     for r in results:
         f = r["full_cpu_s"]
         cell = lambda t: "-" if t is None else f"{t:.1f} s ({t / f:.3f}x)"
-        print(f"| {r['scene']} | {f:.1f} s | {cell(r['visible_cpu_s'])} | {cell(r['crop_cpu_s'])} |")
+        print(f"| {r['scene']} | {f:.1f} s | {cell(r['visible_cpu_s'])} | {cell(r['crop_cpu_s'])} | {cell(r['rebake_cpu_s'])} |")
     print()
     print("RMSE of the frame shown at time t against the converged frame (8-bit sRGB steps, particle pixels):")
     print()
@@ -255,9 +299,13 @@ def print_results(results):
 
 def print_pairs(runs):
     """Each live run against the baseline right after it, and the median of those ratios."""
-    keys = (("visible converged", "visible_converged_s", "full_s"), ("whole crop converged", "crop_converged_s", "full_s"),
-            ("whole crop converged, CPU", "crop_cpu_s", "full_cpu_s"), ("saved", "crop_saved_s", "full_s"))
-    print(f"{runs[0]['scene']}: {len(runs)} live runs, each against the baseline run after it")
+    keys = (("visible converged / `vicinity bake`", "visible_converged_s", "full_s"),
+            ("whole crop converged / `vicinity bake`", "crop_converged_s", "full_s"),
+            ("whole crop converged / `vicinity bake`, CPU", "crop_cpu_s", "full_cpu_s"),
+            ("saved / `vicinity bake`", "crop_saved_s", "full_s"),
+            ("whole crop converged / viewer re-bake", "crop_converged_s", "rebake_s"),
+            ("whole crop converged / viewer re-bake, CPU", "crop_cpu_s", "rebake_cpu_s"))
+    print(f"{runs[0]['scene']}: {len(runs)} live runs, each against the baselines run after it")
     print()
     print("| ratio to the baseline | " + " | ".join(f"run {k + 1}" for k in range(len(runs))) + " | median |")
     print("|---|" + "---|" * (len(runs) + 1))
@@ -265,7 +313,8 @@ def print_pairs(runs):
         ratios = [r[key] / r[base] for r in runs if r[key] is not None]
         cells = " | ".join(f"{x:.3f}x" for x in ratios)
         print(f"| {label} | {cells} | **{statistics.median(ratios):.3f}x** |")
-    print("| baseline (s) | " + " | ".join(f"{r['full_s']:.1f}" for r in runs) + " | |")
+    print("| `vicinity bake` (s) | " + " | ".join(f"{r['full_s']:.1f}" for r in runs) + " | |")
+    print("| viewer re-bake (s) | " + " | ".join(f"{r['rebake_s']:.1f}" for r in runs) + " | |")
     print()
 
 
