@@ -19,10 +19,10 @@ ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_test
               src/textures/textures_tests src/net/net_tests src/jobs/jobs_tests src/catalog/catalog_tests src/api/api_tests \
               src/live/live_tests
 
-# `make test` prints one line per phase, "time: NAME W s wall, C s CPU" (bash's `time`: the wall
-# clock, and the user + system seconds of everything the phase ran), so a CI log shows where the
-# minutes went; the CPU seconds stay comparable on a machine shared with other builds.
-# Use: @$(call timed,NAME) COMMAND (a subshell: its exit status is the command's).
+# `make test` prints one line per phase, "time: NAME W s wall, U+S s CPU (user+sys)" (bash's
+# `time`: the wall clock, and the user and system seconds of everything the phase ran), so a CI
+# log shows where the minutes went; the CPU seconds stay comparable on a machine shared with
+# other builds. Use: @$(call timed,NAME) COMMAND (the recipe still fails when COMMAND does).
 MAKE_START := $(shell date +%s)
 timed = TIMEFORMAT="time: $(1) %0R s wall, %0U+%0S s CPU (user+sys)"; time
 

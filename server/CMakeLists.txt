@@ -68,8 +68,9 @@ function(vicinity_add_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main vicinity_flags)
   # A test's own sources (GoogleTest's macros, the expected values) at -O2 in Release: the code
-  # under test is the modules' libraries, built at Release's -O3 as the binary uses them; -O3 on
-  # the test files cost a third more compile time for nothing they check (docs/BENCHMARKS.md, "make test time").
+  # under test is the modules' libraries, built at Release's -O3 as the binary uses them (only
+  # header code a test calls is compiled at -O2 there); -O3 cost the test sources up to a third
+  # more compile time (docs/BENCHMARKS.md, "make test time").
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O2>)
   target_compile_definitions(${name} PRIVATE
     VICINITY_TESTDATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/testdata"
