@@ -134,7 +134,11 @@ async def viewer_rebake(server):
     await c.send(ss.shading(ao=True))
     body = {"scene": welcome.scene_id, "crop": {"box": {"min": list(crop[0]), "max": list(crop[1])}}, "params": {"hidden_probe": 4}}
     job = (await asyncio.to_thread(server.post, "bakes", body)).json()
-    await asyncio.to_thread(server.wait_bake, job["id"], {"done"}, 7200)
+    # The session's own BakeProgress messages say when it is done (reading them also keeps the
+    # connection's pings answered).
+    done = await c.recv_kind("bake_progress", timeout=7200, predicate=lambda m: m.id == job["id"] and m.state in ("done", "failed"))
+    assert done.state == "done", done
+    c.seen.clear()
     await c.send(use_textures(job["id"]))
     await c.recv_kind("textures", timeout=600)
     await c.recv_kind("frame", timeout=600)
