@@ -70,5 +70,30 @@ TEST(AtomicFile, UnwritableDirectoryIsAnInputErrorNamingThePath) {
   }
 }
 
+TEST_F(AtomicFileTest, SeekingBackOverwritesInPlace) {
+  const auto target = dir_ / "table.bin";
+  AtomicFile file(target);
+  file.write("0000 data");
+  EXPECT_EQ(file.position(), 9u);
+  file.seek(0);
+  file.write("1234");  // a table filled in after the data, as OpenEXR's line offsets are
+  EXPECT_EQ(file.position(), 4u);
+  file.seek(9);
+  file.write("!");
+  file.commit();
+  EXPECT_EQ(read_all(target), "1234 data!");
+}
+
+TEST_F(AtomicFileTest, ScratchFileHasNoNameAndReadsBackWhatWasWritten) {
+  FilePtr scratch = open_scratch_beside(dir_ / "out.exr");
+  EXPECT_EQ(files_in(dir_), 0u);  // unlinked at once
+  ASSERT_GE(std::fputs("spilled rows", scratch.get()), 0);
+  std::rewind(scratch.get());
+  char back[13] = {};
+  ASSERT_EQ(std::fread(back, 1, 12, scratch.get()), 12u);
+  EXPECT_STREQ(back, "spilled rows");
+  EXPECT_THROW(open_scratch_beside("/nonexistent-dir-vicinity/out.exr"), InputError);
+}
+
 }  // namespace
 }  // namespace vicinity

@@ -1,6 +1,6 @@
 # textures: the uv mapping and bilinear lookup, TextureSet (8-bit texels for rendering), LiveTextures
 # (a live bake's textures while it runs) and the baked-texture OpenEXR file.
-add_library(vicinity_textures STATIC TextureFile.cpp UvMapping.cpp TextureSet.cpp LiveTextures.cpp LoadTextures.cpp)
+add_library(vicinity_textures STATIC TextureFileSchema.cpp TextureFileStreams.cpp TextureFileWriter.cpp TextureFileReader.cpp UvMapping.cpp TextureSet.cpp LiveTextures.cpp LoadTextures.cpp)
 target_link_libraries(vicinity_textures PUBLIC vicinity_scene PRIVATE OpenEXR::OpenEXR)
 if(VICINITY_TESTS)
   vicinity_add_test(textures_tests SOURCES TextureFile_test.cpp UvMapping_test.cpp TextureSet_test.cpp LiveTextures_test.cpp LIBS vicinity_textures)

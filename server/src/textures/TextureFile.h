@@ -32,6 +32,8 @@
 #include <utility>
 #include <vector>
 
+#include "base/AtomicFile.h"
+
 namespace vicinity {
 
 struct TextureFileInfo {
@@ -79,9 +81,11 @@ class TextureFileWriter {
   // towards ao_max). `light` has as many values as `ao` when info.light is set (not NaN, likewise)
   // and is empty otherwise. Throws InputError on a bad chunk, which is then not appended (the
   // writer stays usable), on more rows than info.particles, and on I/O errors (which spoil the writer).
+  // Appending after commit() is a programming error (CHECK).
   void append(std::span<const float> ao, std::span<const std::uint8_t> inside, std::span<const float> light = {});
   // Writes the OpenEXR file and renames it over `path`. Throws InputError if fewer rows than
-  // info.particles were appended or on I/O errors; `path` is then left as it was.
+  // info.particles were appended or on I/O errors; `path` is then left as it was. Committing
+  // twice is a programming error (CHECK).
   void commit();
 
   std::uint64_t rows_appended() const { return rows_; }
@@ -90,11 +94,11 @@ class TextureFileWriter {
   const std::string& path() const { return path_; }
 
  private:
-  void stream_spill_to_exr(const std::string& temp_path, std::FILE* exr);
+  void stream_spill_to_exr(AtomicFile& exr);
 
   std::string path_;
   TextureFileInfo info_;
-  std::FILE* spill_ = nullptr;  // raw rows, already unlinked: see TextureFile.cpp
+  FilePtr spill_;  // raw rows in a scratch file without a name: see TextureFileWriter.cpp
   std::uint64_t rows_ = 0;
   bool any_finite_ = false, any_finite_light_ = false;
   bool spoiled_ = false;

@@ -460,8 +460,19 @@ TEST(TextureFile, AppendingMoreRowsThanParticlesThrows) {
   writer.append(std::span(rows.ao).subspan(4 * 16, 16), std::span(rows.inside).subspan(4 * 16, 16));
   writer.commit();
   EXPECT_EQ(read_texture_info(path).particles, 5u);
-  expect_input_error([&] { writer.commit(); }, {path});
-  expect_input_error([&] { writer.append(std::span(rows.ao).first(16), std::span(rows.inside).first(16)); }, {path});
+}
+
+// Using a committed writer again is the caller's bug, not the user's: a CHECK, not an InputError.
+TEST(TextureFileDeathTest, CommittingTwiceOrAppendingAfterCommitIsACheck) {
+  TempDir dir;
+  const std::string path = dir.file("twice.exr");
+  const Rows rows = make_rows(2, 1, 12);
+  TextureFileWriter writer(path, make_info(2, 1));
+  writer.append(rows.ao, rows.inside);
+  writer.commit();
+  EXPECT_DEATH(writer.commit(), "CHECK failed: !committed_");
+  EXPECT_DEATH(writer.append(rows.ao, rows.inside), "CHECK failed: !committed_");
+  EXPECT_EQ(read_texture_info(path).particles, 1u);  // the file stays as committed
 }
 
 TEST(TextureFile, WriterDestroyedWithoutCommitLeavesNothing) {

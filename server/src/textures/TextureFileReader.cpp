@@ -1,0 +1,188 @@
+// The texture file's readers (TextureFile.h): a TextureReader validates every header field before
+// any pixel is used; read_texture_info, read_texture_chunks/rows and read_texture_file are built on it.
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfVersion.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "base/AtomicFile.h"
+#include "base/InputError.h"
+#include "textures/TextureFile.h"
+#include "textures/TextureFileSchema.h"
+#include "textures/TextureFileStreams.h"
+
+namespace vicinity {
+
+using namespace texture_file;
+
+namespace {
+
+class TextureReader {
+ public:
+  explicit TextureReader(const std::string& path) : path_(path) {
+    file_.reset(std::fopen(path.c_str(), "rb"));
+    if (!file_) throw InputError(path + ": cannot open file: " + errno_text());
+    struct stat st {};
+    if (::fstat(::fileno(file_.get()), &st) != 0)
+      throw InputError(path + ": cannot read file: " + errno_text());
+    if (S_ISDIR(st.st_mode)) throw InputError(path + ": cannot read file: is a directory");
+    std::setvbuf(file_.get(), nullptr, _IOFBF, 1 << 16);
+    stream_.emplace(path, file_.get());
+
+    guarded(path, "cannot read texture file", [&] {
+      // Magic number and version field first, so that a PNG or a text file is called what it is.
+      char start[8];
+      const std::size_t got = std::fread(start, 1, sizeof start, file_.get());
+      if (std::ferror(file_.get())) throw InputError(path + ": cannot read file: " + errno_text());
+      if (got < 4 || !Imf::isImfMagic(start)) throw InputError(path + ": not an OpenEXR file");
+      if (got < 8) throw InputError(path + ": OpenEXR file ends inside its version field");
+      int version = 0;
+      for (int i = 3; i >= 0; --i) version = (version << 8) | static_cast<unsigned char>(start[4 + i]);
+      if (Imf::isTiled(version) || Imf::isMultiPart(version) || Imf::isNonImage(version))
+        throw InputError(path + ": OpenEXR file is tiled, deep or multi-part; a Vicinity texture "
+                                "file is a single scanline image");
+      check_attribute_sizes(path, file_.get(), std::uint64_t(st.st_size));
+      stream_->seekg(8);
+      Imf::Header header;
+      header.readFrom(*stream_, version);
+      header.sanityCheck(false);
+      parsed_ = parse_header(path, header);
+      // Each chunk costs at least 8 bytes of offset table and 8 of chunk header: a file too short
+      // for that is truncated, and refusing it here spares allocating a table for bogus rows.
+      const int lines = lines_per_chunk(header.compression());
+      const std::uint64_t chunks = (parsed_.info.particles + std::uint64_t(lines) - 1) / std::uint64_t(lines);
+      if (std::uint64_t(st.st_size) < stream_->tellg() + 16 * chunks)
+        throw InputError(path + ": file of " + std::to_string(st.st_size) +
+                         " bytes is too short for " + std::to_string(parsed_.info.particles) +
+                         " rows (truncated?)");
+    });
+  }
+
+  const TextureFileInfo& info() const { return parsed_.info; }
+
+  // Reads `count` rows from `first` into ao, inside and (when the file has it) light
+  // (count * texels each); `scratch` holds the inside channel as floats.
+  void read_rows(std::uint64_t first, std::size_t count, float* ao, std::uint8_t* inside, float* light,
+                 std::vector<float>& scratch) {
+    const std::size_t texels = parsed_.info.texels_per_row();
+    scratch.resize(count * texels);
+    guarded(path_, "cannot read texture file", [&] {
+      if (!input_) {
+        stream_->seekg(0);
+        std::clearerr(file_.get());
+        input_ = std::make_unique<Imf::InputFile>(*stream_);
+      }
+      const Imath::Box2i& window = parsed_.window;
+      const int y0 = window.min.y + static_cast<int>(first);
+      const Imath::V2i origin(window.min.x, y0);
+      const auto width = static_cast<std::int64_t>(texels);
+      const std::size_t row_bytes = texels * sizeof(float);
+      Imf::FrameBuffer frame;
+      frame.insert(kChannelAo, Imf::Slice::Make(Imf::FLOAT, ao, origin, width, std::int64_t(count),
+                                                sizeof(float), row_bytes));
+      frame.insert(kChannelInside, Imf::Slice::Make(Imf::FLOAT, scratch.data(), origin, width,
+                                                    std::int64_t(count), sizeof(float), row_bytes));
+      if (parsed_.info.light)
+        frame.insert(kChannelLight, Imf::Slice::Make(Imf::FLOAT, light, origin, width, std::int64_t(count),
+                                                     sizeof(float), row_bytes));
+      input_->setFrameBuffer(frame);
+      input_->readPixels(y0, y0 + static_cast<int>(count) - 1);  // converts HALF and UINT too
+    });
+    for (std::size_t k = 0; k < count * texels; ++k) {
+      if (std::isnan(ao[k]))
+        throw InputError(path_ + ": row " + std::to_string(first + k / texels) + " texel " +
+                         std::to_string(k % texels) + ": ao is NaN");
+      // Written as exactly 0 or 1; other writers' HALF or rounded values are read by threshold.
+      inside[k] = scratch[k] >= 0.5f ? 1 : 0;
+      if (parsed_.info.light && std::isnan(light[k]))
+        throw InputError(path_ + ": row " + std::to_string(first + k / texels) + " texel " +
+                         std::to_string(k % texels) + ": light is NaN");
+    }
+  }
+
+ private:
+  std::string path_;
+  FilePtr file_;
+  std::optional<FileIStream> stream_;
+  ParsedHeader parsed_;
+  std::unique_ptr<Imf::InputFile> input_;
+};
+
+}  // namespace
+// ---------------------------------------------------------------------------------------------
+// Readers
+
+TextureFileInfo read_texture_info(const std::string& path) {
+  return guarded(path, "cannot read texture file", [&] { return TextureReader(path).info(); });
+}
+
+void read_texture_chunks(const std::string& path, std::size_t chunk_rows, const TextureChunkCallback& rows) {
+  if (chunk_rows == 0) throw InputError(path + ": texture rows must be read in chunks of at least one row");
+  // The callback runs outside `guarded`: its own exceptions are the caller's, not file errors.
+  std::unique_ptr<TextureReader> reader =
+      guarded(path, "cannot read texture file", [&] { return std::make_unique<TextureReader>(path); });
+  const TextureFileInfo& info = reader->info();
+  const std::size_t texels = info.texels_per_row();
+  const auto chunk = static_cast<std::size_t>(std::min<std::uint64_t>(chunk_rows, info.particles));
+  std::vector<float> ao, scratch, light;
+  std::vector<std::uint8_t> inside;
+  guarded(path, "cannot read texture file", [&] {
+    ao.resize(chunk * texels);
+    inside.resize(chunk * texels);
+    if (info.light) light.resize(chunk * texels);
+  });
+  for (std::uint64_t first = 0; first < info.particles;) {
+    const auto count = static_cast<std::size_t>(std::min<std::uint64_t>(chunk, info.particles - first));
+    reader->read_rows(first, count, ao.data(), inside.data(), light.data(), scratch);
+    TextureRows chunk_rows_view;
+    chunk_rows_view.first_row = first;
+    chunk_rows_view.count = count;
+    chunk_rows_view.ao = std::span<const float>(ao.data(), count * texels);
+    chunk_rows_view.inside = std::span<const std::uint8_t>(inside.data(), count * texels);
+    chunk_rows_view.light = std::span<const float>(light.data(), info.light ? count * texels : 0);
+    rows(chunk_rows_view);
+    first += count;
+  }
+}
+
+void read_texture_rows(const std::string& path, std::size_t chunk_rows, const TextureRowsCallback& rows) {
+  read_texture_chunks(path, chunk_rows, [&](const TextureRows& r) { rows(r.first_row, r.count, r.ao, r.inside); });
+}
+
+TextureFileData read_texture_file(const std::string& path) {
+  TextureFileData data;
+  data.info = read_texture_info(path);
+  const std::size_t texels = data.info.texels_per_row();
+  // The vectors grow chunk by chunk: a corrupt file that claims many rows fails at its first
+  // missing chunk instead of after one huge allocation.
+  read_texture_chunks(path, rows_per_chunk(texels), [&](const TextureRows& rows) {
+    guarded(path, "cannot read texture file", [&] {
+      data.ao.insert(data.ao.end(), rows.ao.begin(), rows.ao.end());
+      data.inside.insert(data.inside.end(), rows.inside.begin(), rows.inside.end());
+      data.light.insert(data.light.end(), rows.light.begin(), rows.light.end());
+    });
+  });
+  return data;
+}
+
+void check_texture_match(const std::string& path, const TextureFileInfo& info,
+                         std::uint64_t scene_hash, const std::string& crop, std::uint64_t particles) {
+  if (info.scene_hash != scene_hash)
+    throw InputError("textures in " + path + " were baked for another scene (hash " +
+                     hex16(info.scene_hash) + ", this scene " + hex16(scene_hash) + ")");
+  if (info.crop != crop)
+    throw InputError("textures in " + path + " were baked for crop '" + info.crop + "', not '" +
+                     crop + "'");
+  if (info.particles != particles)
+    throw InputError("textures in " + path + " hold " + std::to_string(info.particles) +
+                     " particles, the crop selects " + std::to_string(particles));
+}
+
+}  // namespace vicinity
