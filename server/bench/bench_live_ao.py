@@ -4,7 +4,10 @@ of the same crop measured in the same run. Not a test: the figures depend on the
 
 Per scene (`vicinity gen KIND -n N`, the crop keeps z <= the middle: a half-space cut):
 
-  baseline  `vicinity bake` of the crop with the live bake's settings (16x16, S=49, probe 4), timed.
+  baseline  `vicinity bake` of the crop with the live bake's settings (16x16, S=49, probe 4), timed;
+            and the re-bake the viewer offers without live AO (`serve --live-ao off`): the same
+            session crops, POSTs /api/v1/bakes of the crop with those settings, and waits for the
+            first frame shaded with the job's textures.
   live      `vicinity serve` (2 render threads), one WebSocket session at STILL quality, 1280x720,
             uniform particle colour, looking at the cut face. AO off and a first frame, then the
             crop and AO on in one go (t = 0): every Frame is recorded with its LiveAo until the bake
@@ -12,15 +15,16 @@ Per scene (`vicinity gen KIND -n N`, the crop keeps z <= the middle: a half-spac
 
 Reported: when the first frame with an estimate on every visible particle arrived, when the
 visible particles converged (every sample of the frame read final texels only; with that
-frame's RMSE against the converged one), when the
-whole crop converged, each also as a fraction of the baseline; the RMSE of the frame shown at
+frame's RMSE against the converged one), when the whole crop converged (the first frame of the
+converged textures) and when it was saved (its bake job done: the file is written after the
+sessions switched), each also as a fraction of the baseline; the RMSE of the frame shown at
 0.25, 0.5, 1, 2, 4, 8, ... s against the converged frame (8-bit sRGB steps over the pixels that
 show particles: with one particle colour and the same light, only the ambient term differs);
 the bytes per particle the live bake held (/metrics vicinity_live_bytes); and interactive frame
 times of a second session orbiting while the live bake runs against the same orbit idle (the
 issue's target: within 1.2x).
 
-Usage: bench_live_ao.py VICINITY_BIN DATA_DIR [--scene KIND:N ...] [--no-orbit] [--plot PNG]
+Usage: bench_live_ao.py VICINITY_BIN DATA_DIR [--scene KIND:N ...] [--orbit N] [--repeat K] [--plot PNG] [--json J]
 """
 import argparse
 import asyncio
@@ -98,8 +102,46 @@ async def live_session(server, timeout):
         if f.live_ao.state == "unavailable":
             raise RuntimeError(f"live AO unavailable: {f.live_ao.message}")
     cpu = metric(server, "process_cpu_seconds_total") - cpu0
+    # The file is written after the sessions switched: when its job is done, the bake is saved.
+    bake_id = frames[-1][1].bake_id
+    server.wait_bake(bake_id, {"done"}, timeout=600)
+    saved = time.perf_counter() - t0
     await c.close()
-    return welcome, crop, frames, peak_bytes, (cpu_visible, cpu)
+    return welcome, crop, frames, peak_bytes, (cpu_visible, cpu), saved
+
+
+def use_textures(bake_id):
+    m = ss.pb().ClientMessage()
+    m.use_textures.bake_id = bake_id
+    return m.SerializeToString()
+
+
+async def viewer_rebake(server):
+    """The re-bake a viewer offers without live AO: the same session and crop, a POST /api/v1/bakes
+    of the crop with the live bake's settings, and the first frame shaded with its textures.
+    Returns (seconds from the crop message to that frame, server CPU seconds meanwhile)."""
+    c = await ss.Client.connect(server.ws)
+    await c.send(ss.hello(W, H))
+    welcome = await c.recv_kind("welcome")
+    crop, eye, target = views(welcome)
+    await c.send(ss.quality(True))
+    await c.send(ss.shading(ao=False))
+    await c.send(ss.camera(1, eye, target))
+    await c.recv_kind("frame", predicate=lambda f: f.camera_seq == 1, timeout=120)
+    cpu0 = metric(server, "process_cpu_seconds_total")
+    t0 = time.perf_counter()
+    await c.send(ss.crop(box=crop))
+    await c.send(ss.shading(ao=True))
+    body = {"scene": welcome.scene_id, "crop": {"box": {"min": list(crop[0]), "max": list(crop[1])}}, "params": {"hidden_probe": 4}}
+    job = (await asyncio.to_thread(server.post, "bakes", body)).json()
+    await asyncio.to_thread(server.wait_bake, job["id"], {"done"}, 7200)
+    await c.send(use_textures(job["id"]))
+    await c.recv_kind("textures", timeout=600)
+    await c.recv_kind("frame", timeout=600)
+    seconds = time.perf_counter() - t0
+    cpu = metric(server, "process_cpu_seconds_total") - cpu0
+    await c.close()
+    return seconds, cpu
 
 
 async def orbit_times(server, welcome, count):
@@ -153,7 +195,7 @@ def bench_scene(binary, data, kind, n, orbit_frames):
         tmp = pathlib.Path(tmp)
         server = rs.RestServer(binary, scene, tmp / "state", "--threads", "2")
         try:
-            welcome, crop, frames, peak_bytes, cpu = asyncio.run(live_session(server, timeout=7200))
+            welcome, crop, frames, peak_bytes, cpu, saved = asyncio.run(live_session(server, timeout=7200))
             idle = asyncio.run(orbit_times(server, welcome, orbit_frames)) if orbit_frames else []
         finally:
             server.stop()
@@ -167,6 +209,12 @@ def bench_scene(binary, data, kind, n, orbit_frames):
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         full_cpu = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime)
         particles = int(re.search(r"baked (\d+) particles", out).group(1))
+        # The other baseline: the re-bake the viewer offers (a bake job, then its textures).
+        server = rs.RestServer(binary, scene, tmp / "state-rebake", "--threads", "2", "--live-ao", "off")
+        try:
+            rebake, rebake_cpu = asyncio.run(viewer_rebake(server))
+        finally:
+            server.stop()
         # Frame priority: the orbit again while a live bake of another crop (the other half) runs.
         baking = []
         if orbit_frames:
@@ -192,39 +240,41 @@ def bench_scene(binary, data, kind, n, orbit_frames):
     first_all = next((f[0] for f in frames if f[1].visible_estimated >= 1.0), None)
     visible_frame = next((f for f in frames if f[1].visible_converged >= 1.0), None)
     visible = visible_frame[0] if visible_frame else None
-    converged = frames[-1][1].seconds
+    converged = frames[-1][0]  # the first frame of the converged textures, after the crop message
     return {
         "scene": f"{kind} {n}", "particles": particles, "full_s": full, "first_all_visible_s": first_all,
-        "visible_converged_s": visible, "crop_converged_s": converged, "frames": len(frames),
+        "visible_converged_s": visible, "crop_converged_s": converged, "crop_saved_s": saved, "frames": len(frames),
         # The frame that said every sample reads final texels, against the converged frame: 0
         # unless the gain (the brightest texel baked so far) still moved after it.
         "visible_rmse": rmse_against_converged(frames, visible_frame[2]) if visible_frame else None,
         "bytes_per_particle": peak_bytes / max(particles, 1), "rmse": rmse_table(frames),
-        "full_cpu_s": full_cpu, "visible_cpu_s": cpu[0], "crop_cpu_s": cpu[1],
+        "full_cpu_s": full_cpu, "visible_cpu_s": cpu[0], "crop_cpu_s": cpu[1], "rebake_s": rebake, "rebake_cpu_s": rebake_cpu,
         "idle_ms": statistics.median(idle) if idle else None, "baking_ms": statistics.median(baking) if baking else None,
     }
 
 
 def print_results(results):
     print("| scene | particles in crop | full re-bake | first frame, every visible particle estimated | visible converged "
-          "(every sample final) | its RMSE against the converged frame | whole crop converged | live bake memory |")
-    print("|---|---|---|---|---|---|---|---|")
+          "(every sample final) | its RMSE against the converged frame | whole crop converged | saved as a done job | "
+          "viewer re-bake (job, then its textures) | whole crop converged / viewer re-bake | live bake memory |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in results:
         f = r["full_s"]
         cell = lambda t: "-" if t is None else f"{t:.2f} s ({t / f:.3f}x)"
         rmse = "-" if r["visible_rmse"] is None else f"{r['visible_rmse']:.2f}"
         print(f"| {r['scene']} | {r['particles']} | {f:.1f} s | {cell(r['first_all_visible_s'])} | {cell(r['visible_converged_s'])} | "
-              f"{rmse} | {cell(r['crop_converged_s'])} | {r['bytes_per_particle']:.0f} B/particle |")
+              f"{rmse} | {cell(r['crop_converged_s'])} | {cell(r['crop_saved_s'])} | {cell(r['rebake_s'])} | "
+              f"{r['crop_converged_s'] / r['rebake_s']:.3f}x | {r['bytes_per_particle']:.0f} B/particle |")
     print()
     print("CPU seconds (all threads; the server's from /metrics process_cpu_seconds_total, renders included): "
           "robust where other load shares the machine")
     print()
-    print("| scene | full re-bake | live: visible converged | live: whole crop converged |")
-    print("|---|---|---|---|")
+    print("| scene | full re-bake | live: visible converged | live: whole crop converged | viewer re-bake (server) |")
+    print("|---|---|---|---|---|")
     for r in results:
         f = r["full_cpu_s"]
         cell = lambda t: "-" if t is None else f"{t:.1f} s ({t / f:.3f}x)"
-        print(f"| {r['scene']} | {f:.1f} s | {cell(r['visible_cpu_s'])} | {cell(r['crop_cpu_s'])} |")
+        print(f"| {r['scene']} | {f:.1f} s | {cell(r['visible_cpu_s'])} | {cell(r['crop_cpu_s'])} | {cell(r['rebake_cpu_s'])} |")
     print()
     print("RMSE of the frame shown at time t against the converged frame (8-bit sRGB steps, particle pixels):")
     print()
@@ -245,6 +295,27 @@ def print_results(results):
         if r["idle_ms"] is not None:
             print(f"{r['scene']}: interactive 1280x720 frames (render_ms p50) idle {r['idle_ms']:.1f} ms, during a live bake "
                   f"{r['baking_ms']:.1f} ms ({r['baking_ms'] / r['idle_ms']:.2f}x)")
+
+
+def print_pairs(runs):
+    """Each live run against the baseline right after it, and the median of those ratios."""
+    keys = (("visible converged / `vicinity bake`", "visible_converged_s", "full_s"),
+            ("whole crop converged / `vicinity bake`", "crop_converged_s", "full_s"),
+            ("whole crop converged / `vicinity bake`, CPU", "crop_cpu_s", "full_cpu_s"),
+            ("saved / `vicinity bake`", "crop_saved_s", "full_s"),
+            ("whole crop converged / viewer re-bake", "crop_converged_s", "rebake_s"),
+            ("whole crop converged / viewer re-bake, CPU", "crop_cpu_s", "rebake_cpu_s"))
+    print(f"{runs[0]['scene']}: {len(runs)} live runs, each against the baselines run after it")
+    print()
+    print("| ratio to the baseline | " + " | ".join(f"run {k + 1}" for k in range(len(runs))) + " | median |")
+    print("|---|" + "---|" * (len(runs) + 1))
+    for label, key, base in keys:
+        ratios = [r[key] / r[base] for r in runs if r[key] is not None]
+        cells = " | ".join(f"{x:.3f}x" for x in ratios)
+        print(f"| {label} | {cells} | **{statistics.median(ratios):.3f}x** |")
+    print("| `vicinity bake` (s) | " + " | ".join(f"{r['full_s']:.1f}" for r in runs) + " | |")
+    print("| viewer re-bake (s) | " + " | ".join(f"{r['rebake_s']:.1f}" for r in runs) + " | |")
+    print()
 
 
 def plot(results, path):
@@ -274,14 +345,20 @@ def main():
     parser.add_argument("--orbit", type=int, default=20, help="frames per orbit for the frame-priority check (0: skip)")
     parser.add_argument("--plot", type=pathlib.Path)
     parser.add_argument("--json", type=pathlib.Path)
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="live run and baseline K times per scene: the ratio of each pair, and their median "
+                             "(a shared VM's speed drifts by tens of percent over minutes)")
     args = parser.parse_args()
     args.data.mkdir(parents=True, exist_ok=True)
     scenes = args.scene or ["fireball:200000", "cylinder:100000", "random:50000"]
     results = []
     for i, spec in enumerate(scenes):
         kind, n = spec.split(":")
-        results.append(bench_scene(args.binary, args.data, kind, int(n), args.orbit if i == 0 else 0))
-    print_results(results)
+        runs = [bench_scene(args.binary, args.data, kind, int(n), args.orbit if i == 0 and k == 0 else 0) for k in range(args.repeat)]
+        results.append(runs[0])
+        if args.repeat > 1:
+            print_pairs(runs)
+    print_results(results)  # the first run of each scene; the others are in their pairs table
     if args.plot:
         plot(results, args.plot)
         print(f"plot: {args.plot}")
