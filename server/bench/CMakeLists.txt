@@ -24,3 +24,7 @@ set_target_properties(bench_reuse PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_
 add_executable(bench_live_engine bench_live_engine.cpp)
 target_link_libraries(bench_live_engine PRIVATE vicinity_live vicinity_render vicinity_flags)
 set_target_properties(bench_live_engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(bench_textures bench_textures.cpp)
+target_link_libraries(bench_textures PRIVATE vicinity_textures OpenEXR::OpenEXR vicinity_flags)
+set_target_properties(bench_textures PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

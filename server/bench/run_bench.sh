@@ -104,6 +104,22 @@ else
   echo "mpirun not found (openmpi-bin): skipped"
 fi
 
+echo "## texture files (issue 14): compressions, and load time and peak RSS of 20k, 200k and 1M fireball bakes (S=49, --hidden-probe 4)"
+# Baked once (the 1M bake takes several minutes on 2 cores) and kept in DATA_DIR. Each load is a
+# fresh process; the baseline of the same run is the same rows in the layout before issue 14
+# (version 1, FLOAT ao and inside), loaded by the same binary.
+for n in 20000 200000 1000000; do
+  scene="$data/fireball-tex-$n.ply" tex="$data/fireball-tex-$n.exr"
+  [ -f "$scene" ] || "$bin/vicinity" gen fireball -n "$n" -o "$scene" >/dev/null
+  [ -f "$tex" ] || "$bin/vicinity" bake "$scene" -o "$tex" --hidden-probe 4 --quiet >/dev/null
+  [ -f "$tex.v1.exr" ] || "$bin/bench_textures" write-v1 "$tex" "$tex.v1.exr"
+  cat "$tex" "$tex.v1.exr" >/dev/null  # page cache warm: this measures decoding, not the disk
+  for f in "$tex.v1.exr" "$tex"; do
+    for tolerance in 1 -1; do "$bin/bench_textures" load "$f" "$scene" --tolerance "$tolerance"; done
+  done
+done
+"$bin/bench_textures" compressions "$data/fireball-tex-1000000.exr"
+
 # The issue's full-size bake (955k fireball, every sample, then with the hidden-particle probe)
 # takes about 21 minutes on 2 cores: only with VICINITY_BENCH_FULL=1.
 if [ "${VICINITY_BENCH_FULL:-0}" = 1 ]; then

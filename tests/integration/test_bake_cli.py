@@ -27,8 +27,10 @@ def test_bake_writes_an_exr_a_stock_reader_opens(run, tmp_path, pair):
     assert result.returncode == 0, result.stderr
     assert "baked 2 particles (8x8 texels, 9 samples)" in result.stdout
     header = exr_header(out)
-    assert "ao, 32-bit floating-point" in header
-    assert "inside, 32-bit floating-point" in header
+    # Layout version 2 (docs/BAKING.md): one HALF channel, the inside flag its sign bit.
+    assert 'vicinity.format (type string): "vicinity-textures 2"' in header
+    assert "ao, 16-bit floating-point" in header
+    assert "inside," not in header
     assert "(0 0) - (63 1)" in header                 # width res*res = 64, one row per particle
     assert 'vicinity.particles (type string): "2"' in header
     assert "vicinity.resolution (type int): 8" in header
@@ -97,8 +99,8 @@ def test_bake_with_light_then_render_with_baked_light(run, tmp_path):
     assert result.returncode == 0, result.stderr
     assert "baked direct light:" in result.stdout
     header = exr_header(out)
-    assert "light, 32-bit floating-point" in header
-    assert "ao, 32-bit floating-point" in header
+    assert "light, 16-bit floating-point" in header
+    assert "ao, 16-bit floating-point" in header
     assert "vicinity.light_direction" in header and "vicinity.light_intensity" in header
 
     # Camera on +z looking at the sphere, +x to the right: the light comes from the right.

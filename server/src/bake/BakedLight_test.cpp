@@ -232,7 +232,7 @@ TEST(BakedLight, InvalidLightSettingsNameTheField) {
   EXPECT_EQ(s.validate(), "");
 }
 
-TEST(BakedLight, TextureFileRoundTripOfTheLightChannelIsExact) {
+TEST(BakedLight, TextureFileRoundTripOfTheLightChannelIsExactToHalfPrecision) {
   const Baked b = bake_all(cluster(), with_light({0.2, -0.4, 1}, 9));
   char dir[] = "/tmp/vicinity-light-XXXXXX";
   ASSERT_NE(::mkdtemp(dir), nullptr);
@@ -248,9 +248,15 @@ TEST(BakedLight, TextureFileRoundTripOfTheLightChannelIsExact) {
   }
   const TextureFileData data = read_texture_file(path);
   ASSERT_TRUE(data.info.light.has_value());
-  EXPECT_EQ(data.light, b.light);
-  EXPECT_EQ(data.ao, b.ao);
-  EXPECT_EQ(data.info.light->max, b.result.light_max);
+  // Half precision in the file (docs/BAKING.md): each value rounded once.
+  const auto stored = [](const std::vector<float>& values) {
+    std::vector<float> out(values.size());
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] = stored_texture_value(values[k]);
+    return out;
+  };
+  EXPECT_EQ(data.light, stored(b.light));
+  EXPECT_EQ(data.ao, stored(b.ao));
+  EXPECT_EQ(data.info.light->max, stored_texture_value(b.result.light_max));
   const double n = std::sqrt(0.04 + 0.16 + 1.0);
   EXPECT_NEAR(data.info.light->direction[0], 0.2 / n, 1e-6);
   EXPECT_NEAR(data.info.light->direction[2], 1.0 / n, 1e-6);

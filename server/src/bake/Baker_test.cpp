@@ -277,7 +277,7 @@ TEST(Baker, InvalidSettingsAreErrorsNamingTheField) {
 namespace vicinity {
 namespace {
 
-TEST(Baker, TextureFileRoundTripIsExact) {
+TEST(Baker, TextureFileRoundTripIsExactToHalfPrecision) {
   BakeSettings s;
   s.samples = 9;
   const Scene scene = scene_of({{0, 0, 0, 1}, {1.5, 0, 0, 1}, {0, 3, 0, 0.5}});
@@ -294,9 +294,12 @@ TEST(Baker, TextureFileRoundTripIsExact) {
   }
   const TextureFileData back = read_texture_file(path);
   std::filesystem::remove(path);
-  EXPECT_EQ(back.ao, baked.ao);  // bit for bit
+  // The file keeps half precision (docs/BAKING.md): each value rounded once, the flags exact.
+  std::vector<float> stored(baked.ao.size());
+  for (std::size_t k = 0; k < stored.size(); ++k) stored[k] = stored_texture_value(baked.ao[k]);
+  EXPECT_EQ(back.ao, stored);  // bit for bit
   EXPECT_EQ(back.inside, baked.inside);
-  EXPECT_EQ(back.info.ao_max, baked.result.ao_max);
+  EXPECT_EQ(back.info.ao_max, stored_texture_value(baked.result.ao_max));
 }
 
 }  // namespace

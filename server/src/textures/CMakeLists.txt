@@ -1,7 +1,7 @@
 # textures: the uv mapping and bilinear lookup, TextureSet (8-bit texels for rendering), LiveTextures
 # (a live bake's textures while it runs) and the baked-texture OpenEXR file.
 add_library(vicinity_textures STATIC TextureFileSchema.cpp TextureFileStreams.cpp TextureFileWriter.cpp TextureFileReader.cpp UvMapping.cpp TextureSet.cpp LiveTextures.cpp LoadTextures.cpp)
-target_link_libraries(vicinity_textures PUBLIC vicinity_scene PRIVATE OpenEXR::OpenEXR)
+target_link_libraries(vicinity_textures PUBLIC vicinity_scene PRIVATE OpenEXR::OpenEXR TBB::tbb)
 if(VICINITY_TESTS)
   vicinity_add_test(textures_tests SOURCES TextureFile_test.cpp UvMapping_test.cpp TextureSet_test.cpp LiveTextures_test.cpp LIBS vicinity_textures)
   target_link_libraries(textures_tests PRIVATE OpenEXR::OpenEXR)

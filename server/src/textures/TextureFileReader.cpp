@@ -3,6 +3,7 @@
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
+#include <ImfThreading.h>
 #include <ImfVersion.h>
 #include <sys/stat.h>
 
@@ -67,47 +68,106 @@ class TextureReader {
 
   const TextureFileInfo& info() const { return parsed_.info; }
 
-  // Reads `count` rows from `first` into ao, inside and (when the file has it) light
-  // (count * texels each); `scratch` holds the inside channel as floats.
-  void read_rows(std::uint64_t first, std::size_t count, float* ao, std::uint8_t* inside, float* light,
-                 std::vector<float>& scratch) {
-    const std::size_t texels = parsed_.info.texels_per_row();
-    scratch.resize(count * texels);
-    guarded(path_, "cannot read texture file", [&] {
-      if (!input_) {
-        stream_->seekg(0);
-        std::clearerr(file_.get());
-        input_ = std::make_unique<Imf::InputFile>(*stream_);
+  // Buffers for the form a file's version does not deliver directly.
+  struct Scratch {
+    std::vector<float> ao, inside, light;
+    std::vector<std::uint16_t> ao_bits, light_bits;
+  };
+
+  // Reads `count` rows from `first` as half bit patterns (ao with the inside flag as sign bit; light
+  // when the file has it), count * texels each.
+  void read_half_rows(std::uint64_t first, std::size_t count, std::uint16_t* ao_bits, std::uint16_t* light_bits,
+                      Scratch& scratch) {
+    const std::size_t n = count * parsed_.info.texels_per_row();
+    if (parsed_.info.format_version >= 2) {
+      decode(first, count, Imf::HALF, ao_bits, nullptr, light_bits);
+      for (std::size_t k = 0; k < n; ++k) {
+        if ((ao_bits[k] & 0x7fffu) > 0x7c00u) throw_nan(first, k, "ao");
+        if (light_bits && (light_bits[k] & 0x7fffu) > 0x7c00u) throw_nan(first, k, "light");
       }
-      const Imath::Box2i& window = parsed_.window;
-      const int y0 = window.min.y + static_cast<int>(first);
-      const Imath::V2i origin(window.min.x, y0);
-      const auto width = static_cast<std::int64_t>(texels);
-      const std::size_t row_bytes = texels * sizeof(float);
-      Imf::FrameBuffer frame;
-      frame.insert(kChannelAo, Imf::Slice::Make(Imf::FLOAT, ao, origin, width, std::int64_t(count),
-                                                sizeof(float), row_bytes));
-      frame.insert(kChannelInside, Imf::Slice::Make(Imf::FLOAT, scratch.data(), origin, width,
-                                                    std::int64_t(count), sizeof(float), row_bytes));
-      if (parsed_.info.light)
-        frame.insert(kChannelLight, Imf::Slice::Make(Imf::FLOAT, light, origin, width, std::int64_t(count),
-                                                     sizeof(float), row_bytes));
-      input_->setFrameBuffer(frame);
-      input_->readPixels(y0, y0 + static_cast<int>(count) - 1);  // converts HALF and UINT too
+      return;
+    }
+    guarded(path_, "cannot read texture file", [&] {
+      scratch.ao.resize(n);
+      scratch.inside.resize(n);
+      if (light_bits) scratch.light.resize(n);
     });
-    for (std::size_t k = 0; k < count * texels; ++k) {
-      if (std::isnan(ao[k]))
-        throw InputError(path_ + ": row " + std::to_string(first + k / texels) + " texel " +
-                         std::to_string(k % texels) + ": ao is NaN");
+    decode(first, count, Imf::FLOAT, scratch.ao.data(), scratch.inside.data(), light_bits ? scratch.light.data() : nullptr);
+    for (std::size_t k = 0; k < n; ++k) {
+      const float value = scratch.ao[k];
+      if (std::isnan(value)) throw_nan(first, k, "ao");
       // Written as exactly 0 or 1; other writers' HALF or rounded values are read by threshold.
-      inside[k] = scratch[k] >= 0.5f ? 1 : 0;
-      if (parsed_.info.light && std::isnan(light[k]))
-        throw InputError(path_ + ": row " + std::to_string(first + k / texels) + " texel " +
-                         std::to_string(k % texels) + ": light is NaN");
+      const bool inside = scratch.inside[k] >= 0.5f;
+      ao_bits[k] = static_cast<std::uint16_t>(half_bits(std::max(0.f, value)) | (inside ? kInsideBit : 0u));
+      if (light_bits) {
+        if (std::isnan(scratch.light[k])) throw_nan(first, k, "light");
+        light_bits[k] = half_bits(scratch.light[k]);
+      }
+    }
+  }
+
+  // Reads `count` rows from `first` into ao, inside and (when the file has it) light
+  // (count * texels each), whatever the file's version.
+  void read_rows(std::uint64_t first, std::size_t count, float* ao, std::uint8_t* inside, float* light,
+                 Scratch& scratch) {
+    const std::size_t n = count * parsed_.info.texels_per_row();
+    if (parsed_.info.format_version >= 2) {
+      guarded(path_, "cannot read texture file", [&] {
+        scratch.ao_bits.resize(n);
+        if (light) scratch.light_bits.resize(n);
+      });
+      read_half_rows(first, count, scratch.ao_bits.data(), light ? scratch.light_bits.data() : nullptr, scratch);
+      for (std::size_t k = 0; k < n; ++k) {
+        inside[k] = (scratch.ao_bits[k] & kInsideBit) ? 1 : 0;
+        ao[k] = half_float(static_cast<std::uint16_t>(scratch.ao_bits[k] & ~kInsideBit));
+        if (light) light[k] = half_float(scratch.light_bits[k]);
+      }
+      return;
+    }
+    guarded(path_, "cannot read texture file", [&] { scratch.inside.resize(n); });
+    decode(first, count, Imf::FLOAT, ao, scratch.inside.data(), light);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (std::isnan(ao[k])) throw_nan(first, k, "ao");
+      // Written as exactly 0 or 1; other writers' HALF or rounded values are read by threshold.
+      inside[k] = scratch.inside[k] >= 0.5f ? 1 : 0;
+      if (light && std::isnan(light[k])) throw_nan(first, k, "light");
     }
   }
 
  private:
+  // Decodes `count` rows from `first` into the given buffers, of `type` (OpenEXR converts from the
+  // file's channel types); `inside` is null for a version 2 file, `light` null without light.
+  void decode(std::uint64_t first, std::size_t count, Imf::PixelType type, void* ao, void* inside, void* light) {
+    guarded(path_, "cannot read texture file", [&] {
+      if (!input_) {
+        stream_->seekg(0);
+        std::clearerr(file_.get());
+        input_ = std::make_unique<Imf::InputFile>(*stream_, exr_threads());
+      }
+      const std::size_t texels = parsed_.info.texels_per_row();
+      const Imath::Box2i& window = parsed_.window;
+      const int y0 = window.min.y + static_cast<int>(first);
+      const Imath::V2i origin(window.min.x, y0);
+      const auto width = static_cast<std::int64_t>(texels);
+      const std::size_t size = type == Imf::HALF ? sizeof(std::uint16_t) : sizeof(float);
+      Imf::FrameBuffer frame;
+      const auto add = [&](const char* name, void* data) {
+        if (data) frame.insert(name, Imf::Slice::Make(type, data, origin, width, std::int64_t(count), size, size * texels));
+      };
+      add(kChannelAo, ao);
+      add(kChannelInside, inside);
+      add(kChannelLight, light);
+      input_->setFrameBuffer(frame);
+      input_->readPixels(y0, y0 + static_cast<int>(count) - 1);  // converts HALF and UINT too
+    });
+  }
+
+  [[noreturn]] void throw_nan(std::uint64_t first, std::size_t k, const char* channel) const {
+    const std::size_t texels = parsed_.info.texels_per_row();
+    throw InputError(path_ + ": row " + std::to_string(first + k / texels) + " texel " + std::to_string(k % texels) +
+                     ": " + channel + " is NaN");
+  }
+
   std::string path_;
   FilePtr file_;
   std::optional<FileIStream> stream_;
@@ -116,8 +176,6 @@ class TextureReader {
 };
 
 }  // namespace
-// ---------------------------------------------------------------------------------------------
-// Readers
 
 TextureFileInfo read_texture_info(const std::string& path) {
   return guarded(path, "cannot read texture file", [&] { return TextureReader(path).info(); });
@@ -131,8 +189,9 @@ void read_texture_chunks(const std::string& path, std::size_t chunk_rows, const 
   const TextureFileInfo& info = reader->info();
   const std::size_t texels = info.texels_per_row();
   const auto chunk = static_cast<std::size_t>(std::min<std::uint64_t>(chunk_rows, info.particles));
-  std::vector<float> ao, scratch, light;
+  std::vector<float> ao, light;
   std::vector<std::uint8_t> inside;
+  TextureReader::Scratch scratch;
   guarded(path, "cannot read texture file", [&] {
     ao.resize(chunk * texels);
     inside.resize(chunk * texels);
@@ -140,7 +199,7 @@ void read_texture_chunks(const std::string& path, std::size_t chunk_rows, const 
   });
   for (std::uint64_t first = 0; first < info.particles;) {
     const auto count = static_cast<std::size_t>(std::min<std::uint64_t>(chunk, info.particles - first));
-    reader->read_rows(first, count, ao.data(), inside.data(), light.data(), scratch);
+    reader->read_rows(first, count, ao.data(), inside.data(), info.light ? light.data() : nullptr, scratch);
     TextureRows chunk_rows_view;
     chunk_rows_view.first_row = first;
     chunk_rows_view.count = count;
@@ -148,6 +207,32 @@ void read_texture_chunks(const std::string& path, std::size_t chunk_rows, const 
     chunk_rows_view.inside = std::span<const std::uint8_t>(inside.data(), count * texels);
     chunk_rows_view.light = std::span<const float>(light.data(), info.light ? count * texels : 0);
     rows(chunk_rows_view);
+    first += count;
+  }
+}
+
+void read_texture_half_chunks(const std::string& path, std::size_t chunk_rows, const TextureHalfChunkCallback& rows) {
+  if (chunk_rows == 0) throw InputError(path + ": texture rows must be read in chunks of at least one row");
+  std::unique_ptr<TextureReader> reader =
+      guarded(path, "cannot read texture file", [&] { return std::make_unique<TextureReader>(path); });
+  const TextureFileInfo& info = reader->info();
+  const std::size_t texels = info.texels_per_row();
+  const auto chunk = static_cast<std::size_t>(std::min<std::uint64_t>(chunk_rows, info.particles));
+  std::vector<std::uint16_t> ao, light;
+  TextureReader::Scratch scratch;
+  guarded(path, "cannot read texture file", [&] {
+    ao.resize(chunk * texels);
+    if (info.light) light.resize(chunk * texels);
+  });
+  for (std::uint64_t first = 0; first < info.particles;) {
+    const auto count = static_cast<std::size_t>(std::min<std::uint64_t>(chunk, info.particles - first));
+    reader->read_half_rows(first, count, ao.data(), info.light ? light.data() : nullptr, scratch);
+    TextureHalfRows view;
+    view.first_row = first;
+    view.count = count;
+    view.ao = std::span<const std::uint16_t>(ao.data(), count * texels);
+    view.light = std::span<const std::uint16_t>(light.data(), info.light ? count * texels : 0);
+    rows(view);  // outside `guarded`: the callback's exceptions are the caller's
     first += count;
   }
 }

@@ -2,11 +2,13 @@
 #include "textures/TextureFileSchema.h"
 
 #include <ImfChannelList.h>
+#include <ImfThreading.h>
 #include <ImfFloatAttribute.h>
 #include <ImfIntAttribute.h>
 #include <ImfName.h>
 #include <ImfStringAttribute.h>
 #include <ImfVecAttribute.h>
+#include <half.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -15,6 +17,9 @@
 #include <cmath>
 #include <cstring>
 #include <set>
+#include <thread>
+
+#include "base/Check.h"
 
 namespace vicinity::texture_file {
 
@@ -187,16 +192,20 @@ ParsedHeader parse_header(const std::string& path, const Imf::Header& header) {
     throw InputError(path + ": not a Vicinity texture file ('" + kAttrFormat + "' has type " +
                      format.attribute().typeName() + ", not string)");
   const std::string& format_value = format_string->value();
-  if (format_value != kFormatValue) {
+  int version = 0;
+  for (int v = kOldestReadableVersion; v <= kFormatVersion; ++v)
+    if (format_value == format_name(v)) version = v;
+  if (version == 0) {
     if (format_value.starts_with(kFormatPrefix))
-      throw InputError(path + ": texture file format '" + format_value +
-                       "' is not supported (this build reads '" + kFormatValue + "')");
+      throw InputError(path + ": texture file format '" + format_value + "' is not supported (this build reads '" +
+                       format_name(kOldestReadableVersion) + "' to '" + format_name(kFormatVersion) + "')");
     throw InputError(path + ": not a Vicinity texture file ('" + kAttrFormat + "' is '" +
                      format_value + "')");
   }
 
   ParsedHeader parsed;
   TextureFileInfo& info = parsed.info;
+  info.format_version = version;
   info.particles = parse_decimal(path, kAttrParticles, string_attribute(path, header, kAttrParticles));
   info.resolution = typed_attribute<Imf::IntAttribute>(path, header, kAttrResolution, "int").value();
   info.samples = typed_attribute<Imf::IntAttribute>(path, header, kAttrSamples, "int").value();
@@ -248,33 +257,72 @@ ParsedHeader parse_header(const std::string& path, const Imf::Header& header) {
 
   for (const char* name : {kChannelAo, kChannelInside, kChannelLight}) {
     if (name == kChannelLight && !info.light) continue;
+    if (name == kChannelInside && version >= 2) continue;  // folded into the sign of `ao`
     const Imf::Channel* channel = header.channels().findChannel(name);
     if (!channel)
-      throw InputError(path + ": no '" + name + "' channel (a Vicinity texture file has channels '" +
-                       kChannelAo + "' and '" + kChannelInside + "')");
+      throw InputError(path + ": no '" + name + "' channel (a Vicinity texture file of version " + std::to_string(version) +
+                       " has " + (version >= 2 ? std::string("channel '") + kChannelAo + "'"
+                                               : std::string("channels '") + kChannelAo + "' and '" + kChannelInside + "'") + ")");
     if (channel->xSampling != 1 || channel->ySampling != 1)
       throw InputError(path + ": channel '" + name + "' is subsampled, which is not supported");
+    // Version 2 stores the inside flag as the sign bit of HALF values: another type has no such bit to read.
+    if (version >= 2 && channel->type != Imf::HALF)
+      throw InputError(path + ": channel '" + name + "' is not HALF (a Vicinity texture file of version 2 stores HALF values)");
   }
   return parsed;
 }
 
-Imf::Header make_header(const TextureFileInfo& info) {
+std::uint16_t half_bits(float value) { return value == 0.f ? std::uint16_t{0} : half(value).bits(); }
+
+float half_float(std::uint16_t bits) {
+  half h;
+  h.setBits(bits);
+  return static_cast<float>(h);
+}
+
+std::string format_name(int version) { return std::string(kFormatPrefix) + std::to_string(version); }
+
+Imf::Compression exr_compression(TextureCompression compression) {
+  switch (compression) {
+    case TextureCompression::none: return Imf::NO_COMPRESSION;
+    case TextureCompression::rle: return Imf::RLE_COMPRESSION;
+    case TextureCompression::zips: return Imf::ZIPS_COMPRESSION;
+    case TextureCompression::zip: return Imf::ZIP_COMPRESSION;
+    case TextureCompression::piz: return Imf::PIZ_COMPRESSION;
+    case TextureCompression::b44: return Imf::B44_COMPRESSION;
+  }
+  VICINITY_CHECK(false);
+  return Imf::ZIP_COMPRESSION;
+}
+
+int exr_threads() {
+  // OpenEXR decodes and encodes line buffers on its one global thread pool, which starts empty
+  // (everything on the caller's thread). Sized once, to the machine, by the first texture file
+  // opened; no other part of Vicinity uses the pool.
+  static const int threads = [] {
+    const int n = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (Imf::globalThreadCount() < n) Imf::setGlobalThreadCount(n);
+    return Imf::globalThreadCount();
+  }();
+  return threads;
+}
+
+Imf::Header make_header(const TextureFileInfo& info, TextureCompression compression) {
   const int width = static_cast<int>(info.texels_per_row());
   const int height = static_cast<int>(info.particles);
   Imf::Header header(width, height);  // data window = display window = (0,0)-(w-1,h-1)
-  header.compression() = Imf::ZIP_COMPRESSION;
+  header.compression() = exr_compression(compression);
   header.lineOrder() = Imf::INCREASING_Y;
-  // FLOAT, not HALF: ao must come back bit-exact, and other tools read it as is.
-  header.channels().insert(kChannelAo, Imf::Channel(Imf::FLOAT));
-  header.channels().insert(kChannelInside, Imf::Channel(Imf::FLOAT));
+  // HALF: 11 significant bits, 8 times finer than the 8-bit texels rendering uses (docs/BAKING.md).
+  header.channels().insert(kChannelAo, Imf::Channel(Imf::HALF));
   if (info.light) {
-    header.channels().insert(kChannelLight, Imf::Channel(Imf::FLOAT));
+    header.channels().insert(kChannelLight, Imf::Channel(Imf::HALF));
     const auto& d = info.light->direction;
     header.insert(kAttrLightDirection, Imf::V3fAttribute(Imath::V3f(d[0], d[1], d[2])));
     header.insert(kAttrLightIntensity, Imf::FloatAttribute(info.light->intensity));
     header.insert(kAttrLightMax, Imf::FloatAttribute(info.light->max));
   }
-  header.insert(kAttrFormat, Imf::StringAttribute(kFormatValue));
+  header.insert(kAttrFormat, Imf::StringAttribute(format_name(kFormatVersion)));
   header.insert(kAttrParticles, Imf::StringAttribute(std::to_string(info.particles)));
   header.insert(kAttrResolution, Imf::IntAttribute(info.resolution));
   header.insert(kAttrSamples, Imf::IntAttribute(info.samples));

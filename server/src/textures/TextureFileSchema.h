@@ -21,8 +21,14 @@
 namespace vicinity::texture_file {
 
 constexpr std::string_view kFormatPrefix = "vicinity-textures ";
-constexpr int kFormatVersion = 1;
-inline const std::string kFormatValue = std::string(kFormatPrefix) + std::to_string(kFormatVersion);
+// Version 2: HALF `ao` with the inside flag as its sign bit; version 1 (still read): FLOAT `ao`
+// and FLOAT `inside`.
+constexpr int kFormatVersion = kTextureFormatVersion;
+constexpr int kOldestReadableVersion = 1;
+// "vicinity-textures N", the value of vicinity.format.
+std::string format_name(int version);
+// The half bit that marks an inside texel in a version 2 file.
+constexpr std::uint16_t kInsideBit = 0x8000;
 
 constexpr const char* kAttrFormat = "vicinity.format";
 constexpr const char* kAttrParticles = "vicinity.particles";
@@ -86,6 +92,16 @@ void check_attribute_sizes(const std::string& path, std::FILE* file, std::uint64
 ParsedHeader parse_header(const std::string& path, const Imf::Header& header);
 
 // The header the writer gives a file of `info` (complete: ao_max and light max included).
-Imf::Header make_header(const TextureFileInfo& info);
+Imf::Header make_header(const TextureFileInfo& info, TextureCompression compression);
+Imf::Compression exr_compression(TextureCompression compression);
+
+// Half precision (IEEE binary16) as the file stores it: the bit pattern of a value (round to nearest
+// even; +-0 both become +0, so a set sign bit is always the inside flag), its value, and whether it is finite.
+std::uint16_t half_bits(float value);
+float half_float(std::uint16_t bits);
+inline bool half_is_finite(std::uint16_t bits) { return (bits & 0x7c00u) != 0x7c00u; }
+
+// The thread count to open OpenEXR files with; sizes OpenEXR's global thread pool on first use.
+int exr_threads();
 
 }  // namespace vicinity::texture_file

@@ -2,8 +2,9 @@
 //
 // Why a spill file: the header carries vicinity.ao_max, the maximum over all rows, and
 // Imf::OutputFile writes the header before the first pixel, while the baker knows the maximum only
-// after its last row. So append() writes rows uncompressed (per row: res*res native floats, then
-// res*res bytes of inside flags) to a scratch file next to the target while tracking the maximum,
+// after its last row. So append() writes rows uncompressed, as the file will hold them (per row:
+// res*res half bit patterns of `ao` with the inside flag as sign bit, then res*res of `light` if
+// any: 2 or 4 bytes a texel) to a scratch file next to the target while tracking the maximum,
 // and commit() streams that spill, a bounded chunk of rows at a time, into an OutputFile whose
 // header is final. The spill lives in the target's directory (not TMPDIR, often a RAM-backed
 // tmpfs) and has no name (base/AtomicFile's open_scratch_beside): it disappears with the writer or
@@ -11,7 +12,8 @@
 // offset table (8 bytes per 16 rows).
 //
 // The image itself goes through base/AtomicFile, which is seekable: OutputFile seeks back to
-// fill in the line offset table.
+// fill in the line offset table. OpenEXR compresses line buffers on its thread pool
+// (exr_threads()); the bytes do not depend on the thread count.
 #include <ImathBox.h>
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -33,9 +35,12 @@ namespace vicinity {
 
 using namespace texture_file;
 
-TextureFileWriter::TextureFileWriter(const std::string& path, TextureFileInfo info)
-    : path_(path), info_(std::move(info)) {
+float stored_texture_value(float value) { return half_float(half_bits(value)); }
+
+TextureFileWriter::TextureFileWriter(const std::string& path, TextureFileInfo info, TextureCompression compression)
+    : path_(path), info_(std::move(info)), compression_(compression) {
   info_.ao_max = 0.f;
+  info_.format_version = kTextureFormatVersion;
   if (info_.light) {
     info_.light->max = 0.f;
     // Stored unit length, so readers need not normalise.
@@ -69,40 +74,44 @@ void TextureFileWriter::append(std::span<const float> ao, std::span<const std::u
     throw InputError(path_ + ": " + std::to_string(rows_ + count) + " rows appended, but the file holds " +
                      std::to_string(info_.particles) + " particles");
 
-  // Validated before anything is written, so a refused chunk leaves the writer as it was.
+  // Validated and converted before anything is written, so a refused chunk leaves the writer as it was.
+  const auto where = [&](std::size_t k) {
+    return path_ + ": row " + std::to_string(rows_ + k / texels) + " texel " + std::to_string(k % texels);
+  };
+  ao_bits_.resize(ao.size());
+  light_bits_.resize(light.size());
   bool any_finite = any_finite_;
   float ao_max = info_.ao_max;
   for (std::size_t k = 0; k < ao.size(); ++k) {
     const float value = ao[k];
-    if (std::isnan(value))
-      throw InputError(path_ + ": row " + std::to_string(rows_ + k / texels) + " texel " +
-                       std::to_string(k % texels) + ": ao is NaN");
-    if (inside[k] > 1)
-      throw InputError(path_ + ": row " + std::to_string(rows_ + k / texels) + " texel " +
-                       std::to_string(k % texels) + ": inside flag is " + std::to_string(inside[k]) +
-                       ", not 0 or 1");
-    if (std::isfinite(value) && (!any_finite || value > ao_max)) {
-      ao_max = value;
+    if (std::isnan(value)) throw InputError(where(k) + ": ao is NaN");
+    if (value < 0.f)
+      throw InputError(where(k) + ": ao is " + std::to_string(value) + ", negative (the file keeps the sign for the inside flag)");
+    if (inside[k] > 1) throw InputError(where(k) + ": inside flag is " + std::to_string(inside[k]) + ", not 0 or 1");
+    const std::uint16_t bits = half_bits(value);
+    // The maximum of what the file holds: readers quantise by it.
+    if (half_is_finite(bits) && (!any_finite || half_float(bits) > ao_max)) {
+      ao_max = half_float(bits);
       any_finite = true;
     }
+    ao_bits_[k] = static_cast<std::uint16_t>(bits | (inside[k] ? kInsideBit : 0u));
   }
   bool any_finite_light = any_finite_light_;
   float light_max = info_.light ? info_.light->max : 0.f;
   for (std::size_t k = 0; k < light.size(); ++k) {
     const float value = light[k];
-    if (std::isnan(value))
-      throw InputError(path_ + ": row " + std::to_string(rows_ + k / texels) + " texel " +
-                       std::to_string(k % texels) + ": light is NaN");
-    if (std::isfinite(value) && (!any_finite_light || value > light_max)) {
-      light_max = value;
+    if (std::isnan(value)) throw InputError(where(k) + ": light is NaN");
+    const std::uint16_t bits = half_bits(value);
+    if (half_is_finite(bits) && (!any_finite_light || half_float(bits) > light_max)) {
+      light_max = half_float(bits);
       any_finite_light = true;
     }
+    light_bits_[k] = bits;
   }
   for (std::uint64_t r = 0; r < count; ++r) {
     const std::size_t at = static_cast<std::size_t>(r) * texels;
-    if (std::fwrite(ao.data() + at, sizeof(float), texels, spill_.get()) != texels ||
-        std::fwrite(inside.data() + at, 1, texels, spill_.get()) != texels ||
-        (info_.light && std::fwrite(light.data() + at, sizeof(float), texels, spill_.get()) != texels)) {
+    if (std::fwrite(ao_bits_.data() + at, sizeof(std::uint16_t), texels, spill_.get()) != texels ||
+        (info_.light && std::fwrite(light_bits_.data() + at, sizeof(std::uint16_t), texels, spill_.get()) != texels)) {
       spoiled_ = true;
       throw InputError(path_ + ": cannot write temporary file: " + errno_text());
     }
@@ -122,7 +131,6 @@ void TextureFileWriter::commit() {
                      std::to_string(info_.particles) + " particle rows were appended");
   if (std::fflush(spill_.get()) != 0)
     throw InputError(path_ + ": cannot write temporary file: " + errno_text());
-
   // The image goes to "PATH.tmp-XXXXXX" and is renamed over `path` once complete (AtomicFile).
   AtomicFile exr(path_);
   guarded(path_, "cannot write texture file", [&] { stream_spill_to_exr(exr); });
@@ -135,42 +143,33 @@ void TextureFileWriter::commit() {
 void TextureFileWriter::stream_spill_to_exr(AtomicFile& exr) {
   const std::size_t texels = info_.texels_per_row();
   const int width = static_cast<int>(texels);
-  const Imf::Header header = make_header(info_);
-
+  const Imf::Header header = make_header(info_, compression_);
   const std::size_t chunk = rows_per_chunk(texels);
   const bool with_light = info_.light.has_value();
-  const std::size_t record = texels * (sizeof(float) + 1 + (with_light ? sizeof(float) : 0));
-  std::vector<unsigned char> raw(chunk * record);
-  std::vector<float> ao(chunk * texels), inside(chunk * texels), light(with_light ? chunk * texels : 0);
+  const std::size_t channels = with_light ? 2 : 1;
+  // The spill's records are the rows as the channels lie in the file: one slice per channel,
+  // strided over the records, needs no copy.
+  std::vector<std::uint16_t> raw(chunk * texels * channels);
   if (std::fseek(spill_.get(), 0, SEEK_SET) != 0)
     throw InputError(path_ + ": cannot read temporary file: " + errno_text());
 
   AtomicOStream stream(exr);
   {
-    Imf::OutputFile out(stream, header);
+    Imf::OutputFile out(stream, header, exr_threads());
     for (std::uint64_t first = 0; first < info_.particles;) {
       const auto count = static_cast<std::size_t>(std::min<std::uint64_t>(chunk, info_.particles - first));
-      if (std::fread(raw.data(), record, count, spill_.get()) != count)
+      if (std::fread(raw.data(), texels * channels * sizeof(std::uint16_t), count, spill_.get()) != count)
         throw InputError(path_ + ": cannot read temporary file: " +
                          (std::ferror(spill_.get()) ? errno_text() : std::string("it is shorter than written")));
-      for (std::size_t r = 0; r < count; ++r) {
-        const unsigned char* row = raw.data() + r * record;
-        std::memcpy(ao.data() + r * texels, row, texels * sizeof(float));
-        const unsigned char* flags = row + texels * sizeof(float);
-        for (std::size_t t = 0; t < texels; ++t) inside[r * texels + t] = flags[t] ? 1.f : 0.f;
-        if (with_light) std::memcpy(light.data() + r * texels, flags + texels, texels * sizeof(float));
-      }
       // Slices are addressed by absolute row, so each chunk's buffers start at row `first`.
       const Imath::V2i origin(0, static_cast<int>(first));
-      const std::size_t row_bytes = texels * sizeof(float);
+      const std::size_t record_bytes = texels * channels * sizeof(std::uint16_t);
       Imf::FrameBuffer frame;
-      frame.insert(kChannelAo, Imf::Slice::Make(Imf::FLOAT, ao.data(), origin, width,
-                                                std::int64_t(count), sizeof(float), row_bytes));
-      frame.insert(kChannelInside, Imf::Slice::Make(Imf::FLOAT, inside.data(), origin, width,
-                                                    std::int64_t(count), sizeof(float), row_bytes));
+      frame.insert(kChannelAo, Imf::Slice::Make(Imf::HALF, raw.data(), origin, width, std::int64_t(count),
+                                                sizeof(std::uint16_t), record_bytes));
       if (with_light)
-        frame.insert(kChannelLight, Imf::Slice::Make(Imf::FLOAT, light.data(), origin, width,
-                                                     std::int64_t(count), sizeof(float), row_bytes));
+        frame.insert(kChannelLight, Imf::Slice::Make(Imf::HALF, raw.data() + texels, origin, width,
+                                                     std::int64_t(count), sizeof(std::uint16_t), record_bytes));
       out.setFrameBuffer(frame);
       out.writePixels(static_cast<int>(count));
       first += count;

@@ -83,7 +83,8 @@ struct Rows {
   std::vector<std::uint8_t> inside;
 };
 
-// Deterministic pseudo-random rows: ao in [0, 1.25), about a quarter of the texels inside.
+// Deterministic pseudo-random rows: ao in [0, 1.25), about a quarter of the texels inside. The
+// values are half-precision ones, which a version 2 file gives back bit for bit.
 Rows make_rows(int resolution, std::uint64_t particles, std::uint64_t seed) {
   Rng rng(seed);
   Rows rows;
@@ -91,7 +92,7 @@ Rows make_rows(int resolution, std::uint64_t particles, std::uint64_t seed) {
   rows.ao.resize(n);
   rows.inside.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    rows.ao[k] = rng.uniform_float() * 1.25f;
+    rows.ao[k] = stored_texture_value(rng.uniform_float() * 1.25f);
     rows.inside[k] = rng.uniform_float() < 0.25f ? 1 : 0;
   }
   return rows;
@@ -204,25 +205,39 @@ void set(Imf::Header& header, const char* name, const Imf::Attribute& value) {
 // ---------------------------------------------------------------------------------------------
 // Round trips
 
-TEST(TextureFile, RoundTripOfASmallSetIsBitExact) {
+TEST(TextureFile, RoundTripGivesTheValuesRoundedToHalfAndTheInsideFlagsExactly) {
   TempDir dir;
   const std::string path = dir.file("small.exr");
   TextureFileInfo info = make_info(4, 3);
   info.ao_max = 123.f;  // ignored by the writer
   Rows rows = make_rows(4, 3, 1);
-  // Values a quantiser or a sloppy format would bend: -0, a denormal, exact 1, above 1.
+  // Values a quantiser or a sloppy format would bend: -0 (inside and not), the smallest half
+  // denormal, a float denormal (below half's range), exact 1, above 1, values half rounds.
   rows.ao[0] = -0.f;
-  rows.ao[1] = std::numeric_limits<float>::denorm_min();
+  rows.inside[0] = 0;
+  rows.ao[3] = 0.f;
+  rows.inside[3] = 1;  // an inside texel of value 0 is stored as -0
+  rows.ao[1] = std::ldexp(1.f, -24);
+  rows.ao[4] = std::numeric_limits<float>::denorm_min();
   rows.ao[2] = 1.f;
   rows.ao[17] = 1.75f;
   rows.ao[47] = 0.1f;
+  rows.ao[46] = 1.f + std::ldexp(1.f, -11);  // halfway between two halves: rounds to even, 1
   write_set(path, info, rows, {3});
 
   const TextureFileData data = read_texture_file(path);
   TextureFileInfo expected = info;
   expected.ao_max = 1.75f;
   expect_info_equal(data.info, expected);
-  expect_bits_equal(data.ao, rows.ao);
+  EXPECT_EQ(data.info.format_version, 2);
+  std::vector<float> rounded(rows.ao.size());
+  for (std::size_t k = 0; k < rounded.size(); ++k) rounded[k] = stored_texture_value(rows.ao[k]);
+  expect_bits_equal(data.ao, rounded);
+  EXPECT_EQ(std::bit_cast<std::uint32_t>(data.ao[0]), 0u);  // +0, not -0: the sign is the inside flag
+  EXPECT_EQ(data.ao[1], std::ldexp(1.f, -24));
+  EXPECT_EQ(data.ao[4], 0.f);
+  EXPECT_EQ(data.ao[46], 1.f);
+  EXPECT_NEAR(data.ao[47], 0.1f, 0.1f * std::ldexp(1.f, -11));  // within half a half ulp
   EXPECT_EQ(data.inside, rows.inside);
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"small.exr"});
 }
@@ -273,18 +288,21 @@ TEST(TextureFile, AoMaxIsTheLargestFiniteValue) {
     const std::string path = dir.file("inf.exr");
     Rows rows = make_rows(2, 2, 4);
     rows.ao = {0.5f, std::numeric_limits<float>::infinity(), 0.75f, 0.f,
-               -std::numeric_limits<float>::infinity(), 0.25f, 0.f, 0.f};
+               1e6f, 0.25f, 0.f, 0.f};  // 1e6 is beyond half's range: stored as infinity
     write_set(path, make_info(2, 2), rows, {1, 1});
     const TextureFileData data = read_texture_file(path);
     EXPECT_EQ(data.info.ao_max, 0.75f);
+    rows.ao[4] = std::numeric_limits<float>::infinity();
     expect_bits_equal(data.ao, rows.ao);  // infinities are stored as given
   }
   {
+    // The sign bit is the inside flag, so a negative value cannot be stored: refused, naming it.
     const std::string path = dir.file("negative.exr");
     Rows rows = make_rows(1, 3, 5);
-    rows.ao = {-0.5f, -0.25f, -2.f};
-    write_set(path, make_info(1, 3), rows, {3});
-    EXPECT_EQ(read_texture_info(path).ao_max, -0.25f);
+    rows.ao = {0.5f, -0.25f, 2.f};
+    TextureFileWriter writer(path, make_info(1, 3));
+    expect_input_error([&] { writer.append(rows.ao, rows.inside); }, {path, "row 1 texel 0", "negative"});
+    EXPECT_EQ(writer.rows_appended(), 0u);
   }
   {
     const std::string path = dir.file("none.exr");
@@ -313,9 +331,9 @@ TEST(TextureFile, OpenExrReadsTheDocumentedLayout) {
   std::vector<std::string> names;
   for (auto it = header.channels().begin(); it != header.channels().end(); ++it) {
     names.emplace_back(it.name());
-    EXPECT_EQ(it.channel().type, Imf::FLOAT) << it.name();
+    EXPECT_EQ(it.channel().type, Imf::HALF) << it.name();
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"ao", "inside"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"ao"}));
   const Imath::Box2i window = header.dataWindow();
   EXPECT_EQ(window.min.x, 0);
   EXPECT_EQ(window.min.y, 0);
@@ -324,7 +342,7 @@ TEST(TextureFile, OpenExrReadsTheDocumentedLayout) {
 
   const auto* format = header.findTypedAttribute<Imf::StringAttribute>("vicinity.format");
   ASSERT_NE(format, nullptr);
-  EXPECT_EQ(format->value(), "vicinity-textures 1");
+  EXPECT_EQ(format->value(), "vicinity-textures 2");
   const auto* particles = header.findTypedAttribute<Imf::StringAttribute>("vicinity.particles");
   ASSERT_NE(particles, nullptr);
   EXPECT_EQ(particles->value(), "5");
@@ -357,20 +375,20 @@ TEST(TextureFile, OpenExrReadsTheDocumentedLayout) {
   EXPECT_EQ(extra->value(), "16");
 
   const std::size_t width = std::size_t(res * res);
-  std::vector<float> ao(width * n), inside(width * n);
-  Imf::FrameBuffer frame;
+  std::vector<float> ao(width * n);
+  Imf::FrameBuffer frame;  // read as FLOAT: OpenEXR converts, as a stock tool would
   frame.insert("ao", Imf::Slice::Make(Imf::FLOAT, ao.data(), window, sizeof(float), sizeof(float) * width));
-  frame.insert("inside", Imf::Slice::Make(Imf::FLOAT, inside.data(), window, sizeof(float), sizeof(float) * width));
   file.setFrameBuffer(frame);
   file.readPixels(window.min.y, window.max.y);
-  // Texel (i, j) of particle p is pixel (column j*res + i, row p).
+  // Texel (i, j) of particle p is pixel (column j*res + i, row p): its magnitude the value, its sign
+  // the inside flag.
   for (int p = 0; p < n; ++p)
     for (int j = 0; j < res; ++j)
       for (int i = 0; i < res; ++i) {
         const std::size_t pixel = std::size_t(p) * width + std::size_t(j * res + i);
         const std::size_t texel = std::size_t(p) * width + std::size_t(j) * std::size_t(res) + std::size_t(i);
-        ASSERT_EQ(std::bit_cast<std::uint32_t>(ao[pixel]), std::bit_cast<std::uint32_t>(rows.ao[texel]));
-        ASSERT_EQ(inside[pixel], rows.inside[texel] ? 1.f : 0.f);
+        ASSERT_EQ(std::abs(ao[pixel]), rows.ao[texel]);
+        ASSERT_EQ(std::signbit(ao[pixel]), rows.inside[texel] == 1) << pixel;
       }
 }
 
@@ -464,6 +482,7 @@ TEST(TextureFile, AppendingMoreRowsThanParticlesThrows) {
 
 // Using a committed writer again is the caller's bug, not the user's: a CHECK, not an InputError.
 TEST(TextureFileDeathTest, CommittingTwiceOrAppendingAfterCommitIsACheck) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // OpenEXR's thread pool may be running
   TempDir dir;
   const std::string path = dir.file("twice.exr");
   const Rows rows = make_rows(2, 1, 12);
@@ -682,8 +701,13 @@ TEST(TextureFile, HeaderVariantsAreRefusedWithClearMessages) {
           {path, "not a Vicinity texture file", "type int"});
   refused([](Imf::Header& h) { set(h, "vicinity.format", Imf::StringAttribute("pbrt 1")); },
           {path, "not a Vicinity texture file", "'pbrt 1'"});
+  refused([](Imf::Header& h) { set(h, "vicinity.format", Imf::StringAttribute("vicinity-textures 3")); },
+          {path, "'vicinity-textures 3' is not supported", "reads 'vicinity-textures 1' to 'vicinity-textures 2'"});
+  refused([](Imf::Header& h) { set(h, "vicinity.format", Imf::StringAttribute("vicinity-textures 0")); },
+          {path, "'vicinity-textures 0' is not supported"});
+  // Version 2 has no `inside` channel, and its `ao` must be HALF (the sign bit is the flag).
   refused([](Imf::Header& h) { set(h, "vicinity.format", Imf::StringAttribute("vicinity-textures 2")); },
-          {path, "'vicinity-textures 2' is not supported"});
+          {path, "channel 'ao' is not HALF"});
   refused([](Imf::Header& h) { remove(h, "vicinity.resolution"); }, {path, "'vicinity.resolution' is missing"});
   refused([](Imf::Header& h) { set(h, "vicinity.resolution", Imf::FloatAttribute(4.f)); },
           {path, "'vicinity.resolution' has type float, expected int"});
@@ -707,7 +731,13 @@ TEST(TextureFile, HeaderVariantsAreRefusedWithClearMessages) {
   refused([](Imf::Header& h) { set(h, "vicinity.extra.x", Imf::IntAttribute(1)); },
           {path, "'vicinity.extra.x' has type int"});
   refused([](Imf::Header& h) { h.channels() = Imf::ChannelList(); h.channels().insert("ao", Imf::Channel(Imf::FLOAT)); },
-          {path, "no 'inside' channel"});
+          {path, "no 'inside' channel", "version 1"});
+  refused([](Imf::Header& h) {
+            set(h, "vicinity.format", Imf::StringAttribute("vicinity-textures 2"));
+            h.channels() = Imf::ChannelList();
+            h.channels().insert("inside", Imf::Channel(Imf::HALF));
+          },
+          {path, "no 'ao' channel", "version 2"});
   refused([](Imf::Header& h) { h.channels() = Imf::ChannelList(); h.channels().insert("inside", Imf::Channel(Imf::FLOAT)); },
           {path, "no 'ao' channel"});
   // Width not a square, a square of the wrong resolution, height not the particle count.
@@ -746,9 +776,107 @@ TEST(TextureFile, NanInAFileIsRefusedOnRead) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Files in the layout before version 2 ("vicinity-textures 1": FLOAT ao and inside)
+
+// Writes `rows` as a version 1 writer did: FLOAT `ao` (inside texels positive), FLOAT `inside`, ZIP.
+void write_version1(const std::string& path, const TextureFileInfo& info, const Rows& rows) {
+  write_variant(path, info.resolution, static_cast<int>(info.particles), [&](Imf::Header& h) {
+    set(h, "vicinity.ao_max", Imf::FloatAttribute(finite_max(rows.ao)));
+  });
+  // Rewritten with the rows' values (write_variant fills constants).
+  Imf::Header header = Imf::InputFile(path.c_str()).header();
+  const std::size_t n = rows.ao.size();
+  std::vector<float> inside(n);
+  for (std::size_t k = 0; k < n; ++k) inside[k] = rows.inside[k] ? 1.f : 0.f;
+  const Imath::Box2i window = header.dataWindow();
+  const std::size_t width = info.texels_per_row();
+  Imf::FrameBuffer frame;
+  frame.insert("ao", Imf::Slice::Make(Imf::FLOAT, rows.ao.data(), window, sizeof(float), sizeof(float) * width));
+  frame.insert("inside", Imf::Slice::Make(Imf::FLOAT, inside.data(), window, sizeof(float), sizeof(float) * width));
+  Imf::OutputFile out(path.c_str(), header);
+  out.setFrameBuffer(frame);
+  out.writePixels(static_cast<int>(info.particles));
+}
+
+TEST(TextureFile, Version1FilesStillLoadBitForBit) {
+  TempDir dir;
+  const std::string path = dir.file("v1.exr");
+  const TextureFileInfo info = make_info(4, 30);
+  Rows rows = make_rows(4, 30, 21);
+  for (std::size_t k = 0; k < rows.ao.size(); k += 3) rows.ao[k] = 0.1f + 1e-7f * static_cast<float>(k);  // not halves
+  write_version1(path, info, rows);
+
+  const TextureFileData data = read_texture_file(path);
+  EXPECT_EQ(data.info.format_version, 1);
+  expect_bits_equal(data.ao, rows.ao);  // FLOAT, as written
+  EXPECT_EQ(data.inside, rows.inside);
+  // The half read gives the values rounded to half, the inside flag as sign bit.
+  std::size_t seen = 0;
+  read_texture_half_chunks(path, 7, [&](const TextureHalfRows& chunk) {
+    for (std::size_t k = 0; k < chunk.ao.size(); ++k, ++seen) {
+      const std::uint16_t bits = chunk.ao[k];
+      ASSERT_EQ((bits & 0x8000u) != 0, rows.inside[seen] == 1) << seen;
+      half h;
+      h.setBits(static_cast<std::uint16_t>(bits & 0x7fffu));
+      ASSERT_EQ(static_cast<float>(h), stored_texture_value(rows.ao[seen])) << seen;
+    }
+  });
+  EXPECT_EQ(seen, rows.ao.size());
+}
+
+TEST(TextureFile, HalfChunksOfAVersion2FileAreItsBitsWithTheInsideFlagAsSign) {
+  TempDir dir;
+  const std::string path = dir.file("half.exr");
+  TextureFileInfo info = make_info(3, 20);
+  info.light = TextureFileInfo::Light{{0.f, 1.f, 0.f}, 1.f, 0.f};
+  const Rows rows = make_rows(3, 20, 22);
+  std::vector<float> light(rows.ao.size());
+  for (std::size_t k = 0; k < light.size(); ++k) light[k] = stored_texture_value(static_cast<float>(k % 5) * 0.2f);
+  {
+    TextureFileWriter writer(path, info);
+    writer.append(rows.ao, rows.inside, light);
+    writer.commit();
+  }
+  std::vector<std::uint64_t> firsts;
+  std::size_t seen = 0;
+  read_texture_half_chunks(path, 8, [&](const TextureHalfRows& chunk) {
+    firsts.push_back(chunk.first_row);
+    ASSERT_EQ(chunk.ao.size(), chunk.count * 9);
+    ASSERT_EQ(chunk.light.size(), chunk.count * 9);
+    for (std::size_t k = 0; k < chunk.ao.size(); ++k, ++seen) {
+      ASSERT_EQ(chunk.ao[k], static_cast<std::uint16_t>(half(rows.ao[seen]).bits() | (rows.inside[seen] ? 0x8000u : 0u)));
+      ASSERT_EQ(chunk.light[k], half(light[seen]).bits());
+    }
+  });
+  EXPECT_EQ(firsts, (std::vector<std::uint64_t>{0, 8, 16}));
+  EXPECT_EQ(seen, rows.ao.size());
+}
+
+// Every compression the writer offers gives a file OpenEXR and the readers open; the lossless ones
+// give back the same rows.
+TEST(TextureFile, EveryCompressionWritesAReadableFile) {
+  TempDir dir;
+  const Rows rows = make_rows(4, 40, 23);
+  for (TextureCompression c : {TextureCompression::none, TextureCompression::rle, TextureCompression::zips,
+                               TextureCompression::zip, TextureCompression::piz, TextureCompression::b44}) {
+    const std::string path = dir.file("c" + std::to_string(static_cast<int>(c)) + ".exr");
+    {
+      TextureFileWriter writer(path, make_info(4, 40), c);
+      writer.append(rows.ao, rows.inside);
+      writer.commit();
+    }
+    const TextureFileData data = read_texture_file(path);
+    ASSERT_EQ(data.ao.size(), rows.ao.size());
+    if (c == TextureCompression::b44) continue;  // lossy
+    expect_bits_equal(data.ao, rows.ao);
+    EXPECT_EQ(data.inside, rows.inside);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Baked direct light: the optional `light` channel
 
-TEST(TextureFile, LightChannelRoundTripIsBitExactAndStockReadersSeeIt) {
+TEST(TextureFile, LightChannelRoundTripIsHalfExactAndStockReadersSeeIt) {
   TempDir dir;
   const std::string path = dir.file("light.exr");
   const int res = 4, n = 3;
@@ -756,8 +884,8 @@ TEST(TextureFile, LightChannelRoundTripIsBitExactAndStockReadersSeeIt) {
   info.light = TextureFileInfo::Light{{0.f, 0.f, 2.f}, 0.75f, 99.f};  // max is the writer's
   const Rows rows = make_rows(res, n, 5);
   std::vector<float> light(rows.ao.size());
-  for (std::size_t k = 0; k < light.size(); ++k) light[k] = 0.75f * static_cast<float>(k % 7) / 7.f;
-  light[5] = std::numeric_limits<float>::denorm_min();
+  for (std::size_t k = 0; k < light.size(); ++k) light[k] = stored_texture_value(0.75f * static_cast<float>(k % 7) / 7.f);
+  light[5] = std::ldexp(1.f, -24);  // the smallest half denormal
   {
     TextureFileWriter writer(path, info);
     // The light span must match the ao span.
@@ -771,14 +899,14 @@ TEST(TextureFile, LightChannelRoundTripIsBitExactAndStockReadersSeeIt) {
   expect_bits_equal(data.ao, rows.ao);
   EXPECT_EQ(data.info.light->direction, (std::array<float, 3>{0.f, 0.f, 1.f}));  // stored unit length
   EXPECT_EQ(data.info.light->intensity, 0.75f);
-  EXPECT_EQ(data.info.light->max, 0.75f * 6.f / 7.f);
+  EXPECT_EQ(data.info.light->max, stored_texture_value(0.75f * 6.f / 7.f));
 
-  // OpenEXR itself: a FLOAT channel `light` and the two documented attributes.
+  // OpenEXR itself: a HALF channel `light` and the two documented attributes.
   Imf::InputFile file(path.c_str());
   const Imf::Header& header = file.header();
   const Imf::Channel* channel = header.channels().findChannel("light");
   ASSERT_NE(channel, nullptr);
-  EXPECT_EQ(channel->type, Imf::FLOAT);
+  EXPECT_EQ(channel->type, Imf::HALF);
   const auto* direction = header.findTypedAttribute<Imf::V3fAttribute>("vicinity.light_direction");
   ASSERT_NE(direction, nullptr);
   EXPECT_EQ(direction->value(), Imath::V3f(0.f, 0.f, 1.f));

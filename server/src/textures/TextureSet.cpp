@@ -1,7 +1,13 @@
 #include "textures/TextureSet.h"
 
+#include <half.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include "base/Check.h"
@@ -40,10 +46,18 @@ void invert(std::vector<double>& a, int n) {
   a = std::move(inv);
 }
 
+constexpr std::size_t kSlabBytes = std::size_t{4} << 20;
+
+float half_value(std::uint16_t bits) {
+  half h;
+  h.setBits(bits);
+  return static_cast<float>(h);
+}
+
 }  // namespace
 
 float TextureSet::lookup(std::size_t index, float u, float v) const {
-  const std::uint8_t* t = texels_.data() + block_base_[index >> block_shift_] + relative_[index];
+  const std::uint8_t* t = block_base_[index >> block_shift_] + relative_[index];
   return bilinear::lookup8(t, resolution_of_[index], u, v) * (1.f / 255.f);
 }
 
@@ -63,7 +77,7 @@ struct TextureSet::Builder::Reducer {
   std::vector<Tap> tu, tv;       // per full-resolution column / row
   std::vector<float> pu, pv;     // m x full, row-major
   std::vector<float> g;          // full x m scratch
-  std::vector<std::uint8_t> box, fit;
+  std::vector<std::uint8_t> box, fit, chosen;  // chosen: what reduce() picked, for the caller
 
   Reducer(int full_res, int reduced) : full(full_res), m(reduced) {
     for (int i = 0; i < full; ++i) {
@@ -76,6 +90,7 @@ struct TextureSet::Builder::Reducer {
     g.resize(static_cast<std::size_t>(full * m));
     box.resize(static_cast<std::size_t>(m * m));
     fit.resize(box.size());
+    chosen.resize(box.size());
   }
 
   std::vector<float> pseudo_inverse(const std::vector<Tap>& taps) const {
@@ -144,27 +159,46 @@ struct TextureSet::Builder::Reducer {
   }
 };
 
+// Per chunk of rows: their 8-bit texels and chosen levels, filled in parallel and then appended
+// in order; one Reducer per thread (its buffers are scratch).
+struct TextureSet::Builder::Staging {
+  std::vector<std::uint8_t> texels;  // rows x texels_per_row; a row's first res^2 bytes are its level
+  std::vector<std::uint8_t> level;   // per row: the resolution chosen
+  std::vector<std::uint16_t> ao_bits, light_bits;  // float rows rounded to half
+  std::unique_ptr<tbb::enumerable_thread_specific<Reducer>> reducers;
+};
+
 TextureSet::Builder::Builder(int resolution, std::size_t count, float gamma, float ao_max, int tolerance)
-    : resolution_(resolution), count_(count), tolerance_(tolerance), building_(std::make_unique<TextureSet>()) {
+    : resolution_(resolution), count_(count), tolerance_(tolerance), staging_(std::make_unique<Staging>()),
+      building_(std::make_unique<TextureSet>()) {
   VICINITY_CHECK(resolution >= 1 && resolution <= 255);
-  inv_gamma_ = gamma > 0.f ? 1.f / gamma : 1.f;
+  const float inv_gamma = gamma > 0.f ? 1.f / gamma : 1.f;
+  // The maximum is rounded like the texels, so the brightest half value is 255 exactly (a value
+  // beyond half's range keeps its float: then nothing reaches it anyway).
+  const float ao_max_half = static_cast<float>(half(ao_max));
+  if (std::isfinite(ao_max_half)) ao_max = ao_max_half;
   // Quantise by the set's maximum after gamma; an all-zero set stays all zero.
-  const float max_after_gamma = ao_max > 0.f ? std::pow(ao_max, inv_gamma_) : 0.f;
-  scale_ = max_after_gamma > 0.f ? 255.f / max_after_gamma : 0.f;
+  const float max_after_gamma = ao_max > 0.f ? std::pow(ao_max, inv_gamma) : 0.f;
+  const float scale = max_after_gamma > 0.f ? 255.f / max_after_gamma : 0.f;
+  ao_table_.resize(std::size_t{1} << 16);
+  for (std::size_t bits = 0; bits < ao_table_.size(); ++bits) {
+    // The sign bit is a file's inside flag: the value is the magnitude. NaN -> 0.
+    const float value = std::max(0.f, std::abs(half_value(static_cast<std::uint16_t>(bits))));
+    ao_table_[bits] = static_cast<std::uint8_t>(std::min(255.f, std::pow(value, inv_gamma) * scale + 0.5f));
+  }
   TextureSet& set = *building_;
   set.resolution_ = resolution;
   set.reduced_resolution_ = resolution % 4 == 0 && resolution >= 16 ? resolution / 4 : 0;
   // The largest block (at most 256 particles) whose offsets within it fit 16 bits.
-  const std::size_t texels = static_cast<std::size_t>(resolution) * static_cast<std::size_t>(resolution);
+  texels_per_row_ = static_cast<std::size_t>(resolution) * static_cast<std::size_t>(resolution);
   set.block_shift_ = 0;
-  while (set.block_shift_ < 8 && ((std::size_t{2} << set.block_shift_) - 1) * texels <= 65535u) ++set.block_shift_;
+  while (set.block_shift_ < 8 && ((std::size_t{2} << set.block_shift_) - 1) * texels_per_row_ <= 65535u) ++set.block_shift_;
   set.resolution_of_.reserve(count);
   set.relative_.reserve(count);
   set.block_base_.reserve((count >> set.block_shift_) + 1);
-  row_.resize(texels);
   if (set.reduced_resolution_ > 0 && tolerance > 0) {
     reducer_ = std::make_unique<Reducer>(resolution, set.reduced_resolution_);
-    reduced_.resize(static_cast<std::size_t>(set.reduced_resolution_ * set.reduced_resolution_));
+    staging_->reducers = std::make_unique<tbb::enumerable_thread_specific<Reducer>>(*reducer_);
   }
 }
 
@@ -174,10 +208,26 @@ TextureSet::Builder::Builder(Builder&&) noexcept = default;
 void TextureSet::Builder::push(const std::uint8_t* texels, int res) {
   TextureSet& set = *building_;
   const std::size_t k = set.resolution_of_.size();
-  if ((k & ((std::size_t{1} << set.block_shift_) - 1)) == 0) set.block_base_.push_back(set.texels_.size());
-  set.relative_.push_back(static_cast<std::uint16_t>(set.texels_.size() - set.block_base_.back()));
+  const std::size_t bytes = static_cast<std::size_t>(res) * static_cast<std::size_t>(res);
+  if ((k & ((std::size_t{1} << set.block_shift_) - 1)) == 0) {
+    // A block never spans two slabs: start a new one when the rest of this one might not hold it.
+    const std::size_t block_bytes = std::min(std::size_t{1} << set.block_shift_, count_ - k) * texels_per_row_;
+    if (set.slabs_.empty() || set.slab_size_ - set.slab_used_ < block_bytes) {
+      // No larger than what the remaining particles could need (a small set gets a small slab).
+      const std::size_t size = std::max(block_bytes, std::min(kSlabBytes, (count_ - k) * texels_per_row_));
+      set.slabs_.push_back(std::make_unique_for_overwrite<std::uint8_t[]>(size));
+      set.slab_size_ = size;
+      set.slab_used_ = 0;
+      set.slab_bytes_ += size;
+      set.last_slab_first_block_ = set.block_base_.size();
+    }
+    set.block_base_.push_back(set.slabs_.back().get() + set.slab_used_);
+  }
+  std::uint8_t* const at = set.slabs_.back().get() + set.slab_used_;
+  set.relative_.push_back(static_cast<std::uint16_t>(at - set.block_base_.back()));
   set.resolution_of_.push_back(static_cast<std::uint8_t>(res));
-  set.texels_.insert(set.texels_.end(), texels, texels + res * res);
+  std::memcpy(at, texels, bytes);
+  set.slab_used_ += bytes;
   if (res == 1) ++set.counts_.one;
   else if (res == resolution_) ++set.counts_.full;
   else ++set.counts_.reduced;
@@ -188,53 +238,108 @@ void TextureSet::Builder::enable_light(float light_max) {
   TextureSet& set = *building_;
   set.has_light_ = true;
   set.light_max_ = std::isfinite(light_max) && light_max > 0.f ? light_max : 0.f;
-  light_scale_ = set.light_max_ > 0.f ? 255.f / set.light_max_ : 0.f;  // an all-dark light stays 0
-  set.light_texels_.reserve(count_ * row_.size());
+  const float light_scale = set.light_max_ > 0.f ? 255.f / set.light_max_ : 0.f;  // an all-dark light stays 0
+  light_table_.resize(std::size_t{1} << 16);
+  for (std::size_t bits = 0; bits < light_table_.size(); ++bits) {
+    // Linear, no gamma (direct light); NaN -> 0, beyond the maximum (infinities) -> 255.
+    const float value = half_value(static_cast<std::uint16_t>(bits));
+    light_table_[bits] = static_cast<std::uint8_t>(std::min(255.f, std::max(0.f, value) * light_scale + 0.5f));
+  }
+  set.light_texels_.reserve(count_ * texels_per_row_);
 }
 
 void TextureSet::Builder::add_rows(std::span<const float> ao, std::span<const float> light) {
-  TextureSet& set = *building_;
-  VICINITY_CHECK(set.has_light_);
+  VICINITY_CHECK(building_->has_light_);
   VICINITY_CHECK_EQ(light.size(), ao.size());
-  for (const float value : light) {
-    // Linear, no gamma (direct light); NaN -> 0, beyond the maximum (infinities) -> 255.
-    const float q = std::min(255.f, std::max(0.f, value) * light_scale_ + 0.5f);
-    set.light_texels_.push_back(static_cast<std::uint8_t>(q));
-  }
-  add_rows(ao);
+  Staging& st = *staging_;
+  st.ao_bits.resize(ao.size());
+  st.light_bits.resize(light.size());
+  for (std::size_t k = 0; k < ao.size(); ++k) st.ao_bits[k] = half(ao[k]).bits();
+  for (std::size_t k = 0; k < light.size(); ++k) st.light_bits[k] = half(light[k]).bits();
+  add_half_rows(st.ao_bits, st.light_bits);
 }
 
 void TextureSet::Builder::add_rows(std::span<const float> ao) {
-  const std::size_t texels = row_.size();
-  VICINITY_CHECK_EQ(ao.size() % texels, 0u);
-  for (std::size_t r = 0; r < ao.size() / texels; ++r) {
-    int lo = 255, hi = 0;
-    for (std::size_t k = 0; k < texels; ++k) {
-      const float value = std::max(0.f, ao[r * texels + k]);  // NaN -> 0
-      const float q = std::min(255.f, std::pow(value, inv_gamma_) * scale_ + 0.5f);
-      row_[k] = static_cast<std::uint8_t>(q);
-      lo = std::min(lo, static_cast<int>(row_[k]));
-      hi = std::max(hi, static_cast<int>(row_[k]));
-    }
-    // One value: the midrange, the least max error (ceil((hi - lo) / 2)) a constant can have.
-    const int mid = (lo + hi + 1) / 2;
-    if (tolerance_ >= 0 && std::max(hi - mid, mid - lo) <= tolerance_) {
-      const std::uint8_t one = static_cast<std::uint8_t>(mid);
-      push(&one, 1);
-    } else if (reducer_ && reducer_->reduce(row_.data(), reduced_.data()) <= static_cast<float>(tolerance_)) {
-      push(reduced_.data(), reducer_->m);
-    } else {
-      push(row_.data(), resolution_);
-    }
+  VICINITY_CHECK(!building_->has_light_);
+  Staging& st = *staging_;
+  st.ao_bits.resize(ao.size());
+  for (std::size_t k = 0; k < ao.size(); ++k) st.ao_bits[k] = half(ao[k]).bits();
+  add_half_rows(st.ao_bits);
+}
+
+void TextureSet::Builder::add_half_rows(std::span<const std::uint16_t> ao, std::span<const std::uint16_t> light) {
+  VICINITY_CHECK_EQ(ao.size() % texels_per_row_, 0u);
+  VICINITY_CHECK_EQ(light.size(), building_->has_light_ ? ao.size() : 0u);
+  // In pieces of at most 4096 rows, so the staging buffers stay bounded whatever the caller passes.
+  const std::size_t rows = ao.size() / texels_per_row_;
+  for (std::size_t first = 0; first < rows; first += 4096) {
+    const std::size_t count = std::min<std::size_t>(4096, rows - first);
+    stage_and_push(count, ao.data() + first * texels_per_row_,
+                   light.empty() ? nullptr : light.data() + first * texels_per_row_);
   }
 }
 
+void TextureSet::Builder::stage_and_push(std::size_t rows, const std::uint16_t* ao_bits, const std::uint16_t* light_bits) {
+  TextureSet& set = *building_;
+  VICINITY_CHECK_LE(set.resolution_of_.size() + rows, count_);
+  Staging& st = *staging_;
+  const std::size_t texels = texels_per_row_;
+  st.texels.resize(rows * texels);
+  st.level.resize(rows);
+  std::uint8_t* light_out = nullptr;
+  if (light_bits) {
+    const std::size_t at = set.light_texels_.size();
+    set.light_texels_.resize(at + rows * texels);  // within the reserve: no reallocation
+    light_out = set.light_texels_.data() + at;
+  }
+  const std::uint8_t* const table = ao_table_.data();
+  const int tolerance = tolerance_;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 64), [&](const tbb::blocked_range<std::size_t>& range) {
+    Reducer* reducer = st.reducers ? &st.reducers->local() : nullptr;
+    for (std::size_t r = range.begin(); r != range.end(); ++r) {
+      std::uint8_t* const q = st.texels.data() + r * texels;
+      const std::uint16_t* const bits = ao_bits + r * texels;
+      int lo = 255, hi = 0;
+      for (std::size_t k = 0; k < texels; ++k) {
+        q[k] = table[bits[k]];
+        lo = std::min(lo, static_cast<int>(q[k]));
+        hi = std::max(hi, static_cast<int>(q[k]));
+      }
+      if (light_out)
+        for (std::size_t k = 0; k < texels; ++k) light_out[r * texels + k] = light_table_[light_bits[r * texels + k]];
+      // One value: the midrange, the least max error (ceil((hi - lo) / 2)) a constant can have.
+      const int mid = (lo + hi + 1) / 2;
+      if (tolerance >= 0 && std::max(hi - mid, mid - lo) <= tolerance) {
+        q[0] = static_cast<std::uint8_t>(mid);
+        st.level[r] = 1;
+      } else if (reducer && reducer->reduce(q, reducer->chosen.data()) <= static_cast<float>(tolerance)) {
+        std::copy(reducer->chosen.begin(), reducer->chosen.end(), q);
+        st.level[r] = static_cast<std::uint8_t>(reducer->m);
+      } else {
+        st.level[r] = static_cast<std::uint8_t>(resolution_);
+      }
+    }
+  });
+  for (std::size_t r = 0; r < rows; ++r) push(st.texels.data() + r * texels, st.level[r]);
+}
+
 TextureSet TextureSet::Builder::finish() && {
-  VICINITY_CHECK_EQ(building_->resolution_of_.size(), count_);
-  if (building_->has_light_) VICINITY_CHECK_EQ(building_->light_texels_.size(), count_ * row_.size());
-  if (building_->block_base_.empty()) building_->block_base_.push_back(0);  // lookup() of an empty set is never called
-  building_->texels_.shrink_to_fit();
-  return std::move(*building_);
+  TextureSet& set = *building_;
+  VICINITY_CHECK_EQ(set.resolution_of_.size(), count_);
+  if (set.has_light_) VICINITY_CHECK_EQ(set.light_texels_.size(), count_ * texels_per_row_);
+  if (set.block_base_.empty()) set.block_base_.push_back(nullptr);  // lookup() of an empty set is never called
+  if (!set.slabs_.empty() && set.slab_used_ < set.slab_size_) {
+    // The last slab down to what it holds (at most 4 MiB copied), and its blocks moved with it.
+    const std::uint8_t* const old = set.slabs_.back().get();
+    auto fitted = std::make_unique_for_overwrite<std::uint8_t[]>(std::max<std::size_t>(set.slab_used_, 1));
+    std::memcpy(fitted.get(), old, set.slab_used_);
+    for (std::size_t b = set.last_slab_first_block_; b < set.block_base_.size(); ++b)
+      set.block_base_[b] = fitted.get() + (set.block_base_[b] - old);
+    set.slab_bytes_ -= set.slab_size_ - std::max<std::size_t>(set.slab_used_, 1);
+    set.slab_size_ = std::max<std::size_t>(set.slab_used_, 1);
+    set.slabs_.back() = std::move(fitted);
+  }
+  return std::move(set);
 }
 
 }  // namespace vicinity

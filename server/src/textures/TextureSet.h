@@ -9,12 +9,19 @@
 // 16) or full resolution: the smallest level whose lookup at every full-resolution texel centre is
 // within `tolerance` 8-bit steps of the full-resolution texel (see Builder).
 //
-// Layout: texels_ holds every particle's texels back to back (r * r bytes, texel (i, j) at j * r + i);
-// resolution_of_ is 1 byte per particle; a particle's first texel is block_base_[k >> block_shift_]
-// + relative_[k], a 64-bit base per block of 2^block_shift_ particles and a 16-bit offset within the
-// block (block_shift_ is 8 for 16 x 16, smaller for larger textures, so the offset always fits).
+// Layout: every particle's texels back to back (r * r bytes, texel (i, j) at j * r + i) in slabs of
+// at most 4 MiB that are never reallocated, so loading holds no second copy of them (a growing
+// vector's last doubling held up to 3x the final size); resolution_of_ is 1 byte per particle; a
+// particle's first texel is block_base_[k >> block_shift_] + relative_[k], a pointer per block of
+// 2^block_shift_ particles (a block never spans two slabs) and a 16-bit offset within the block
+// (block_shift_ is 8 for 16 x 16, smaller for larger textures, so the offset always fits).
 // Bytes per particle at 16 x 16: 1 + 3 at one value, 16 + 3 at 4 x 4, 256 + 3 at full resolution,
-// plus 8 bytes per 256 particles.
+// plus 8 bytes per 256 particles (and at most 1.6% unused at the end of each slab).
+//
+// Quantisation starts from the value rounded to half precision (11 significant bits, what texture
+// files of version 2 store): one table of 2^16 entries maps half bits to 8-bit texels, so a file's
+// HALF rows need no arithmetic per texel, and float rows (older files, a live bake) give exactly
+// the texels their file would. Rows are converted in parallel (TBB, the caller's arena).
 //
 // Baked direct light (optional, when the file has a `light` channel): a second 8-bit plane,
 // always at full resolution (res * res bytes per particle, particle k at k * res * res), quantised
@@ -24,6 +31,7 @@
 // exactly as without light. lookup_light() is bilinear like lookup().
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -56,7 +64,7 @@ class TextureSet {
   const LevelCounts& level_counts() const { return counts_; }
   // Texels, resolution table and offsets.
   // Texels, resolution table and offsets, and the light plane when there is one.
-  std::size_t memory_bytes() const { return texels_.size() + light_texels_.size() + tables_bytes(); }
+  std::size_t memory_bytes() const { return slab_bytes_ + light_texels_.size() + tables_bytes(); }
   // What memory_bytes() would be with every particle at full resolution (the same tables), so
   // full_resolution_bytes() - memory_bytes() is what adaptive resolution saves.
   std::size_t full_resolution_bytes() const {
@@ -75,6 +83,7 @@ class TextureSet {
     // centre is within T, else at full resolution. The reduced level is the better, in max error,
     // of the box filter (mean of the covered texels) and the least-squares fit of the bilinear
     // lookup to the texels (both rounded to 8 bits).
+    // ao_max is rounded to half precision like the texels (a version 2 file's ao_max already is).
     Builder(int resolution, std::size_t count, float gamma, float ao_max, int tolerance = 0);
     ~Builder();
     Builder(Builder&&) noexcept;
@@ -84,32 +93,40 @@ class TextureSet {
     void enable_light(float light_max);
     void add_rows(std::span<const float> ao);  // whole rows
     void add_rows(std::span<const float> ao, std::span<const float> light);  // whole rows, light laid out like ao
+    // The same from half-precision bit patterns (IEEE binary16, a version 2 file's rows): the sign
+    // bit of `ao` is ignored (the file's inside flag); `light` is empty unless enable_light().
+    void add_half_rows(std::span<const std::uint16_t> ao, std::span<const std::uint16_t> light = {});
     TextureSet finish() &&;  // CHECKs that `count` rows were added
 
    private:
     struct Reducer;
+    struct Staging;
     void push(const std::uint8_t* texels, int res);
+    void stage_and_push(std::size_t rows, const std::uint16_t* ao_bits, const std::uint16_t* light_bits);
     int resolution_;
     std::size_t count_;
-    float inv_gamma_, scale_;
-    float light_scale_ = 0.f;
     int tolerance_;
-    std::vector<std::uint8_t> row_, reduced_;
-    std::unique_ptr<Reducer> reducer_;  // null when there is no reduced level or tolerance <= 0
+    std::size_t texels_per_row_;
+    std::vector<std::uint8_t> ao_table_, light_table_;  // 2^16 entries each: half bits -> 8 bits
+    std::unique_ptr<Staging> staging_;
+    std::unique_ptr<Reducer> reducer_;  // the prototype each thread copies; null without a reduced level
     std::unique_ptr<TextureSet> building_;
   };
 
  private:
   std::size_t tables_bytes() const {
-    return resolution_of_.size() + relative_.size() * sizeof(std::uint16_t) + block_base_.size() * sizeof(std::uint64_t);
+    return resolution_of_.size() + relative_.size() * sizeof(std::uint16_t) + block_base_.size() * sizeof(const std::uint8_t*);
   }
   int resolution_ = 0, reduced_resolution_ = 0;
   int block_shift_ = 8;
   LevelCounts counts_;
-  std::vector<std::uint8_t> texels_;
+  std::vector<std::unique_ptr<std::uint8_t[]>> slabs_;  // the texels; never reallocated
+  std::size_t slab_size_ = 0, slab_used_ = 0;         // of the last slab
+  std::size_t slab_bytes_ = 0;                        // all slabs together
+  std::size_t last_slab_first_block_ = 0;             // the first block in the last slab
   std::vector<std::uint8_t> resolution_of_;  // per particle: 1, reduced_resolution_ or resolution_
   std::vector<std::uint16_t> relative_;      // per particle: first texel - its block's base
-  std::vector<std::uint64_t> block_base_;    // per block of 2^block_shift_ particles: first texel
+  std::vector<const std::uint8_t*> block_base_;  // per block of 2^block_shift_ particles: first texel
   bool has_light_ = false;
   float light_max_ = 0.f;
   std::vector<std::uint8_t> light_texels_;   // full resolution, particle k at k * resolution_^2

@@ -1,8 +1,10 @@
 #include "textures/TextureSet.h"
 
 #include <gtest/gtest.h>
+#include <half.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -200,6 +202,57 @@ TEST(TextureSet, MemoryAccountingMatchesTheLayout) {
   EXPECT_EQ(big.level_counts().reduced, 70u);
   EXPECT_EQ(big.memory_bytes(), 70u * 64 + 70u * 3 + 2u * 8);
   EXPECT_LE(max_error_at_centres(big, 69, 32, wide), 3 + kStepRounding);
+}
+
+// More texels than one 4 MiB slab holds: every particle still finds its own texels across the
+// slab boundaries, and the slabs waste at most one block's bytes each.
+TEST(TextureSet, LargeSetsSpanSlabsAndEveryParticleKeepsItsTexels) {
+  const std::size_t count = 20000;  // 20000 x 256 = 5.1 MB at full resolution: two slabs
+  std::vector<float> ao(count * 256);
+  for (std::size_t p = 0; p < count; ++p)
+    for (std::size_t t = 0; t < 256; ++t) ao[p * 256 + t] = static_cast<float>((p * 7 + t) % 256) / 255.f;
+  TextureSet::Builder builder(16, count, 1.f, 1.f, -1);
+  builder.add_rows(std::span(ao).first(1000 * 256));  // uneven chunks
+  builder.add_rows(std::span(ao).subspan(1000 * 256));
+  const TextureSet set = std::move(builder).finish();
+  ASSERT_EQ(set.size(), count);
+  for (std::size_t p = 0; p < count; p += 13)
+    for (int t : {0, 17, 255}) {
+      const float u = (static_cast<float>(t % 16) + 0.5f) / 16.f, v = (static_cast<float>(t / 16) + 0.5f) / 16.f;
+      ASSERT_EQ(std::lround(set.lookup(p, u, v) * 255.f), static_cast<long>((p * 7 + static_cast<std::size_t>(t)) % 256)) << p;
+    }
+  const std::size_t exact = set.full_resolution_bytes();
+  EXPECT_GE(set.memory_bytes(), exact);
+  EXPECT_LE(set.memory_bytes(), exact + 2 * 256 * 256);  // at most one block's bytes per slab boundary
+}
+
+// Half bit patterns (a version 2 file's rows, sign = inside flag) and float rows give the same set:
+// the float path rounds to half first, so a live bake's set equals its file's.
+TEST(TextureSet, HalfRowsAndFloatRowsGiveTheSameTexels) {
+  const std::size_t count = 300;
+  std::vector<float> ao(count * 256);
+  std::vector<std::uint16_t> bits(ao.size());
+  for (std::size_t k = 0; k < ao.size(); ++k) {
+    ao[k] = 0.8f * static_cast<float>(std::sin(0.37 * static_cast<double>(k)) * 0.5 + 0.5) * static_cast<float>(k % 3 != 0);
+    bits[k] = static_cast<std::uint16_t>(half(ao[k]).bits() | (k % 5 == 0 ? 0x8000u : 0u));  // inside bits are ignored
+  }
+  const float ao_max = *std::max_element(ao.begin(), ao.end());
+  for (int tolerance : {-1, 0, 1, 3}) {
+    TextureSet::Builder from_float(16, count, 2.f, ao_max, tolerance), from_half(16, count, 2.f, ao_max, tolerance);
+    from_float.add_rows(ao);
+    from_half.add_half_rows(bits);
+    const TextureSet a = std::move(from_float).finish(), b = std::move(from_half).finish();
+    ASSERT_EQ(a.memory_bytes(), b.memory_bytes()) << tolerance;
+    for (std::size_t p = 0; p < count; ++p) {
+      ASSERT_EQ(a.resolution_of(p), b.resolution_of(p));
+      for (float u : {0.03f, 0.5f, 0.97f})
+        for (float v : {0.02f, 0.51f, 0.99f}) ASSERT_EQ(a.lookup(p, u, v), b.lookup(p, u, v)) << p;
+    }
+  }
+  // The quantisation is the one of before on the half-rounded value: sqrt(v / max) * 255, rounded.
+  TextureSet::Builder one(1, 1, 2.f, 1.f, -1);
+  one.add_half_rows(std::vector<std::uint16_t>{half(0.25f).bits()});
+  EXPECT_EQ(std::move(one).finish().lookup(0, 0.5f, 0.5f), 128.f / 255.f);
 }
 
 TEST(TextureSet, NoReducedLevelBelow16x16) {
