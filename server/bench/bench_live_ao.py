@@ -74,7 +74,10 @@ def metric(server, name):
     return float(m.group(1)) if m else 0.0
 
 
-async def live_session(server, timeout):
+async def crop_with_ao(server):
+    """A session at STILL quality looking at the cut face with AO off (its first frame in), then
+    the crop and AO on in one go: t = 0. Returns the client, its Welcome, the crop, the server's
+    CPU seconds and the clock at t = 0."""
     c = await ss.Client.connect(server.ws)
     await c.send(ss.hello(W, H))
     welcome = await c.recv_kind("welcome")
@@ -87,6 +90,11 @@ async def live_session(server, timeout):
     t0 = time.perf_counter()
     await c.send(ss.crop(box=crop))
     await c.send(ss.shading(ao=True))
+    return c, welcome, crop, cpu0, t0
+
+
+async def live_session(server, timeout):
+    c, welcome, crop, cpu0, t0 = await crop_with_ao(server)
     frames, peak_bytes, cpu_visible = [], 0, None
     while True:
         m = await c.recv(timeout)
@@ -120,18 +128,7 @@ async def viewer_rebake(server):
     """The re-bake a viewer offers without live AO: the same session and crop, a POST /api/v1/bakes
     of the crop with the live bake's settings, and the first frame shaded with its textures.
     Returns (seconds from the crop message to that frame, server CPU seconds meanwhile)."""
-    c = await ss.Client.connect(server.ws)
-    await c.send(ss.hello(W, H))
-    welcome = await c.recv_kind("welcome")
-    crop, eye, target = views(welcome)
-    await c.send(ss.quality(True))
-    await c.send(ss.shading(ao=False))
-    await c.send(ss.camera(1, eye, target))
-    await c.recv_kind("frame", predicate=lambda f: f.camera_seq == 1, timeout=120)
-    cpu0 = metric(server, "process_cpu_seconds_total")
-    t0 = time.perf_counter()
-    await c.send(ss.crop(box=crop))
-    await c.send(ss.shading(ao=True))
+    c, welcome, crop, cpu0, t0 = await crop_with_ao(server)
     body = {"scene": welcome.scene_id, "crop": {"box": {"min": list(crop[0]), "max": list(crop[1])}}, "params": {"hidden_probe": 4}}
     job = (await asyncio.to_thread(server.post, "bakes", body)).json()
     # The session's own BakeProgress messages say when it is done (reading them also keeps the

@@ -13,30 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "BenchMemory.h"
 #include "base/InputError.h"
 #include "scene/Loader.h"
 
 namespace {
 
-std::size_t current_rss_bytes() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmRSS:") {
-      std::size_t kib = 0;
-      status >> kib;
-      return kib * 1024;
-    }
-    status.ignore(1 << 16, '\n');
-  }
-  return 0;
-}
-
-std::size_t peak_rss_bytes() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<std::size_t>(usage.ru_maxrss) * 1024;
-}
+using vicinity::bench::current_rss_bytes;
+using vicinity::bench::peak_rss_bytes;
 
 }  // namespace
 

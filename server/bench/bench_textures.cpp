@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "BenchMemory.h"
 #include "base/InputError.h"
 #include "scene/Crop.h"
 #include "scene/Loader.h"
@@ -53,25 +54,8 @@ using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-std::size_t current_rss_bytes() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmRSS:") {
-      std::size_t kib = 0;
-      status >> kib;
-      return kib * 1024;
-    }
-    status.ignore(1 << 16, '\n');
-  }
-  return 0;
-}
-
-std::size_t peak_rss_bytes() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<std::size_t>(usage.ru_maxrss) * 1024;
-}
+using vicinity::bench::current_rss_bytes;
+using vicinity::bench::peak_rss_bytes;
 
 const char* name_of(TextureCompression c) {
   switch (c) {

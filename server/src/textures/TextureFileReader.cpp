@@ -181,14 +181,26 @@ TextureFileInfo read_texture_info(const std::string& path) {
   return guarded(path, "cannot read texture file", [&] { return TextureReader(path).info(); });
 }
 
-void read_texture_chunks(const std::string& path, std::size_t chunk_rows, const TextureChunkCallback& rows) {
+namespace {
+// The reader of `path` and its rows per chunk: `chunk_rows`, at most the file's.
+struct ChunkedReader {
+  std::unique_ptr<TextureReader> reader;
+  std::size_t chunk = 0;
+};
+ChunkedReader open_chunked(const std::string& path, std::size_t chunk_rows) {
   if (chunk_rows == 0) throw InputError(path + ": texture rows must be read in chunks of at least one row");
+  ChunkedReader r;
+  r.reader = guarded(path, "cannot read texture file", [&] { return std::make_unique<TextureReader>(path); });
+  r.chunk = static_cast<std::size_t>(std::min<std::uint64_t>(chunk_rows, r.reader->info().particles));
+  return r;
+}
+}  // namespace
+
+void read_texture_chunks(const std::string& path, std::size_t chunk_rows, const TextureChunkCallback& rows) {
   // The callback runs outside `guarded`: its own exceptions are the caller's, not file errors.
-  std::unique_ptr<TextureReader> reader =
-      guarded(path, "cannot read texture file", [&] { return std::make_unique<TextureReader>(path); });
+  const auto [reader, chunk] = open_chunked(path, chunk_rows);
   const TextureFileInfo& info = reader->info();
   const std::size_t texels = info.texels_per_row();
-  const auto chunk = static_cast<std::size_t>(std::min<std::uint64_t>(chunk_rows, info.particles));
   std::vector<float> ao, light;
   std::vector<std::uint8_t> inside;
   TextureReader::Scratch scratch;
@@ -212,12 +224,9 @@ void read_texture_chunks(const std::string& path, std::size_t chunk_rows, const 
 }
 
 void read_texture_half_chunks(const std::string& path, std::size_t chunk_rows, const TextureHalfChunkCallback& rows) {
-  if (chunk_rows == 0) throw InputError(path + ": texture rows must be read in chunks of at least one row");
-  std::unique_ptr<TextureReader> reader =
-      guarded(path, "cannot read texture file", [&] { return std::make_unique<TextureReader>(path); });
+  const auto [reader, chunk] = open_chunked(path, chunk_rows);
   const TextureFileInfo& info = reader->info();
   const std::size_t texels = info.texels_per_row();
-  const auto chunk = static_cast<std::size_t>(std::min<std::uint64_t>(chunk_rows, info.particles));
   std::vector<std::uint16_t> ao, light;
   TextureReader::Scratch scratch;
   guarded(path, "cannot read texture file", [&] {
