@@ -10,9 +10,9 @@
 #include "base/Check.h"
 #include "base/InputError.h"
 #include "textures/Bilinear.h"
-#include "trace/MortonOrder.h"
 #include "textures/TexelMask.h"
 #include "textures/TextureFile.h"
+#include "trace/MortonOrder.h"
 
 namespace vicinity {
 
@@ -60,8 +60,8 @@ std::size_t LiveBake::memory_estimate(std::size_t particles, const BakeSettings&
 }
 
 std::size_t LiveBake::memory_bytes() const {
-  return textures_.memory_bytes() + order_.capacity() * sizeof(Item) + bvh_->size() + morton_.size() * sizeof(std::uint32_t) + scheduler_.grid_bytes() +
-         wanted_.capacity() * sizeof(std::uint64_t);
+  return textures_.memory_bytes() + order_.capacity() * sizeof(Item) + bvh_->size() + morton_.size() * sizeof(std::uint32_t) +
+         scheduler_.grid_bytes() + wanted_.capacity() * sizeof(std::uint64_t);
 }
 
 void LiveBake::hint(std::uint64_t view, ViewHint hint) {
