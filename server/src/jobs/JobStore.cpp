@@ -94,7 +94,7 @@ std::string job_key(const JobRequest& request) {
 
 JobStore::JobStore(fs::path state_dir, JobLimits limits) : dir_(std::move(state_dir)), limits_(limits) {
   std::error_code ec;
-  fs::create_directories(dir_ / "results", ec);
+  fs::create_directories(results_dir(), ec);
   if (ec) throw InputError(dir_.string() + ": cannot create the job state directory: " + ec.message());
   db_ = std::make_unique<sqlite::Database>(database_path().string());
   migrate();
@@ -185,7 +185,7 @@ JobStore::Submitted JobStore::submit(const JobRequest& request) {
                            std::to_string(limits_.max_queued) + "); retry when some have finished");
   }
   job.id = new_id();
-  job.result_path = (dir_ / "results" / (job.id + ".exr")).string();
+  job.result_path = (results_dir() / (job.id + ".exr")).string();
   job.created_ms = now_ms();
   sqlite::Statement insert(*db_,
                            "INSERT INTO jobs (id, key, scene, crop, params, state, result_path, created_ms) "
@@ -226,7 +226,7 @@ JobStore::Adoption JobStore::begin_adoption(const JobRequest& request, std::uint
     return {*select_one("id = ?1", queued->id), true};
   }
   job.id = new_id();
-  job.result_path = (dir_ / "results" / (job.id + ".exr")).string();
+  job.result_path = (results_dir() / (job.id + ".exr")).string();
   sqlite::Statement insert(*db_,
                            "INSERT INTO jobs (id, key, scene, crop, params, state, result_path, created_ms) "
                            "VALUES (?1, ?2, ?3, ?4, ?5, 'running', ?6, ?7)");
@@ -397,7 +397,7 @@ JobStore::Recovery JobStore::recover() {
   }
   // Temporaries of jobs in any other state (a crash between a writer's rename and its cleanup).
   std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir_ / "results", ec))
+  for (const auto& entry : fs::directory_iterator(results_dir(), ec))
     if (entry.path().filename().string().find(".tmp-") != std::string::npos && fs::remove(entry.path(), ec)) ++r.temporaries_removed;
   t.commit();
   return r;

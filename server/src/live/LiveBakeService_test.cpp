@@ -32,6 +32,10 @@ class LiveBakeServiceTest : public ::testing::Test {
   std::function<void()> count_notifications() {
     return [this] { notified_.fetch_add(1); };
   }
+  // A view of `crop` in this test's scene, its camera at `eye` (the scene's frame).
+  std::shared_ptr<LiveView> view_of(LiveBakeService& service, const Crop& crop, const Vec3d& eye) {
+    return service.attach(scene_, crop, describe(crop), eye);
+  }
   Crop box_below(double z) {
     Crop c;
     c.box = Bounds3d{{-1, -1, -1}, {1, 1, z}};
@@ -42,7 +46,7 @@ class LiveBakeServiceTest : public ::testing::Test {
 TEST_F(LiveBakeServiceTest, AConvergedLiveBakeIsADoneJobWithTheCliFile) {
   LiveBakeService service(config_, &jobs_, count_notifications());
   const Crop crop = testing::cut_away();
-  const auto view = service.attach(scene_, crop, describe(crop), testing::looking_at_cut().eye);
+  const auto view = view_of(service, crop, testing::looking_at_cut().eye);
   ASSERT_TRUE(service.wait_idle(120s));
   const LiveStatus status = view->status();
   ASSERT_EQ(status.state, LiveStatus::State::converged) << status.message;
@@ -83,7 +87,7 @@ TEST_F(LiveBakeServiceTest, AConvergedBakeWhoseFileCannotBeWrittenKeepsItsTextur
   testing::write_all(jobs_.results_dir().string(), "not a directory");
   LiveBakeService service(config_, &jobs_, count_notifications());
   const Crop crop = testing::cut_away();
-  const auto view = service.attach(scene_, crop, describe(crop), testing::looking_at_cut().eye);
+  const auto view = view_of(service, crop, testing::looking_at_cut().eye);
   ASSERT_TRUE(service.wait_idle(120s));
   const LiveStatus status = view->status();
   ASSERT_EQ(status.state, LiveStatus::State::converged) << status.message;
@@ -105,14 +109,14 @@ TEST_F(LiveBakeServiceTest, ACropWithADoneBakeLoadsItInsteadOfBaking) {
   std::string bake_id;
   {
     LiveBakeService first(config_, &jobs_, count_notifications());
-    const auto view = first.attach(scene_, crop, describe(crop), testing::looking_at_cut().eye);
+    const auto view = view_of(first, crop, testing::looking_at_cut().eye);
     ASSERT_TRUE(first.wait_idle(120s));
     ASSERT_EQ(view->status().state, LiveStatus::State::converged);
     bake_id = view->status().bake_id;
     ASSERT_FALSE(bake_id.empty());
   }
   LiveBakeService second(config_, &jobs_, count_notifications());
-  const auto view = second.attach(scene_, crop, describe(crop), testing::looking_at_cut().eye);
+  const auto view = view_of(second, crop, testing::looking_at_cut().eye);
   ASSERT_TRUE(second.wait_idle(120s));
   const LiveStatus status = view->status();
   ASSERT_EQ(status.state, LiveStatus::State::converged) << status.message;
@@ -131,7 +135,7 @@ TEST_F(LiveBakeServiceTest, ACropWithADoneBakeLoadsItInsteadOfBaking) {
   // A file that cannot be read is baked again, not an error.
   std::filesystem::resize_file(job->result_path, 100);
   LiveBakeService third(config_, &jobs_, count_notifications());
-  const auto again = third.attach(scene_, crop, describe(crop), testing::looking_at_cut().eye);
+  const auto again = view_of(third, crop, testing::looking_at_cut().eye);
   ASSERT_TRUE(third.wait_idle(120s));
   EXPECT_EQ(again->status().state, LiveStatus::State::converged) << again->status().message;
   EXPECT_GT(third.stats().steps, 0u);
@@ -143,10 +147,10 @@ TEST_F(LiveBakeServiceTest, ACropChangeKeepsTheTexturesItCannotHaveChanged) {
   const Crop first = testing::cut_away();
   Crop second = first;
   second.box->lo.x = -0.2;
-  auto view = service.attach(scene_, first, describe(first), {0, 0, 5});
+  auto view = view_of(service, first, {0, 0, 5});
   ASSERT_TRUE(service.wait_idle(120s));
   EXPECT_EQ(view->status().reused, 0u);
-  view = service.attach(scene_, second, describe(second), {0, 0, 5});
+  view = view_of(service, second, {0, 0, 5});
   ASSERT_TRUE(service.wait_idle(120s));
   const LiveStatus status = view->status();
   ASSERT_EQ(status.state, LiveStatus::State::converged);
@@ -171,7 +175,7 @@ TEST_F(LiveBakeServiceTest, ACropFloodBakesOnlyTheNewestCrop) {
   std::shared_ptr<LiveView> view;
   for (int k = 0; k < 50; ++k) {  // 50 crops a second
     const Crop crop = box_below(-0.3 + 0.01 * k);
-    view = service.attach(scene_, crop, describe(crop), {0, 0, 5});  // the old view goes as the new one comes
+    view = view_of(service, crop, {0, 0, 5});  // the old view goes as the new one comes
     std::this_thread::sleep_for(20ms);
   }
   const std::uint64_t last = view->status().particles;
@@ -192,7 +196,7 @@ TEST_F(LiveBakeServiceTest, ClosingTheLastViewStopsTheWork) {
   config_.settings.resolution = 16;
   LiveBakeService service(config_, &jobs_, count_notifications());
   const Crop crop = Crop{};
-  auto view = service.attach(scene_, crop, describe(crop), {0, 0, 5});
+  auto view = view_of(service, crop, {0, 0, 5});
   for (int k = 0; k < 400 && view->status().estimated == 0; ++k) std::this_thread::sleep_for(10ms);
   ASSERT_GT(view->status().estimated, 0u);
   view.reset();  // the session closed mid-bake
@@ -202,7 +206,7 @@ TEST_F(LiveBakeServiceTest, ClosingTheLastViewStopsTheWork) {
   EXPECT_EQ(service.stats().steps, steps);
   EXPECT_TRUE(jobs_.list(JobState::done).empty());
   // Looking again resumes it (the bake was kept) and converges.
-  view = service.attach(scene_, crop, describe(crop), {0, 0, 5});
+  view = view_of(service, crop, {0, 0, 5});
   ASSERT_TRUE(service.wait_idle(300s));
   EXPECT_EQ(view->status().state, LiveStatus::State::converged);
 }
@@ -210,7 +214,7 @@ TEST_F(LiveBakeServiceTest, ClosingTheLastViewStopsTheWork) {
 TEST_F(LiveBakeServiceTest, ACropAboveTheMemoryLimitIsRefusedWithAMessage) {
   config_.memory_limit = 64 * 1024;  // 64 KiB: not even the BVH fits
   LiveBakeService service(config_, &jobs_, count_notifications());
-  const auto view = service.attach(scene_, Crop{}, describe(Crop{}), {0, 0, 5});
+  const auto view = view_of(service, Crop{}, {0, 0, 5});
   ASSERT_TRUE(service.wait_idle(30s));
   const LiveStatus status = view->status();
   EXPECT_EQ(status.state, LiveStatus::State::unavailable);
@@ -230,7 +234,7 @@ TEST_F(LiveBakeServiceTest, SixteenViewsOfSixteenCropsStayWithinTheMemoryLimit) 
   std::vector<std::shared_ptr<LiveView>> views;
   for (int k = 0; k < 16; ++k) {
     const Crop crop = box_below(-0.02 + 0.01 * k);
-    views.push_back(service.attach(scene_, crop, describe(crop), {0, 0, 5}));
+    views.push_back(view_of(service, crop, {0, 0, 5}));
     EXPECT_LE(service.stats().charged_bytes, config_.memory_limit);
   }
   ASSERT_TRUE(service.wait_idle(300s));
@@ -250,7 +254,7 @@ TEST_F(LiveBakeServiceTest, SixteenViewsOfSixteenCropsStayWithinTheMemoryLimit) 
   // Once those views go, the memory is there for a new crop.
   views.clear();
   const Crop last = box_below(0.3);
-  const auto view = service.attach(scene_, last, describe(last), {0, 0, 5});
+  const auto view = view_of(service, last, {0, 0, 5});
   ASSERT_TRUE(service.wait_idle(120s));
   EXPECT_EQ(view->status().state, LiveStatus::State::converged) << view->status().message;
 }
@@ -259,7 +263,7 @@ TEST_F(LiveBakeServiceTest, ACropThatSelectsNothingIsUnavailable) {
   LiveBakeService service(config_, &jobs_, count_notifications());
   Crop crop;
   crop.box = Bounds3d{{5, 5, 5}, {6, 6, 6}};
-  const auto view = service.attach(scene_, crop, describe(crop), {0, 0, 5});
+  const auto view = view_of(service, crop, {0, 0, 5});
   ASSERT_TRUE(service.wait_idle(30s));
   EXPECT_EQ(view->status().state, LiveStatus::State::unavailable);
   EXPECT_NE(view->status().message.find("the crop selects no particles"), std::string::npos) << view->status().message;
@@ -273,12 +277,12 @@ TEST_F(LiveBakeServiceTest, UnviewedBakesAreDroppedLeastRecentlyUsedFirst) {
   config_.memory_limit = one + one / 10;  // not enough for a converged set beside a new bake
   LiveBakeService service(config_, nullptr, count_notifications());  // no job store: results stay in memory only
   {
-    const auto a = service.attach(scene_, box_below(0.0), describe(box_below(0.0)), {0, 0, 5});
+    const auto a = view_of(service, box_below(0.0), {0, 0, 5});
     ASSERT_TRUE(service.wait_idle(120s));
     EXPECT_EQ(a->status().state, LiveStatus::State::converged);
     EXPECT_TRUE(a->status().bake_id.empty());
   }
-  const auto b = service.attach(scene_, box_below(0.02), describe(box_below(0.02)), {0, 0, 5});
+  const auto b = view_of(service, box_below(0.02), {0, 0, 5});
   ASSERT_TRUE(service.wait_idle(120s));
   EXPECT_EQ(b->status().state, LiveStatus::State::converged) << b->status().message;
   EXPECT_LE(service.stats().charged_bytes, config_.memory_limit);
