@@ -16,7 +16,7 @@ PYTHON   := /usr/bin/python3
 # texture and frame readers, client messages, REST bodies and paths, the job queue's SQLite and threads), the
 # hand-vectorised edge and codec loops, and the live bakes (threads, spill files, lock-free textures).
 ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_tests src/edges/edges_tests src/codec/codec_tests \
-              src/textures/textures_tests src/net/net_tests src/jobs/jobs_tests src/catalog/catalog_tests src/api/api_tests \
+              src/textures/textures_tests src/net/net_tests src/session/session_tests src/jobs/jobs_tests src/catalog/catalog_tests src/api/api_tests \
               src/live/live_tests
 
 # `make test` prints one line per phase, "time: NAME W s wall, U+S s CPU (user+sys)" (bash's

@@ -1,6 +1,6 @@
 # Vicinity server: one library per stage of the data's path (see docs/ARCHITECTURE.md).
 # Layering is expressed only through target_link_libraries:
-#   base -> math -> scene -> (trace, textures) -> (bake, render, edges) -> distributed (optional) -> codec -> jobs -> catalog -> api -> net -> app
+#   base -> math -> scene -> (trace, textures) -> (bake, render, edges) -> distributed (optional) -> codec -> jobs -> catalog -> (live, api) -> session -> net -> app
 cmake_minimum_required(VERSION 3.25)
 project(vicinity LANGUAGES CXX)
 
@@ -96,6 +96,7 @@ add_subdirectory(src/live)
 add_subdirectory(src/api)
 add_subdirectory(src/imageio)
 add_subdirectory(src/proto)
+add_subdirectory(src/session)
 add_subdirectory(src/net)
 add_subdirectory(src/app)
 if(VICINITY_BENCH)

@@ -97,15 +97,10 @@ std::int64_t positive(const Args& args, const char* name, std::int64_t fallback,
   return *v;
 }
 
-net::ServerConfig config_from(const Args& args) {
-  net::ServerConfig c;
-  if (const auto listen = args.value("listen")) parse_listen(*listen, c);
-  c.web_dir = args.value("web") ? std::filesystem::path(*args.value("web")) : default_web_dir();
-  if (const auto data = args.value("data")) c.data_dir = *data;
-  c.token = args.value("token").value_or("");
-  c.threads = static_cast<int>(positive(args, "threads", 0, 4096));
+// What every session may do: limits, refinement, deadline, live AO, the default camera.
+session::SessionConfig session_config_from(const Args& args) {
+  session::SessionConfig c;
   c.max_message_bytes = static_cast<std::uint32_t>(positive(args, "max-message-bytes", c.max_message_bytes, 64 << 20));
-  c.max_sessions = static_cast<int>(positive(args, "max-sessions", c.max_sessions, 10000));
   if (const auto size = args.value("max-viewport")) {
     const std::size_t x = size->find('x');
     std::int64_t w = 0, h = 0;
@@ -152,6 +147,18 @@ net::ServerConfig config_from(const Args& args) {
   const std::string frame = args.value("frame").value_or("crop");
   if (frame != "crop" && frame != "scene") throw UsageError("--frame must be crop or scene, got '" + frame + "'");
   c.frame_whole_scene = frame == "scene";
+  return c;
+}
+
+net::ServerConfig config_from(const Args& args) {
+  net::ServerConfig c;
+  if (const auto listen = args.value("listen")) parse_listen(*listen, c);
+  c.web_dir = args.value("web") ? std::filesystem::path(*args.value("web")) : default_web_dir();
+  if (const auto data = args.value("data")) c.data_dir = *data;
+  c.token = args.value("token").value_or("");
+  c.threads = static_cast<int>(positive(args, "threads", 0, 4096));
+  c.max_sessions = static_cast<int>(positive(args, "max-sessions", c.max_sessions, 10000));
+  c.session = session_config_from(args);
   return c;
 }
 

@@ -6,9 +6,9 @@
 #include <cstring>
 #include <vector>
 
-#include "net/ProcessMetrics.h"
+#include "session/ProcessMetrics.h"
 #include "net/Server.h"
-#include "net/SessionFrames.h"
+#include "session/SessionFrames.h"
 #include "net/StaticFiles.h"
 #include "net/TokenCheck.h"
 
@@ -143,14 +143,14 @@ std::string Server::metrics_text() {
          "# HELP vicinity_render_threads Render worker threads.\n"
          "# TYPE vicinity_render_threads gauge\n"
          "vicinity_render_threads " + std::to_string(scheduler_.threads()) + "\n";
-  const Clock::time_point now = Clock::now();
-  std::vector<SessionFrameSample> sessions;
+  const session::Clock::time_point now = session::Clock::now();
+  std::vector<session::SessionFrameSample> sessions;
   sessions.reserve(connections_.size());
   for (const auto& [wsi, c] : connections_)
     sessions.push_back({c.session->frames_sent(), std::chrono::duration<double>(now - c.session->opened()).count()});
-  out += session_frames_text(sessions);
+  out += session::session_frames_text(sessions);
   if (live_) out += live_metrics_text(live_->stats());
-  out += process_metrics_text(read_process_sample());
+  out += session::process_metrics_text(session::read_process_sample());
   return out;
 }
 

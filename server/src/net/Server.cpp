@@ -3,7 +3,7 @@
 #include <cstring>
 
 #include "base/InputError.h"
-#include "net/BakeProgressFeed.h"
+#include "session/BakeProgressFeed.h"
 #include "net/TokenCheck.h"
 
 namespace vicinity::net {
@@ -12,7 +12,7 @@ Server::Server(SceneCatalog& scenes, std::shared_ptr<const CatalogScene> initial
                std::function<void()> job_submitted, ServerConfig config)
     : scenes_(scenes), initial_scene_(std::move(initial)), jobs_(jobs), config_(std::move(config)),
       api_(scenes_, jobs_, std::move(job_submitted)), scheduler_(config_.threads),
-      session_context_{scenes_, &jobs_, config_, metrics_, nullptr, &scheduler_.queued()}, write_buffer_(LWS_PRE + kFragmentBytes) {
+      session_context_{scenes_, &jobs_, config_.session, metrics_, nullptr, &scheduler_.queued()}, write_buffer_(LWS_PRE + session::kFragmentBytes) {
   if (!is_loopback(config_.host) && config_.token.empty())
     throw InputError(InputLocation{"--listen", std::nullopt, std::nullopt, "listen"},
                      "refusing to listen on " + config_.host +
@@ -59,8 +59,8 @@ Server::Server(SceneCatalog& scenes, std::shared_ptr<const CatalogScene> initial
   // Two: a slow request (loading a large scene) leaves one for the quick ones.
   rest_workers_ = std::make_unique<WorkerThreads>(2);
   live_waker_->context = context_->get();
-  if (config_.live.enabled) {
-    live_ = std::make_unique<LiveBakeService>(config_.live, &jobs_, [waker = live_waker_] { waker->wake(); });
+  if (config_.session.live.enabled) {
+    live_ = std::make_unique<LiveBakeService>(config_.session.live, &jobs_, [waker = live_waker_] { waker->wake(); });
     session_context_.live = live_.get();
   }
   progress_thread_ = std::thread([this] { watch_progress(); });
@@ -86,7 +86,7 @@ Server::~Server() {
 }
 
 void Server::watch_progress() {
-  BakeProgressFeed feed(jobs_);
+  session::BakeProgressFeed feed(jobs_);
   std::unique_lock lock(progress_mutex_);
   while (!progress_stop_.wait_for(lock, std::chrono::milliseconds(500), [&] { return progress_stopping_; })) {
     lock.unlock();
@@ -169,7 +169,7 @@ int Server::on_event(lws* wsi, lws_callback_reasons reason, void* in, std::size_
     case LWS_CALLBACK_TIMER: {
       const auto it = connections_.find(wsi);
       if (it == connections_.end()) return 0;
-      it->second.session->on_timer(Clock::now());
+      it->second.session->on_timer(session::Clock::now());
       pump(wsi, it->second);
       return 0;
     }
@@ -187,7 +187,7 @@ int Server::on_event(lws* wsi, lws_callback_reasons reason, void* in, std::size_
       // nothing may start its next.
       deliver_results();
       for (auto& [w, c] : connections_) {
-        c.session->on_live_progress(Clock::now());
+        c.session->on_live_progress(session::Clock::now());
         pump(w, c);
       }
       return 0;
@@ -248,7 +248,7 @@ void Server::on_established(lws* wsi) {
   lws_context* context = context_ ? context_->get() : lws_get_context(wsi);
   Connection c;
   const auto wake = [context] { lws_cancel_service(context); };  // from a render worker
-  c.session = std::make_shared<Session>(next_session_id_++, session_context_, initial_scene_, wake);
+  c.session = std::make_shared<session::Session>(next_session_id_++, session_context_, initial_scene_, wake);
   connections_.emplace(wsi, std::move(c));
   metrics_.sessions.fetch_add(1, std::memory_order_relaxed);
   metrics_.sessions_total.fetch_add(1, std::memory_order_relaxed);
@@ -259,11 +259,11 @@ int Server::on_receive(lws* wsi, const void* in, std::size_t len) {
   if (it == connections_.end()) return -1;
   Connection& c = it->second;
   c.rx_total += len;
-  if (c.rx_total <= config_.max_message_bytes) c.rx.append(static_cast<const char*>(in), len);
+  if (c.rx_total <= config_.session.max_message_bytes) c.rx.append(static_cast<const char*>(in), len);
   else c.rx.clear();  // discarded as it arrives: an oversized message never costs more than the limit
   if (!lws_is_final_fragment(wsi) || lws_remaining_packet_payload(wsi) != 0) return 0;
-  const Clock::time_point now = Clock::now();
-  if (c.rx_total > config_.max_message_bytes) c.session->on_oversized(c.rx_total);
+  const session::Clock::time_point now = session::Clock::now();
+  if (c.rx_total > config_.session.max_message_bytes) c.session->on_oversized(c.rx_total);
   else c.session->on_message(c.rx, now);
   c.rx.clear();
   c.rx_total = 0;
@@ -272,9 +272,9 @@ int Server::on_receive(lws* wsi, const void* in, std::size_t len) {
 }
 
 void Server::pump(lws* wsi, Connection& c) {
-  const Clock::time_point now = Clock::now();
+  const session::Clock::time_point now = session::Clock::now();
   if (auto job = c.session->take_job(now)) {
-    std::shared_ptr<Session> session = c.session;
+    std::shared_ptr<session::Session> session = c.session;
     scheduler_.submit([session, job = std::move(*job)] { session->run(job); });
   }
   if (const auto due = c.session->refine_due(now)) lws_set_timer_usecs(wsi, static_cast<lws_usec_t>(due->count()));

@@ -29,10 +29,10 @@
 #include "live/LiveBakeService.h"
 
 #include "net/LwsContext.h"
-#include "net/Metrics.h"
-#include "net/RenderScheduler.h"
+#include "session/Metrics.h"
+#include "session/RenderScheduler.h"
 #include "net/ServerConfig.h"
-#include "net/Session.h"
+#include "session/Session.h"
 #include "net/WorkerThreads.h"
 
 namespace vicinity::net {
@@ -55,11 +55,11 @@ class Server {
   // Any thread (e.g. the signal-waiting thread); not from a signal handler.
   void stop();
 
-  const Metrics& metrics() const { return metrics_; }
+  const session::Metrics& metrics() const { return metrics_; }
 
  private:
   struct Connection {
-    std::shared_ptr<Session> session;
+    std::shared_ptr<session::Session> session;
     std::string rx;           // the message being reassembled from its fragments
     std::size_t rx_total = 0; // its size so far, also once it is being discarded
   };
@@ -113,15 +113,15 @@ class Server {
   ServerConfig config_;
   api::RestApi api_;
   std::filesystem::path web_root_;
-  Metrics metrics_;
-  RenderScheduler scheduler_;
+  session::Metrics metrics_;
+  session::RenderScheduler scheduler_;
   std::atomic<bool> stop_{false};
   std::uint64_t next_session_id_ = 1;
   std::unordered_map<lws*, Connection> connections_;
   std::unordered_map<lws*, HttpReply> replies_;
   std::unordered_map<lws*, RestRequest> rest_;
   std::uint64_t next_rest_serial_ = 1;
-  SessionContext session_context_;
+  session::SessionContext session_context_;
 
   // Handed from other threads to the service thread.
   std::mutex results_mutex_;

@@ -8,7 +8,7 @@
 #include <span>
 #include <string>
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 struct SessionFrameSample {
   std::uint64_t frames = 0;  // frames completely handed to the socket
@@ -27,4 +27,4 @@ double session_fairness(std::span<const SessionFrameSample> sessions);
 // _count) and vicinity_session_fps_fairness (gauge).
 std::string session_frames_text(std::span<const SessionFrameSample> sessions);
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,10 +1,10 @@
-#include "net/RenderScheduler.h"
+#include "session/RenderScheduler.h"
 
 #include <gtest/gtest.h>
 
 #include <future>
 
-namespace vicinity::net {
+namespace vicinity::session {
 namespace {
 
 TEST(RenderScheduler, DepthCountsTasksUntilTheyFinish) {
@@ -20,4 +20,4 @@ TEST(RenderScheduler, DepthCountsTasksUntilTheyFinish) {
 }
 
 }  // namespace
-}  // namespace vicinity::net
+}  // namespace vicinity::session

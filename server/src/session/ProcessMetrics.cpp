@@ -1,4 +1,4 @@
-#include "net/ProcessMetrics.h"
+#include "session/ProcessMetrics.h"
 
 #include <unistd.h>
 
@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 namespace {
 
@@ -84,4 +84,4 @@ std::string process_metrics_text(const std::optional<ProcessSample>& sample) {
          "vicinity_peak_resident_memory_bytes " + std::to_string(sample->peak_resident_bytes) + "\n";
 }
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

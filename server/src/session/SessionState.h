@@ -17,9 +17,9 @@
 #include <cstdint>
 #include <optional>
 
-#include "net/Outgoing.h"
+#include "session/Outgoing.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 // What a change needs: ordered, a frame includes a fresh overlay.
 enum class Work : std::uint8_t { none = 0, edges = 1, frame = 2 };
@@ -64,4 +64,4 @@ class SessionState {
   SessionCounters counters_;
 };
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,9 +1,9 @@
 // Session's side of live AO (live/LiveBakeService.h, docs/LIVE_AO.md): attaching to the crop's
 // live bake when AO needs it, re-rendering as its textures improve where the view still waits
 // for them, saying when it is unavailable, and each frame's LiveAo with the view's hint.
-#include "net/Session.h"
+#include "session/Session.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 void Session::update_live_view() {
   const bool wanted = context_.live && hello_ && camera_ && shading_.ao && !textures_apply();
@@ -97,4 +97,4 @@ void Session::set_live_ao(const LiveStatus& status, double visible_converged, do
   live->set_reused(status.reused);
 }
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,8 +1,8 @@
-#include "net/SessionState.h"
+#include "session/SessionState.h"
 
 #include <gtest/gtest.h>
 
-namespace vicinity::net {
+namespace vicinity::session {
 namespace {
 
 Outgoing output(const std::string& tag) {
@@ -132,4 +132,4 @@ TEST(Outgoing, FragmentsCoverEveryByteOnce) {
 }
 
 }  // namespace
-}  // namespace vicinity::net
+}  // namespace vicinity::session

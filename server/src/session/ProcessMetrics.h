@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 struct ProcessSample {
   double cpu_seconds = 0;               // user + system, all threads
@@ -28,4 +28,4 @@ std::optional<ProcessSample> read_process_sample();
 // vicinity_peak_resident_memory_bytes; empty for nullopt.
 std::string process_metrics_text(const std::optional<ProcessSample>& sample);
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,4 +1,4 @@
-#include "net/MessageValidation.h"
+#include "session/MessageValidation.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include "base/InputError.h"
 #include "scene/Generators.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -77,7 +77,7 @@ TEST(MessageValidation, BadCameraNamesTheField) {
 }
 
 TEST(MessageValidation, Viewport) {
-  const ServerConfig limits;
+  const SessionConfig limits;
   v1::Hello h;
   h.set_protocol_version(kProtocolVersion);
   h.set_viewport_width(640);
@@ -148,4 +148,4 @@ TEST(MessageValidation, Shading) {
 }
 
 }  // namespace
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -15,7 +15,7 @@
 #include "jobs/JobStore.h"
 #include "vicinity.pb.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 v1::BakeProgress bake_progress(const Job& job, std::int64_t now_ms);
 
@@ -30,4 +30,4 @@ class BakeProgressFeed {
   std::map<std::string, std::int64_t> reported_;  // ended jobs already reported -> finished_ms
 };
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <string>
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 class Histogram {
  public:
@@ -45,4 +45,4 @@ struct Metrics {
   std::string text() const;
 };
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,4 +1,4 @@
-#include "net/SessionFrames.h"
+#include "session/SessionFrames.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <vector>
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 namespace {
 
@@ -62,4 +62,4 @@ std::string session_frames_text(std::span<const SessionFrameSample> sessions) {
   return out;
 }
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 inline constexpr std::size_t kFragmentBytes = 64 * 1024;
 
@@ -51,4 +51,4 @@ struct Outgoing {
   }
 };
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

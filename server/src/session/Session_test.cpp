@@ -1,4 +1,4 @@
-#include "net/Session.h"
+#include "session/Session.h"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include "scene/Generators.h"
 #include "scene/SceneStats.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 namespace {
 
 // A Session driven as the Server drives it, without sockets: messages in, jobs run inline,
@@ -89,7 +89,7 @@ class SessionTest : public ::testing::Test {
   SceneCatalog catalog_;
   std::shared_ptr<const CatalogScene> served_;
   const Scene& scene_;
-  ServerConfig config_;
+  SessionConfig config_;
   Metrics metrics_;
   int wakes_ = 0;
   Clock::time_point now_ = Clock::now();
@@ -337,4 +337,4 @@ TEST_F(SessionTest, BadMessagesGetErrorsAndChangeNothing) {
 }
 
 }  // namespace
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -7,14 +7,14 @@
 #include <cstdint>
 #include <string>
 
-#include "net/ServerConfig.h"
+#include "session/SessionConfig.h"
 #include "render/Camera.h"
 #include "render/RenderSettings.h"
 #include "scene/Crop.h"
 #include "scene/Scene.h"
 #include "vicinity.pb.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 inline constexpr std::uint32_t kProtocolVersion = 1;
 
@@ -32,8 +32,8 @@ struct HelloChoice {
 };
 
 // The version is checked by the caller (it closes the session); this checks the rest.
-HelloChoice validate_hello(const v1::Hello& hello, const ServerConfig& limits);
-Viewport validate_viewport(std::uint32_t width, std::uint32_t height, const ServerConfig& limits, const std::string& field);
+HelloChoice validate_hello(const v1::Hello& hello, const SessionConfig& limits);
+Viewport validate_viewport(std::uint32_t width, std::uint32_t height, const SessionConfig& limits, const std::string& field);
 // Also builds a vicinity::Camera for a 16x16 image, so degenerate views (eye == target, up
 // parallel to the view) are refused here rather than by a render worker.
 CameraParams validate_camera(const v1::Camera& camera);
@@ -48,4 +48,4 @@ struct ShadingChoice {
 };
 ShadingChoice validate_shading(const v1::Shading& shading, const Scene& scene);
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

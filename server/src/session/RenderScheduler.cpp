@@ -1,8 +1,8 @@
-#include "net/RenderScheduler.h"
+#include "session/RenderScheduler.h"
 
 #include <thread>
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 namespace {
 int thread_count(int threads) {
@@ -43,4 +43,4 @@ void RenderScheduler::wait() {
   idle_.wait(lock, [this] { return running_ == 0; });
 }
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,10 +1,10 @@
-#include "net/Metrics.h"
+#include "session/Metrics.h"
 
 #include <gtest/gtest.h>
 
 #include <sstream>
 
-namespace vicinity::net {
+namespace vicinity::session {
 namespace {
 
 TEST(Metrics, PrometheusTextFormat) {
@@ -40,4 +40,4 @@ TEST(Metrics, PrometheusTextFormat) {
 }
 
 }  // namespace
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,9 +1,9 @@
-#include "net/Metrics.h"
+#include "session/Metrics.h"
 
 #include <cmath>
 #include <cstdio>
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 namespace {
 
@@ -66,4 +66,4 @@ std::string Metrics::text() const {
   return out;
 }
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,11 +1,11 @@
-#include "net/SessionFrames.h"
+#include "session/SessionFrames.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-namespace vicinity::net {
+namespace vicinity::session {
 namespace {
 
 TEST(SessionFrames, FairnessIsTheLowestRateOverTheMean) {
@@ -38,4 +38,4 @@ TEST(SessionFrames, SummaryQuantilesSumAndCount) {
 }
 
 }  // namespace
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,10 +1,10 @@
-#include "net/ProcessMetrics.h"
+#include "session/ProcessMetrics.h"
 
 #include <gtest/gtest.h>
 
 #include <vector>
 
-namespace vicinity::net {
+namespace vicinity::session {
 namespace {
 
 // A real /proc/<pid>/stat line, with a command name holding a space and a ')'.
@@ -48,4 +48,4 @@ TEST(ProcessMetrics, ThisProcessIsReadAndGrowsWithWork) {
 }
 
 }  // namespace
-}  // namespace vicinity::net
+}  // namespace vicinity::session

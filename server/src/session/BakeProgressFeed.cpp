@@ -1,8 +1,8 @@
-#include "net/BakeProgressFeed.h"
+#include "session/BakeProgressFeed.h"
 
 #include "api/JsonBodies.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 v1::BakeProgress bake_progress(const Job& job, std::int64_t now_ms) {
   const api::JobRates rates = api::job_rates(job, now_ms);
@@ -38,4 +38,4 @@ std::vector<v1::BakeProgress> BakeProgressFeed::poll(std::int64_t now_ms) {
   return out;
 }
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,10 +1,10 @@
-#include "net/SessionState.h"
+#include "session/SessionState.h"
 
 #include <algorithm>
 
 #include "base/Check.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 void SessionState::request(Work work) {
   if (work == Work::none) return;
@@ -41,4 +41,4 @@ void SessionState::sent() {
   ++counters_.sent;
 }
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

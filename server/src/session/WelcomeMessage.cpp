@@ -1,9 +1,9 @@
-#include "net/WelcomeMessage.h"
+#include "session/WelcomeMessage.h"
 
 #include "jobs/JobParams.h"
 #include "render/CategoricalColors.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 namespace {
 void set(v1::Vec3* out, const Vec3d& v) {
@@ -13,7 +13,7 @@ void set(v1::Vec3* out, const Vec3d& v) {
 }
 }  // namespace
 
-v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures* textures, const ServerConfig& config,
+v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures* textures, const SessionConfig& config,
                                   const Viewport& viewport) {
   v1::ServerMessage m;
   v1::Welcome* w = m.mutable_welcome();
@@ -69,4 +69,4 @@ v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures
   return m;
 }
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -13,7 +13,7 @@
 #include <memory>
 #include <mutex>
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 class RenderScheduler {
  public:
@@ -45,4 +45,4 @@ class RenderScheduler {
   std::atomic<int> queued_{0};
 };
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -29,14 +29,14 @@
 #include "jobs/JobStore.h"
 #include "live/LiveBakeService.h"
 #include "live/ViewCoverage.h"
-#include "net/Metrics.h"
-#include "net/MessageValidation.h"
-#include "net/ServerConfig.h"
-#include "net/SessionState.h"
+#include "session/Metrics.h"
+#include "session/MessageValidation.h"
+#include "session/SessionConfig.h"
+#include "session/SessionState.h"
 #include "render/Renderer.h"
 #include "vicinity.pb.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 using Clock = std::chrono::steady_clock;
 
@@ -44,7 +44,7 @@ using Clock = std::chrono::steady_clock;
 struct SessionContext {
   SceneCatalog& scenes;
   JobStore* jobs;  // bake jobs, for UseTextures; null: none (unit tests)
-  const ServerConfig& config;
+  const SessionConfig& config;
   Metrics& metrics;
   LiveBakeService* live = nullptr;  // live AO of crops without baked textures; null: off
   const std::atomic<int>* renders_waiting = nullptr;  // submitted renders not started yet; null: none (unit tests)
@@ -148,7 +148,7 @@ class Session {
 
   const std::uint64_t id_;
   SessionContext context_;
-  const ServerConfig& config_;
+  const SessionConfig& config_;
   Metrics& metrics_;
   std::function<void()> wake_;
 
@@ -205,4 +205,4 @@ class Session {
   ViewCoverage coverage_;
 };
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

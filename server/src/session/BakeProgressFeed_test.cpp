@@ -1,4 +1,4 @@
-#include "net/BakeProgressFeed.h"
+#include "session/BakeProgressFeed.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 
 #include "base/TestFiles.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 namespace {
 
 std::int64_t now_ms() {
@@ -76,4 +76,4 @@ TEST(BakeProgressFeed, AJobQueuedAndEndedBetweenPollsIsStillReported) {
 }
 
 }  // namespace
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,4 +1,4 @@
-#include "net/Session.h"
+#include "session/Session.h"
 
 #include <tbb/task_arena.h>
 
@@ -6,11 +6,11 @@
 
 #include "base/InputError.h"
 #include "codec/RowFilter.h"
-#include "net/WelcomeMessage.h"
+#include "session/WelcomeMessage.h"
 #include "render/FrameExr.h"
 #include "scene/SceneHash.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 namespace {
 
@@ -525,4 +525,4 @@ void Session::run(const RenderJob& job) {
   if (!closed.load()) wake_();
 }
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -1,11 +1,11 @@
-#include "net/MessageValidation.h"
+#include "session/MessageValidation.h"
 
 #include <cmath>
 
 #include "base/InputError.h"
 #include "render/ColorMap.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 void field_error(const std::string& field, const std::string& message) {
   throw InputError(InputLocation{"message", std::nullopt, std::nullopt, field}, message);
@@ -31,7 +31,7 @@ std::string names_of(const Scene& scene) {
 
 }  // namespace
 
-Viewport validate_viewport(std::uint32_t width, std::uint32_t height, const ServerConfig& limits, const std::string& field) {
+Viewport validate_viewport(std::uint32_t width, std::uint32_t height, const SessionConfig& limits, const std::string& field) {
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
   if (width == 0 || height == 0) field_error(field, "viewport must be at least 1x1, got " + size);
   if (width > limits.max_viewport_width || height > limits.max_viewport_height)
@@ -40,7 +40,7 @@ Viewport validate_viewport(std::uint32_t width, std::uint32_t height, const Serv
   return {static_cast<int>(width), static_cast<int>(height)};
 }
 
-HelloChoice validate_hello(const v1::Hello& hello, const ServerConfig& limits) {
+HelloChoice validate_hello(const v1::Hello& hello, const SessionConfig& limits) {
   HelloChoice c;
   c.viewport = validate_viewport(hello.viewport_width(), hello.viewport_height(), limits, "hello.viewport");
   if (hello.preferred_codec() != v1::ZSTD_RGB && hello.preferred_codec() != v1::JPEG)
@@ -158,4 +158,4 @@ ShadingChoice validate_shading(const v1::Shading& shading, const Scene& scene) {
   return c;
 }
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session

@@ -4,15 +4,15 @@
 // (or the whole scene: --frame scene), with the configured up axis.
 #pragma once
 
-#include "net/MessageValidation.h"
+#include "session/MessageValidation.h"
 #include "catalog/SceneCatalog.h"
-#include "net/ServerConfig.h"
+#include "session/SessionConfig.h"
 #include "vicinity.pb.h"
 
-namespace vicinity::net {
+namespace vicinity::session {
 
 // `textures`: what the session shades with (null: none).
-v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures* textures, const ServerConfig& config,
+v1::ServerMessage welcome_message(const CatalogScene& scene, const SceneTextures* textures, const SessionConfig& config,
                                   const Viewport& viewport);
 
-}  // namespace vicinity::net
+}  // namespace vicinity::session
