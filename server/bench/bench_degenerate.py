@@ -9,13 +9,14 @@ run. Each input has 20,000 distinct rows' worth of particles:
   blob        vicinity gen random -n 20000 --radius 0.5 (a wrong --radius unit: every sphere
               overlaps thousands)
 
-For each: `vicinity render` 1280x720 (the renderer's trace + shade, as the CLI prints them, and
-the process's CPU seconds), and `vicinity bake` 16x16, S=49 on 2 threads (wall and CPU seconds),
+For each: `vicinity render` 1280x720 (the median of 3: the renderer's trace + shade, as the CLI
+prints them, the process's CPU seconds, and the BVH build, which includes finding the spheres
+buried in others where the radius looks wrong, with their count), and `vicinity bake` 16x16, S=49 on 2 threads (wall and CPU seconds),
 each as a ratio to the normal fireball's. `--keep-duplicates` runs the repeated inputs as every
 row traced (today's default before issue 15), bounded by --limit seconds. The machine may be
 shared: CPU seconds are the steadier figure.
 
-Usage: bench_degenerate.py VICINITY_BIN DATA_DIR [--limit S] [--threads N]
+Usage: bench_degenerate.py VICINITY_BIN DATA_DIR [--limit S] [--threads N] [--no-keep] [--render-only]
 """
 import argparse
 import pathlib
@@ -69,12 +70,20 @@ def run_timed(args, limit):
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), r.stdout
 
 
-def render(vicinity, path, out, limit, extra):
-    wall, cpu, stdout = run_timed([vicinity, "render", path, "-o", out, "--size", "1280x720", "--threads", "2", *extra], limit)
-    if wall is None:
-        return None, None
-    m = re.search(r"trace ([\d.]+) ms, shade ([\d.]+) ms", stdout)
-    return (float(m.group(1)) + float(m.group(2))) / 1000.0, cpu
+def render(vicinity, path, out, limit, extra, repeat=3):
+    """The median of `repeat` renders: (trace + shade s, process CPU s, BVH build s, spheres left out)."""
+    runs = []
+    for _ in range(repeat):
+        wall, cpu, stdout = run_timed([vicinity, "render", path, "-o", out, "--size", "1280x720", "--threads", "2", *extra],
+                                      limit)
+        if wall is None:
+            return None, None, None, 0
+        m = re.search(r"BVH ([\d.]+) ms, trace ([\d.]+) ms, shade ([\d.]+) ms", stdout)
+        hidden = re.search(r"(\d+) spheres lie inside others", stdout)
+        runs.append(((float(m.group(2)) + float(m.group(3))) / 1000.0, cpu, float(m.group(1)) / 1000.0,
+                     int(hidden.group(1)) if hidden else 0))
+    runs.sort()
+    return runs[len(runs) // 2]
 
 
 def bake(vicinity, path, out, limit, extra, threads):
@@ -83,10 +92,12 @@ def bake(vicinity, path, out, limit, extra, threads):
     return wall, cpu
 
 
-def fmt(v, base):
+def fmt(v, base, digits=2):
+    if isinstance(v, str):
+        return v
     if v is None:
         return "> limit"
-    return f"{v:.2f} s ({v / base:.2f}x)" if base else f"{v:.2f} s"
+    return f"{v:.{digits}f} s ({v / base:.2f}x)" if base else f"{v:.{digits}f} s"
 
 
 def main():
@@ -96,6 +107,7 @@ def main():
     ap.add_argument("--limit", type=float, default=120.0)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--no-keep", action="store_true", help="skip the --keep-duplicates rows")
+    ap.add_argument("--render-only", action="store_true", help="skip the bakes")
     a = ap.parse_args()
     inputs = make_inputs(a.vicinity, a.data)
     out = a.data / "degenerate-out"
@@ -104,19 +116,22 @@ def main():
     runs = [(name, path, []) for name, path in inputs.items()]
     if not a.no_keep:
         runs += [(f"{name} --keep-duplicates", inputs[name], ["--keep-duplicates"]) for name in ("twice", "eight", "coincident")]
-    base_render = base_render_cpu = base_bake = base_bake_cpu = None
+    base_render = base_render_cpu = base_bvh = base_bake = base_bake_cpu = None
     for name, path, extra in runs:
-        r, r_cpu = render(a.vicinity, path, out / "frame.png", a.limit, extra)
-        b, b_cpu = bake(a.vicinity, path, out / "ao.exr", a.limit, extra, a.threads)
+        r, r_cpu, bvh, hidden = render(a.vicinity, path, out / "frame.png", a.limit, extra)
+        b, b_cpu = ("not run", "not run") if a.render_only else bake(a.vicinity, path, out / "ao.exr", a.limit, extra, a.threads)
         if name == "normal":
-            base_render, base_render_cpu, base_bake, base_bake_cpu = r, r_cpu, b, b_cpu
-        results.append((name, r, r_cpu, b, b_cpu))
-        print(f"  {name}: render {r} s (cpu {r_cpu}), bake {b} s (cpu {b_cpu})", flush=True)
+            base_render, base_render_cpu, base_bvh, base_bake, base_bake_cpu = r, r_cpu, bvh, b, b_cpu
+        results.append((name, r, r_cpu, bvh, hidden, b, b_cpu))
+        print(f"  {name}: render {r} s (cpu {r_cpu}, BVH {bvh} s, {hidden} left out), bake {b} s (cpu {b_cpu})", flush=True)
     print()
-    print("| input (20,000 particles) | render 1280x720 (trace + shade) | render process CPU | bake 16x16, S=49, wall | bake CPU |")
-    print("|---|---|---|---|---|")
-    for name, r, r_cpu, b, b_cpu in results:
-        print(f"| {name} | {fmt(r, base_render)} | {fmt(r_cpu, base_render_cpu)} | {fmt(b, base_bake)} | {fmt(b_cpu, base_bake_cpu)} |")
+    print("| input (20,000 particles) | render 1280x720 (trace + shade) | render process CPU | BVH build (spheres left out) "
+          "| bake 16x16, S=49, wall | bake CPU |")
+    print("|---|---|---|---|---|---|")
+    for name, r, r_cpu, bvh, hidden, b, b_cpu in results:
+        bvh_text = fmt(bvh, base_bvh, 3) + (f" ({hidden})" if hidden else "")
+        print(f"| {name} | {fmt(r, base_render)} | {fmt(r_cpu, base_render_cpu)} | {bvh_text} | {fmt(b, base_bake)} "
+              f"| {fmt(b_cpu, base_bake_cpu)} |")
     print(f"(ratios against the normal fireball in this run; '> limit': stopped after {a.limit:.0f} s)")
 
 

@@ -228,3 +228,45 @@ def test_a_radius_that_looks_wrong_is_reported_by_info_welcome_and_rest(vicinity
         assert asyncio.run(go()).radius_warning == warning
     finally:
         assert server.stop() == 0
+
+
+def test_spheres_buried_by_a_wrong_radius_are_left_out_of_what_renders_trace(vicinity_bin, run, tmp_path):
+    """The CLI says how many spheres it left out (trace/HiddenSpheres.h; the unit tests show the
+    pixels equal tracing every sphere), and the server's frames, from outside the blob and from a
+    camera inside it (which traces every sphere again), equal the CLI's byte for byte."""
+    blob = tmp_path / "blob.ply"
+    assert run("gen", "random", "-n", "5000", "--radius", "0.5", "--seed", "3", "-o", blob).returncode == 0
+    views = [((3.0, 2.5, 2.0), (0.5, 0.5, 0.5)), ((0.5, 0.5, 0.5), (1.0, 0.0, 0.3))]
+    size = (160, 120)
+    expected = []
+    for k, (eye, target) in enumerate(views):
+        out = tmp_path / f"cli{k}.png"
+        args = ["render", blob, "-o", out, "--size", f"{size[0]}x{size[1]}", "--eye", ",".join(map(repr, eye)),
+                "--look-at", ",".join(map(repr, target)), "--up", "0.0,0.0,1.0", "--fov", "40.0", "--shadows"]
+        r = run(*args)
+        assert r.returncode == 0, r.stderr
+        left_out = int(r.stdout.split(" spheres lie inside others")[0].split()[-1])
+        assert 2500 < left_out < 5000, r.stdout
+        expected.append(Image.open(out).convert("RGB").tobytes())
+
+    server = ss.ServeProcess(vicinity_bin, "--scene", blob, "--listen", "127.0.0.1:0", "--threads", "2", "--live-ao", "off")
+    try:
+        async def go():
+            c = await ss.Client.connect(server.ws)
+            await c.send(ss.hello(*size))
+            await c.recv_kind("welcome")
+            await c.send(ss.quality(True))
+            await c.send(ss.shading(shadows=True))
+            frames = []
+            for seq, (eye, target) in enumerate(views, start=1):
+                await c.send(ss.camera(seq, eye, target, (0, 0, 1), 40.0))
+                frames.append(await c.recv_kind("frame", timeout=60, predicate=lambda f, s=seq: f.camera_seq == s and f.final))
+            await c.close()
+            return frames
+
+        frames = asyncio.run(go())
+    finally:
+        assert server.stop() == 0
+    for k, f in enumerate(frames):
+        got = ss.decode_frame(f)
+        assert got == expected[k], f"view {k}: {sum(a != b for a, b in zip(got, expected[k]))} bytes differ"

@@ -19,6 +19,7 @@
 #include "render/Renderer.h"
 #include "scene/Fields.h"
 #include "scene/Loader.h"
+#include "scene/OverlapCheck.h"
 
 namespace vicinity {
 
@@ -189,12 +190,14 @@ int run_render(int argc, char** argv) {
   tbb::task_arena arena(threads);
   Frame frame;
   double build_ms = 0;
-  std::size_t selected = 0;
+  std::size_t selected = 0, hidden = 0;
   TextureSet textures;
   arena.execute([&] {
-    const SphereBvh bvh(device, scene, std::move(selection));
+    // Where the radius looks wrong, spheres buried in others are left out of what rays trace.
+    const SphereBvh bvh(device, scene, std::move(selection), hidden_surfaces_for(estimate_overlaps(scene)));
     build_ms = bvh.stats().build_ms;
     selected = bvh.size();
+    hidden = bvh.stats().hidden;
     if (const auto path = args.value("textures")) {
       textures = load_textures_for(*path, scene, crop, bvh.size(), static_cast<int>(texture_tolerance));
       settings.shading.textures = &textures;
@@ -207,6 +210,7 @@ int run_render(int argc, char** argv) {
   composite_edges(frame);
   write_image(*out, frame);
   const FrameTimings& t = frame.timings;
+  if (hidden > 0) std::printf("%zu spheres lie inside others: left out of the traced surface\n", hidden);
   std::printf("%dx%d, %zu of %zu particles: load %.1f ms, BVH %.1f ms, trace %.1f ms, shade %.1f ms, edges %.1f ms -> %s\n",
               frame.width, frame.height, selected, scene.size(), load_ms, build_ms, t.trace_ms, t.shade_ms, t.edges_ms,
               out->c_str());

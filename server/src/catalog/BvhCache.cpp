@@ -21,7 +21,7 @@ std::shared_ptr<const SphereBvh> BvhCache::get(const Crop& crop, const std::stri
   // Isolated: while this thread waits inside Embree's parallel build it must not pick up another
   // session's render task, which could ask for this same slot and deadlock on its mutex.
   std::shared_ptr<const SphereBvh> bvh;
-  tbb::this_task_arena::isolate([&] { bvh = std::make_shared<const SphereBvh>(device_, scene_, select(scene_, crop)); });
+  tbb::this_task_arena::isolate([&] { bvh = std::make_shared<const SphereBvh>(device_, scene_, select(scene_, crop), hidden_); });
   slot->bvh = bvh;
   {
     const std::lock_guard lock(mutex_);

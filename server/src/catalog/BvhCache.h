@@ -19,7 +19,9 @@ namespace vicinity {
 
 class BvhCache {
  public:
-  BvhCache(EmbreeDevice& device, const Scene& scene) : device_(device), scene_(scene) {}
+  // `hidden`: whether the BVHs get a surface scene for renders (trace/SphereBvh.h).
+  BvhCache(EmbreeDevice& device, const Scene& scene, HiddenSurfaces hidden = HiddenSurfaces::kKeep)
+      : device_(device), scene_(scene), hidden_(hidden) {}
 
   // The BVH of `crop` (whose description is `key`), built if no session holds it. Throws
   // InputError for a crop select() refuses. Concurrent callers of one key wait for one build.
@@ -36,6 +38,7 @@ class BvhCache {
 
   EmbreeDevice& device_;
   const Scene& scene_;
+  const HiddenSurfaces hidden_;
   mutable std::mutex mutex_;
   std::map<std::string, std::shared_ptr<Slot>> slots_;
   std::size_t builds_ = 0;

@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 CatalogScene::CatalogScene(std::string scene_id, fs::path source_path, Scene loaded, Crop initial, EmbreeDevice& device)
     : id(std::move(scene_id)), source(std::move(source_path)), scene(std::move(loaded)), stats(compute_stats(scene)),
       hash(geometry_hash(scene)), initial_crop(std::move(initial)),
-      initial_bounds(selection_bounds(scene, select(scene, initial_crop))), bvhs(device, scene) {}
+      initial_bounds(selection_bounds(scene, select(scene, initial_crop))), bvhs(device, scene, hidden_surfaces_for(stats.overlaps)) {}
 
 bool loadable_extension(const fs::path& path) {
   std::string ext = path.extension().string();

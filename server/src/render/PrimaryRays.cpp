@@ -39,6 +39,8 @@ PrimaryRays::PrimaryRays(const Camera& camera, const SphereBvh& bvh, int factor,
   box_ = Bounds3d(box.lo - Vec3d(margin, margin, margin), box.hi + Vec3d(margin, margin, margin));
   const Vec3d eye = camera.params().eye - shift_;
   rebase_ = length(eye - box.centre()) > 4.0 * std::max(box.diagonal(), 1e-30);
+  if (bvh.has_surface_scene())
+    start_outside_ = rebase_ || (!camera.orthographic() && !bvh.inside_any(Vec3f(eye)));
 }
 
 void PrimaryRays::position(int sx, int sy, double& px, double& py) const {

@@ -25,6 +25,10 @@ class PrimaryRays {
   // bounds). Otherwise `origin` is where the traced ray starts (local frame), `direction` unit
   // length, `start` the distance from the camera to `origin` (0 unless re-based).
   bool ray(int sx, int sy, Vec3d& origin, Vec3d& direction, double& start) const;
+  // Every ray starts outside every sphere: re-based rays start outside the bounds, and a pinhole
+  // camera's at its eye, outside them all or not. Decides whether a render may trace the BVH's
+  // surface scene (trace/SphereBvh.h), so it is worked out only where there is one.
+  bool start_outside_spheres() const { return start_outside_; }
 
  private:
   const Camera& camera_;
@@ -32,6 +36,7 @@ class PrimaryRays {
   Bounds3d box_;
   bool empty_;
   bool rebase_;  // the camera is far from the data
+  bool start_outside_ = false;
   int factor_, sample_width_;
   std::uint64_t seed_;
 };

@@ -37,11 +37,11 @@ inline EmbreeDevice& device() {
 
 // Builds the BVH and renders inside an arena of `threads` threads.
 inline Frame render_on(int threads, const Scene& scene, const CameraParams& camera, const RenderSettings& settings,
-                       const Crop& crop = {}) {
+                       const Crop& crop = {}, HiddenSurfaces hidden = HiddenSurfaces::kKeep) {
   tbb::task_arena arena(threads);
   Frame frame;
   arena.execute([&] {
-    const SphereBvh bvh(device(), scene, select(scene, crop));
+    const SphereBvh bvh(device(), scene, select(scene, crop), hidden);
     Renderer renderer;
     frame = renderer.render(bvh, camera, settings);
   });

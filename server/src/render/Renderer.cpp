@@ -116,6 +116,7 @@ Frame Renderer::render(const SphereBvh& bvh, const CameraParams& camera_params, 
 
 void Renderer::trace(const SphereBvh& bvh, const Camera& camera, const RenderStop& stop) {
   const PrimaryRays rays(camera, bvh, factor_, sample_width_, seed_);
+  traced_ = bvh.traced(rays.start_outside_spheres());
   const int tiles_x = (sample_width_ + kTile - 1) / kTile, tiles_y = (sample_height_ + kTile - 1) / kTile;
 
   TileDealer dealer(tiles_x * tiles_y, stop);
@@ -149,10 +150,10 @@ void Renderer::trace(const SphereBvh& bvh, const Camera& camera, const RenderSto
             any = true;
           }
           if (!any) continue;
-          rtcIntersect16(valid, bvh.handle(), &context, &packet);
+          rtcIntersect16(valid, traced_.handle, &context, &packet);
           for (int lane = 0; lane < kLanes; ++lane) {
             if (!valid[lane] || packet.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
-            const std::uint32_t prim = packet.hit.primID[lane];
+            const std::uint32_t prim = traced_.primitive(packet.hit.primID[lane]);
             const Vec3d c(bvh.centre(prim));
             const double r = bvh.radius(prim);
             const SphereHit h = intersect_sphere(origin[lane], direction[lane], c, r);
@@ -278,7 +279,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
         const auto flush = [&] {
           if (lanes == 0) return;
           for (int lane = lanes; lane < kLanes; ++lane) valid[lane] = 0;
-          rtcOccluded16(valid, bvh.handle(), &context, &shadow);
+          rtcOccluded16(valid, traced_.handle, &context, &shadow);
           for (int lane = 0; lane < lanes; ++lane) lit[static_cast<std::size_t>(slot_of_lane[lane])] = shadow.tfar[lane] >= 0.f;
           rays += static_cast<std::uint64_t>(lanes);
           lanes = 0;

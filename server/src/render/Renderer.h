@@ -7,7 +7,8 @@
 //      double precision and re-based to start where it enters them, so distance costs no float
 //      precision and rays that miss the bounds are never traced. Embree finds the sphere; the hit
 //      distance and normal are recomputed with the robust double-precision test
-//      (trace/SphereIntersect.h).
+//      (trace/SphereIntersect.h). Where the BVH has a surface scene (spheres buried in others
+//      left out) and every ray starts outside every sphere, both passes trace that instead.
 //   2. shade: colour from the attribute's colour map, Lambert plus optional Phong from one
 //      directional light, optional hard shadows (packets of 16 occlusion rays), the ambient
 //      term, then the k x k samples of a pixel are averaged and encoded to sRGB.
@@ -60,6 +61,7 @@ class Renderer {
   int sample_width_ = 0, sample_height_ = 0, factor_ = 1, pixel_width_ = 0, pixel_height_ = 0;
   std::uint64_t seed_ = 0;
   double mean_radius_ = 1;
+  TracedScene traced_{};  // this frame's: the BVH's surface scene where rays start outside every sphere
   std::vector<Sample> gbuffer_;
   std::vector<float> sample_depth_;
   tbb::enumerable_thread_specific<std::vector<TexelDemand>> live_demand_;  // per thread, kept warm between frames

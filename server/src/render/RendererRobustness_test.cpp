@@ -129,6 +129,40 @@ TEST(RendererRobustness, CoincidentAndNestedSpheresLookLikeOne) {
   EXPECT_EQ(single.edges, coincident.edges);
 }
 
+// A wrong radius buries most spheres in others; renders from outside trace only the surface
+// (trace/HiddenSpheres.h), and must show exactly what tracing every sphere shows: from afar
+// (re-based rays), from near, orthographic, and from inside the blob (the whole scene again).
+TEST(RendererRobustness, SpheresBuriedInOthersLeftOutRenderTheSamePixels) {
+  Rng rng(11, 0);
+  std::vector<Ball> balls;
+  for (int i = 0; i < 1500; ++i)
+    balls.push_back({rng.uniform_double(), rng.uniform_double(), rng.uniform_double(), 0.3, rng.uniform_float()});
+  const Scene scene = scene_of(balls);
+  {
+    const SphereBvh bvh(testing::device(), scene, select(scene, {}), HiddenSurfaces::kLeaveOut);
+    ASSERT_TRUE(bvh.has_surface_scene());
+    EXPECT_GT(bvh.stats().hidden, balls.size() / 2);
+  }
+  RenderSettings s = small_settings(96, 72);
+  s.shading.attribute = "value";
+  s.shading.shadows = true;
+  s.edges.enabled = true;
+  CameraParams ortho = looking({0.5, 0.5, 4}, {0.5, 0.5, 0.5});
+  ortho.ortho_height = 2.5;
+  const CameraParams cameras[] = {looking({40, 30, 50}, {0.5, 0.5, 0.5}, 3), looking({2.5, 1.5, 2}, {0.5, 0.5, 0.5}, 50),
+                                  ortho, looking({0.5, 0.5, 0.5}, {1, 0, 0}, 70)};
+  for (const CameraParams& camera : cameras) {
+    const Frame all = render_on(2, scene, camera, s);
+    const Frame surface = render_on(2, scene, camera, s, {}, HiddenSurfaces::kLeaveOut);
+    ASSERT_TRUE(all_finite(surface));
+    EXPECT_GT(hits(surface), 1000u);
+    EXPECT_EQ(all.particles, surface.particles) << "camera at " << camera.eye.x << "," << camera.eye.y << "," << camera.eye.z;
+    EXPECT_EQ(all.depth, surface.depth);
+    EXPECT_EQ(all.rgb, surface.rgb);
+    EXPECT_EQ(all.edges, surface.edges);
+  }
+}
+
 TEST(RendererRobustness, AllNanAndConstantAttributes) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   RenderSettings s = small_settings(40, 40);
