@@ -5,6 +5,10 @@ add_executable(bench_load bench_load.cpp)
 target_link_libraries(bench_load PRIVATE vicinity_scene vicinity_flags)
 set_target_properties(bench_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+add_executable(bench_series bench_series.cpp)
+target_link_libraries(bench_series PRIVATE vicinity_scene vicinity_flags)
+set_target_properties(bench_series PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE vicinity_render vicinity_flags)
 set_target_properties(bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -48,6 +48,11 @@ for f in random-1m.csv water-1m.data water-1m.gro; do
   "$bin/bench_load" "$data/$f" --repeat 3
 done
 
+echo "## series: a 200-step LAMMPS dump (gen fireball -n 100000 --steps 200, ~1.3 GB): first open (index build) and an open with its index against plain reads of the file, seeking to the last step against loading the first (best of 3, page cache warm)"
+[ -f "$data/series-200.lammpstrj" ] || "$bin/vicinity" gen fireball -n 100000 --seed 1 --steps 200 -o "$data/series-200.lammpstrj" >/dev/null
+cat "$data/series-200.lammpstrj" >/dev/null
+"$bin/bench_series" "$data/series-200.lammpstrj" --repeat 3
+
 echo "## render: 1280x720 frames, 1 and 2 threads, with the raw Embree rate for the same rays (best of 3)"
 "$bin/bench_render" --repeat 3
 

@@ -30,6 +30,7 @@ namespace {
 
 std::vector<OptionSpec> bake_options() {
   std::vector<OptionSpec> specs = load_option_specs();
+  specs.push_back(step_option_spec());
   specs.insert(specs.end(), crop_option_specs().begin(), crop_option_specs().end());
   const std::vector<OptionSpec> own = {
       {"o", true, "output textures, .exr (required)"},
@@ -194,7 +195,7 @@ int run_bake_mpi(const MpiSession& session, const BakeCommandLine& line) {
     };
   const auto t0 = std::chrono::steady_clock::now();
   const DistributedBakeReport report = distributed_bake(
-      session, [&] { return load_scene(args.positionals()[0], load_options_from(args)); }, line.crop, settings, out, options);
+      session, [&] { return load_input_scene(args.positionals()[0], args); }, line.crop, settings, out, options);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (session.rank() != 0) return 0;
   if (line.show_progress) std::fputc('\n', stderr);
@@ -258,7 +259,7 @@ int run_bake(int argc, char** argv) {
 #endif
   }
 
-  const Scene scene = load_scene(args.positionals()[0], load_options_from(args));
+  const Scene scene = load_input_scene(args.positionals()[0], args);
   EmbreeDevice device;
   tbb::task_arena arena(threads);
   const auto t0 = std::chrono::steady_clock::now();

@@ -1,5 +1,8 @@
 // vicinity info FILE [--json]: what a file holds: count, bounds, radii, the periodic box, attributes
-// (min, max, NaN/Inf counts), exact duplicates, memory, and the notes of what loading decided.
+// (min, max, NaN/Inf counts), exact duplicates, memory, and the notes of what loading decided;
+// then its steps (scene/Series.h: index, timestep, count; for a pattern or directory, the files),
+// how the list was found (the kept index or a scan, and how long it took) and any problems.
+// The figures above the steps are those of one step: the first, or --step K / --timestep T.
 #include <cinttypes>
 #include <cstdio>
 #include <string>
@@ -9,6 +12,7 @@
 #include "app/LoadArgs.h"
 #include "scene/Loader.h"
 #include "scene/SceneStats.h"
+#include "scene/Series.h"
 
 namespace vicinity {
 
@@ -45,7 +49,32 @@ std::string human_bytes(std::size_t bytes) {
   return buf;
 }
 
-void print_json(const Scene& scene, const SceneStats& stats) {
+std::string json_optional_int(const std::optional<std::int64_t>& v) { return v ? std::to_string(*v) : "null"; }
+
+std::string json_series(const SceneSeries& series, std::size_t shown) {
+  const SeriesOpenReport& report = series.open_report();
+  std::string out = "  \"step\": " + std::to_string(shown) + ",\n  \"steps\": [";
+  const std::vector<StepInfo> steps = series.steps();
+  const bool files = !series.has_many_steps_in_one_file();
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const StepInfo& s = steps[k];
+    out += std::string(k ? "," : "") + "\n    {\"index\": " + std::to_string(k) + ", \"timestep\": " + json_optional_int(s.timestep) +
+           ", \"time\": " + (s.time ? json_number(*s.time) : "null") + ", \"count\": " +
+           (s.count ? std::to_string(*s.count) : "null") + ", \"line\": " + std::to_string(s.line) + ", \"offset\": " +
+           std::to_string(s.offset) + (files ? ", \"file\": " + json_string(series.file_of(s)) : "") + "}";
+  }
+  out += steps.empty() ? "],\n" : "\n  ],\n";
+  out += "  \"series\": {\"source\": " + json_string(series.source()) + ", \"one_file\": " +
+         (series.has_many_steps_in_one_file() ? "true" : "false") + ", \"index\": {\"from_index\": " +
+         (report.from_index ? "true" : "false") + ", \"seconds\": " + json_number(report.seconds) + ", \"path\": " +
+         (report.index_path.empty() ? "null" : json_string(report.index_path)) + ", \"note\": " + json_string(report.note) +
+         "}, \"problems\": [";
+  const std::vector<std::string> problems = series.problems();
+  for (std::size_t i = 0; i < problems.size(); ++i) out += std::string(i ? ", " : "") + json_string(problems[i]);
+  return out + "]},\n";
+}
+
+void print_json(const Scene& scene, const SceneStats& stats, const SceneSeries& series, std::size_t shown) {
   std::string out = "{\n";
   out += "  \"source\": " + json_string(scene.source()) + ",\n";
   out += "  \"format\": " + json_string(scene.format()) + ",\n";
@@ -78,10 +107,38 @@ void print_json(const Scene& scene, const SceneStats& stats) {
   out += "  \"overlaps\": {\"median\": " + std::to_string(stats.overlaps.median) + ", \"sampled\": " +
          std::to_string(stats.overlaps.sampled) + ", \"radius_warning\": " + (warning.empty() ? "null" : json_string(warning)) + "},\n";
   out += "  \"memory_bytes\": " + std::to_string(scene.memory_bytes()) + ",\n";
+  out += json_series(series, shown);
   out += "  \"notes\": [";
   for (std::size_t i = 0; i < scene.notes().size(); ++i) out += std::string(i ? ", " : "") + json_string(scene.notes()[i]);
   out += "]\n}\n";
   std::fputs(out.c_str(), stdout);
+}
+
+void print_steps(const SceneSeries& series, std::size_t shown) {
+  const SeriesOpenReport& report = series.open_report();
+  const std::vector<StepInfo> steps = series.steps();
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%.3g s", report.seconds);
+  const std::string how = report.from_index ? "listed from the index " + report.index_path + " in " + seconds
+                                            : "indexed in " + std::string(seconds) +
+                                                  (report.index_path.empty() ? "" : ", kept in " + report.index_path);
+  std::printf("steps       %zu (%s; shown above: step %zu)\n", steps.size(), how.c_str(), shown);
+  if (!report.from_index && !report.note.empty() && report.note != "no index yet") std::printf("index       %s\n", report.note.c_str());
+  const bool files = !series.has_many_steps_in_one_file();
+  std::printf("  %6s %14s %12s%s\n", "step", "timestep", "particles", files ? "  file" : "");
+  // A long series: its first and last steps (vicinity info --json lists all).
+  const std::size_t head = steps.size() > 40 ? 20 : steps.size();
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    if (k == head && k + 10 < steps.size()) {
+      std::printf("  %6s (%zu more)\n", "...", steps.size() - head - 10);
+      k = steps.size() - 10;
+    }
+    const StepInfo& s = steps[k];
+    const std::string timestep = s.timestep ? std::to_string(*s.timestep) : "-";
+    const std::string count = s.count ? std::to_string(*s.count) : "?";
+    std::printf("  %6zu %14s %12s%s%s\n", k, timestep.c_str(), count.c_str(), files ? "  " : "", files ? series.file_of(s).c_str() : "");
+  }
+  for (const std::string& problem : series.problems()) std::printf("problem     %s\n", problem.c_str());
 }
 
 void print_text(const Scene& scene, const SceneStats& stats) {
@@ -128,13 +185,29 @@ void print_text(const Scene& scene, const SceneStats& stats) {
 
 int run_info(int argc, char** argv) {
   std::vector<OptionSpec> specs = load_option_specs();
+  specs.push_back(step_option_spec());
   specs.push_back({"json", false, "print JSON instead of text"});
   const Args args("info", specs, argc, argv, 2);
-  if (args.positionals().size() != 1) throw UsageError("usage: vicinity info FILE [options]\n" + Args::help_text(specs));
-  const Scene scene = load_scene(args.positionals()[0], load_options_from(args));
+  if (args.positionals().size() != 1) throw UsageError("usage: vicinity info FILE|PATTERN|DIR [options]\n" + Args::help_text(specs));
+  const std::string& source = args.positionals()[0];
+  const LoadOptions options = load_options_from(args);
+  // A single file without --step loads as it always has (its --timestep error lists the timesteps).
+  std::optional<Scene> single;
+  if (!args.integer("step") && !names_numbered_series(source)) single.emplace(load_scene(source, options));
+  SeriesOptions series_options;
+  series_options.load = options;
+  const SceneSeries series(source, series_options);
+  std::size_t shown = 0;
+  if (single) shown = options.timestep ? series.find_timestep(*options.timestep).value_or(0) : 0;
+  else shown = chosen_step(series, args);
+  const Scene scene = single ? std::move(*single) : series.load_step(shown).scene;
   const SceneStats stats = compute_stats(scene);
-  if (args.flag("json")) print_json(scene, stats);
-  else print_text(scene, stats);
+  if (args.flag("json")) {
+    print_json(scene, stats, series, shown);
+  } else {
+    print_text(scene, stats);
+    print_steps(series, shown);
+  }
   return 0;
 }
 

@@ -1,5 +1,11 @@
 #include "app/LoadArgs.h"
 
+#include <filesystem>
+
+#include "base/InputError.h"
+#include "scene/Loader.h"
+#include "scene/Series.h"
+
 namespace vicinity {
 
 const std::vector<OptionSpec>& load_option_specs() {
@@ -40,6 +46,37 @@ LoadOptions load_options_from(const Args& args) {
     options.max_particles = static_cast<std::uint64_t>(*m);
   }
   return options;
+}
+
+const OptionSpec& step_option_spec() {
+  static const OptionSpec spec{"step", true,
+                               "load step K (0-based) of a series: a multi-step LAMMPS dump or XYZ file, a pattern 'run/frame_*.ply' "
+                               "or a directory (default: the first; --timestep T picks the step by its value)"};
+  return spec;
+}
+
+bool names_numbered_series(const std::string& source) {
+  std::error_code ec;
+  return std::filesystem::is_directory(source, ec) || (is_glob_pattern(source) && !std::filesystem::exists(source, ec));
+}
+
+std::size_t chosen_step(const SceneSeries& series, const Args& args) {
+  const std::optional<std::int64_t> step = args.integer("step"), timestep = args.integer("timestep");
+  if (step && timestep) throw UsageError("--step K and --timestep T both choose a step: give one");
+  if (step && *step < 0) throw UsageError("--step must be 0 or more (steps are counted from 0)");
+  if (!timestep) return step ? static_cast<std::size_t>(*step) : 0;
+  const std::optional<std::size_t> found = series.find_timestep(*timestep);
+  if (!found) throw InputError(series.source() + ": no step has timestep " + std::to_string(*timestep) + " (vicinity info lists the steps)");
+  return *found;
+}
+
+Scene load_input_scene(const std::string& source, const Args& args) {
+  const LoadOptions options = load_options_from(args);
+  if (!args.integer("step") && !names_numbered_series(source)) return load_scene(source, options);
+  SeriesOptions series_options;
+  series_options.load = options;
+  const SceneSeries series(source, series_options);
+  return series.load_step(chosen_step(series, args)).scene;
 }
 
 }  // namespace vicinity

@@ -27,6 +27,7 @@ namespace {
 
 std::vector<OptionSpec> render_options() {
   std::vector<OptionSpec> specs = load_option_specs();
+  specs.push_back(step_option_spec());
   specs.insert(specs.end(), crop_option_specs().begin(), crop_option_specs().end());
   const std::vector<OptionSpec> own = {
       {"textures", true, "baked vicinity shading (.exr from vicinity bake) for the ambient term"},
@@ -182,7 +183,7 @@ int run_render(int argc, char** argv) {
   if (texture_tolerance < -1 || texture_tolerance > 255) throw UsageError("--texture-tolerance must be -1..255 (8-bit steps)");
 
   const auto t0 = std::chrono::steady_clock::now();
-  const Scene scene = load_scene(args.positionals()[0], load_options_from(args));
+  const Scene scene = load_input_scene(args.positionals()[0], args);
   const double load_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   CropSelection selection = select(scene, crop);
   const CameraParams camera = camera_from(args, scene, selection, settings);

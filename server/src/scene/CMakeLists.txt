@@ -1,5 +1,5 @@
 # scene: the Scene (SoA particles relative to a double origin), its loaders (csv, ply, lammps
-# dump and data, xyz, gro, pdb and mmcif), writers, generators and statistics. The first stage of the data's path.
+# dump and data, xyz, gro, pdb and mmcif), series of timesteps and their index, writers, generators and statistics. The first stage of the data's path.
 add_library(vicinity_scene STATIC
   ColumnNames.cpp
   Crop.cpp
@@ -24,6 +24,11 @@ add_library(vicinity_scene STATIC
   SceneHash.cpp
   SceneStats.cpp
   SceneWriter.cpp
+  Series.cpp
+  SeriesFiles.cpp
+  SeriesGenerator.cpp
+  SeriesIndex.cpp
+  StepScanner.cpp
   XyzLoader.cpp)
 target_link_libraries(vicinity_scene PUBLIC vicinity_base vicinity_math)
 # PDB / mmCIF: gemmi (gemmi-dev) and the PEGTL its CIF parser uses (tao-pegtl-dev), both header-only.
@@ -48,6 +53,7 @@ if(VICINITY_TESTS)
       RadiusEstimate_test.cpp
       RadiusTable_test.cpp
       SceneBuilder_test.cpp
+      Series_test.cpp
       SharedData_test.cpp
       XyzLoader_test.cpp
     LIBS vicinity_scene)

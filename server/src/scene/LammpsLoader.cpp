@@ -4,7 +4,8 @@
 // xsu ysu zsu (scaled by the box, orthogonal or triclinic); the other coordinate sets are not
 // loaded. radius or diameter is optional; every other column (id, type, vx, c_pe, ...) becomes an
 // attribute. The first timestep is loaded unless options.timestep names the ITEM: TIMESTEP value
-// of another; blocks before it are skipped line by line without parsing.
+// of another; blocks before it are skipped line by line without parsing. options.step_start (a
+// step of a series, scene/Series.h) starts reading at that block's first byte instead.
 #include <array>
 #include <cmath>
 #include <optional>
@@ -40,7 +41,10 @@ bool starts_with(std::string_view s, std::string_view prefix) { return s.substr(
 
 class DumpReader {
  public:
-  DumpReader(const std::string& path, const LoadOptions& options) : path_(path), options_(options), reader_(path) {}
+  DumpReader(const std::string& path, const LoadOptions& options)
+      : path_(path), options_(options), reader_(path, options.step_start ? options.step_start->offset : 0) {
+    if (options.step_start) reader_.continue_line_numbers_after(options.step_start->line_before);
+  }
 
   Scene load() {
     std::string_view line;
@@ -163,8 +167,11 @@ class DumpReader {
 
     SceneBuilder builder(path_, "lammps dump (timestep " + std::to_string(*timestep_) + ")", options_, std::move(layout));
     builder.declare_count(*atoms_, reader_.file_size() / 6, RecordRef::line(reader_.line_number()));  // "1 2 3\n"
-    builder.add_note("timestep " + std::to_string(*timestep_) +
-                     (options_.timestep ? "" : " (the first; --timestep N loads another)"));
+    if (options_.step_start)
+      builder.add_note("step " + std::to_string(options_.step_start->index) + " of the series, timestep " + std::to_string(*timestep_));
+    else
+      builder.add_note("timestep " + std::to_string(*timestep_) +
+                       (options_.timestep ? "" : " (the first; --timestep N loads another)"));
     builder.add_note(std::string("positions from columns ") + chosen->description +
                      (also_present.empty() ? "" : "; also in the file, not loaded: " + also_present));
 

@@ -10,6 +10,15 @@ namespace vicinity {
 
 enum class Format { Auto, Csv, Ply, Lammps, LammpsData, Xyz, Gro, Pdb, Mmcif };
 
+// Where one step of a series begins inside its file (scene/Series.h): the loader parses from
+// `offset` and stops after that step. `line_before` is the number of the line before `offset`,
+// so messages number lines as in the whole file.
+struct StepStart {
+  std::uint64_t offset = 0;
+  std::uint64_t line_before = 0;
+  std::uint64_t index = 0;  // the step's index in its series, for notes and messages
+};
+
 // Particle ids are 32-bit source indices, so no scene can hold more than this.
 inline constexpr std::uint64_t kMaxParticleLimit = 0xFFFFFFFFull;
 
@@ -24,6 +33,7 @@ struct LoadOptions {
   bool drop_invalid = false;              // drop (and count) records with NaN/Inf/<=0 instead of failing
   bool keep_duplicates = false;           // trace and bake exact duplicates too (scene/Duplicates.h)
   std::uint64_t max_particles = kMaxParticleLimit;
+  std::optional<StepStart> step_start;    // LAMMPS dump / XYZ: parse the one step that begins there
 };
 
 // "csv", "ply", "lammps", "lammps-data", "xyz", "gro", "pdb", "mmcif" (case-insensitive); nullopt for anything else.

@@ -1,5 +1,6 @@
 // XYZ: a count line, a comment line, then "element x y z [more columns]" per atom; the first
-// frame of a multi-frame file. Radii come from the element's van der Waals radius unless the file
+// frame of a multi-frame file, or (options.step_start, a step of a series: scene/Series.h) the
+// frame that begins there. Radii come from the element's van der Waals radius unless the file
 // or --radius gives one. Extended XYZ (a comment with Properties=name:type:count:...) names the
 // columns: species, pos, radius, and the numeric ones become attributes (logical ones, T / F, as
 // 1 / 0); plain XYZ's extra columns become attributes "column5", "column6", ... (1-based column
@@ -87,14 +88,17 @@ std::optional<XyzColumns> extended_columns(std::string_view comment, const Input
 Scene load_xyz(const std::string& path, const LoadOptions& options) {
   if (options.timestep) throw InputError(path + ": --timestep applies to LAMMPS dumps; an XYZ file loads its first frame");
   const RadiusTable table = options.radius_table.empty() ? RadiusTable() : RadiusTable::load(options.radius_table);
-  LineReader reader(path);
+  LineReader reader(path, options.step_start ? options.step_start->offset : 0);
+  if (options.step_start) reader.continue_line_numbers_after(options.step_start->line_before);
   std::string_view line;
   std::int64_t count = 0;
-  if (!reader.next(line)) throw InputError(path + ": empty file");
+  if (!reader.next(line)) throw InputError(path + (options.step_start ? ": file ends before the step" : ": empty file"));
+  const std::uint64_t count_line = reader.line_number();
   if (!parse_integer(line, count) || count < 0)
-    throw InputError(InputLocation::at_line(path, 1, "count"), "the first line of an XYZ file must be the atom count, found " + quoted(line));
-  if (!reader.next(line)) throw InputError(InputLocation::at_line(path, 2), "file ends before the comment line");
-  const std::optional<XyzColumns> extended = extended_columns(line, InputLocation::at_line(path, 2, "Properties"));
+    throw InputError(InputLocation::at_line(path, count_line, "count"),
+                     std::string(options.step_start ? "the first line of a frame" : "the first line of an XYZ file") + " must be the atom count, found " + quoted(line));
+  if (!reader.next(line)) throw InputError(InputLocation::at_line(path, count_line + 1), "file ends before the comment line");
+  const std::optional<XyzColumns> extended = extended_columns(line, InputLocation::at_line(path, count_line + 1, "Properties"));
 
   std::vector<std::string_view> tok;
   std::optional<XyzColumns> columns = extended;
@@ -103,7 +107,8 @@ Scene load_xyz(const std::string& path, const LoadOptions& options) {
   for (std::int64_t i = 0; i < count; ++i) {
     if (!reader.next(line))
       throw InputError(InputLocation::at_line(path, reader.line_number() + 1),
-                       "file ends after " + std::to_string(i) + " of the " + std::to_string(count) + " atoms in line 1");
+                       "file ends after " + std::to_string(i) + " of the " + std::to_string(count) + " atoms in line " +
+                           std::to_string(count_line));
     const auto where = [&](std::string field = {}) { return InputLocation::at_line(path, reader.line_number(), std::move(field)); };
     split_fields(line, ' ', tok);
     if (!columns) {
@@ -117,7 +122,8 @@ Scene load_xyz(const std::string& path, const LoadOptions& options) {
       for (const auto& [c, name] : columns->attributes) layout.attribute_names.push_back(name);
       attributes.resize(columns->attributes.size());
       builder.emplace(path, extended ? "extended xyz" : "xyz", options, std::move(layout));
-      builder->declare_count(static_cast<std::uint64_t>(count), reader.file_size() / 8, RecordRef::line(1));  // "C 1 2 3\n"
+      builder->declare_count(static_cast<std::uint64_t>(count), reader.file_size() / 8, RecordRef::line(count_line));  // "C 1 2 3\n"
+      if (options.step_start) builder->add_note("step " + std::to_string(options.step_start->index) + " of the series");
       if (columns->radius < 0 && columns->species >= 0 && !options.radius)
         builder->add_note(table.empty() ? "radii from the van der Waals radius of each element (Bondi 1964, Mantina 2009), in Angstrom"
                                         : "radii from " + table.path() + ", else the van der Waals radius of each element, in Angstrom");
