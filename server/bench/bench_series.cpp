@@ -3,7 +3,7 @@
 //   read_mb_per_s     pread of the whole file in 1 MiB blocks (the baseline: the page cache's speed)
 //   index_mb_per_s    the first open: one streaming pass that lists the steps (no index kept)
 //   index_vs_read     index_mb_per_s / read_mb_per_s (1.0: the scan costs no more than reading)
-//   open_indexed_s    an open that reads the kept index instead (state directory in /tmp)
+//   open_indexed_ms   an open that reads the kept index instead (state directory in /tmp)
 //   seek_s            load_step(k) for the last step: seek to its offset, parse that step alone
 //   first_block_s     load_scene() of the file (its first block: the same parse from offset 0)
 //   seek_vs_first     seek_s / first_block_s (1.0: a step deep in the file costs what the first does)
@@ -89,12 +89,12 @@ int main(int argc, char** argv) {
     const double index_mb_s = file_mb / index_s, read_mb_s = file_mb / read_s;
     std::printf(
         "{\"file\": \"%s\", \"file_mb\": %.1f, \"steps\": %zu, \"particles_per_step\": %zu, \"read_mb_per_s\": %.0f, "
-        "\"index_s\": %.3f, \"index_mb_per_s\": %.0f, \"index_vs_read\": %.2f, \"open_indexed_s\": %.4f, \"from_index\": %s, "
+        "\"index_s\": %.3f, \"index_mb_per_s\": %.0f, \"index_vs_read\": %.2f, \"open_indexed_ms\": %.3f, \"from_index\": %s, "
         "\"seek_s\": %.3f, \"first_block_s\": %.3f, \"seek_vs_first\": %.2f, "
-        "\"projected_5gb_first_open_s\": %.1f, \"projected_1000_steps_indexed_open_s\": %.3f}\n",
-        path.c_str(), file_mb, steps, particles, read_mb_s, index_s, index_mb_s, index_mb_s / read_mb_s, open_indexed_s,
+        "\"projected_5gb_first_open_s\": %.1f, \"projected_1000_steps_indexed_open_ms\": %.2f}\n",
+        path.c_str(), file_mb, steps, particles, read_mb_s, index_s, index_mb_s, index_mb_s / read_mb_s, open_indexed_s * 1e3,
         from_index ? "true" : "false", seek_s, first_block_s, seek_s / first_block_s, 5000.0 / index_mb_s,
-        open_indexed_s * 1000.0 / static_cast<double>(steps));
+        open_indexed_s * 1e3 * 1000.0 / static_cast<double>(steps));
   } catch (const vicinity::InputError& e) {
     std::fprintf(stderr, "bench_series: %s\n", e.what());
     return 1;

@@ -52,6 +52,10 @@ echo "## series: a 200-step LAMMPS dump (gen fireball -n 100000 --steps 200, ~1.
 [ -f "$data/series-200.lammpstrj" ] || "$bin/vicinity" gen fireball -n 100000 --seed 1 --steps 200 -o "$data/series-200.lammpstrj" >/dev/null
 cat "$data/series-200.lammpstrj" >/dev/null
 "$bin/bench_series" "$data/series-200.lammpstrj" --repeat 3
+echo "## series: the issue's 224k-particle, 50-step series (gen cylinder -n 224000 --steps 50, ~0.83 GB)"
+[ -f "$data/series-224k-50.lammpstrj" ] || "$bin/vicinity" gen cylinder -n 224000 --seed 1 --steps 50 -o "$data/series-224k-50.lammpstrj" >/dev/null
+cat "$data/series-224k-50.lammpstrj" >/dev/null
+"$bin/bench_series" "$data/series-224k-50.lammpstrj" --repeat 3
 
 echo "## render: 1280x720 frames, 1 and 2 threads, with the raw Embree rate for the same rays (best of 3)"
 "$bin/bench_render" --repeat 3

@@ -42,6 +42,7 @@ if(VICINITY_TESTS)
       CsvLoader_test.cpp
       Crop_test.cpp
       Duplicates_test.cpp
+      FileReader_test.cpp
       Generators_test.cpp
       GroLoader_test.cpp
       LammpsDataLoader_test.cpp

@@ -1,5 +1,6 @@
 #include "scene/FileReader.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
@@ -99,9 +100,53 @@ bool LineReader::next(std::string_view& line) {
 }
 
 std::uint64_t LineReader::skip(std::uint64_t n) {
+  // Skipping is how a series' index passes over atom lines (scene/StepScanner.h): count newlines
+  // a block at a time (std::count vectorises) while a block holds fewer than are left, then find
+  // the last ones with memchr; the bookkeeping of next() is done once per buffer, not per line.
+  constexpr std::size_t kBlock = 4096;
   std::uint64_t skipped = 0;
-  std::string_view ignored;
-  while (skipped < n && next(ignored)) ++skipped;
+  while (skipped < n) {
+    const char* const base = buffer_.data();
+    const std::size_t start = begin_;
+    std::size_t pos = begin_;
+    std::uint64_t counted = 0;
+    while (pos + kBlock <= end_) {
+      std::uint32_t c = 0;  // a byte compare and add per byte: vectorised
+      for (std::size_t i = 0; i < kBlock; ++i) c += static_cast<std::uint32_t>(base[pos + i] == '\n');
+      if (skipped + counted + c >= n) break;
+      counted += c;
+      pos += kBlock;
+    }
+    while (skipped + counted < n) {
+      const char* nl = static_cast<const char*>(std::memchr(base + pos, '\n', end_ - pos));
+      if (!nl) break;
+      pos = static_cast<std::size_t>(nl - base) + 1;
+      ++counted;
+    }
+    if (counted > 0) {
+      // pos may be inside a line (a counted block ends anywhere): the lines skipped end at the
+      // last newline before it, and the line they end with begins after the newline before that.
+      const char* last_nl = static_cast<const char*>(::memrchr(base + start, '\n', pos - start));
+      const std::size_t after = static_cast<std::size_t>(last_nl - base) + 1;
+      const char* before = after - 1 > start ? static_cast<const char*>(::memrchr(base + start, '\n', after - 1 - start)) : nullptr;
+      line_offset_ = buffer_file_offset_ + (before ? static_cast<std::size_t>(before - base) + 1 : start);
+      next_offset_ = buffer_file_offset_ + after;
+      begin_ = after;
+      line_number_ += counted;
+      skipped += counted;
+    }
+    if (skipped == n) break;
+    if (!refill()) {
+      if (begin_ < end_) {  // the last line, without a terminator
+        line_offset_ = buffer_file_offset_ + begin_;
+        next_offset_ = buffer_file_offset_ + end_;
+        begin_ = end_;
+        ++line_number_;
+        ++skipped;
+      }
+      break;
+    }
+  }
   return skipped;
 }
 
