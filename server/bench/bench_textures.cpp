@@ -15,12 +15,14 @@
 //     writes FILE's rows in the layout before issue 14 (version 1: FLOAT ao and inside, ZIP, one
 //     thread), the baseline the load is compared with in the same run.
 //
-//   bench_textures load FILE SCENE [--tolerance T]
+//   bench_textures load FILE SCENE [--tolerance T] [--cache on|off]
 //     loads SCENE (not timed), then FILE into a TextureSet through load_textures_for (the path
 //     `vicinity render --textures` and the server use), and reports the wall time, file MB/s,
 //     particles/s, the set's resident bytes and the process's peak RSS above its RSS before the
-//     load, over those bytes. One load per process: ru_maxrss is per process, which is why
-//     run_bench.sh starts one per file.
+//     load, over those bytes, and whether the set came from its cache (textures/TextureCache.h)
+//     or was decoded and the cache written (default --cache off: the file decoded, no cache
+//     touched). One load per process: ru_maxrss is per process, which is why run_bench.sh starts
+//     one per file.
 #include <ImfChannelList.h>
 #include <ImfCompression.h>
 #include <ImfHeader.h>
@@ -44,6 +46,7 @@
 #include "scene/Crop.h"
 #include "scene/Loader.h"
 #include "textures/LoadTextures.h"
+#include "textures/TextureCache.h"
 #include "textures/TextureFile.h"
 #include "textures/TextureSet.h"
 
@@ -178,24 +181,29 @@ int write_v1(const std::string& path, const std::string& out_path) {
   return 0;
 }
 
-int load(const std::string& path, const std::string& scene_path, int tolerance) {
+int load(const std::string& path, const std::string& scene_path, int tolerance, TextureCaching caching) {
   const Scene scene = load_scene(scene_path);
   const Crop crop;  // the whole scene
   const std::size_t particles = select(scene, crop).size();
   const std::size_t rss_before = current_rss_bytes();
   const auto t0 = Clock::now();
-  const TextureSet set = load_textures_for(path, scene, crop, particles, tolerance);
+  TextureLoadReport report;
+  const TextureSet set = load_textures_for(path, scene, crop, particles, tolerance, caching, &report);
   const double s = since(t0);
+  const std::filesystem::path cache = texture_cache_path(path, tolerance);
+  const double cache_mb = std::filesystem::exists(cache) ? static_cast<double>(std::filesystem::file_size(cache)) / 1e6 : 0.0;
   const std::size_t peak = peak_rss_bytes();
   const double mb = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
   const double resident = static_cast<double>(set.memory_bytes());
   std::printf("{\"file\": \"%s\", \"version\": %d, \"tolerance\": %d, \"particles\": %zu, \"mb\": %.2f, \"load_s\": %.3f, "
               "\"file_mb_per_s\": %.1f, \"particles_per_s\": %.0f, \"resident_mb\": %.2f, \"peak_above_before_mb\": %.2f, "
-              "\"peak_over_resident\": %.3f, \"levels_1_reduced_full\": [%zu, %zu, %zu]}\n",
+              "\"peak_over_resident\": %.3f, \"levels_1_reduced_full\": [%zu, %zu, %zu], \"cache\": \"%s\", \"cache_mb\": %.2f}\n",
               path.c_str(), read_texture_info(path).format_version, tolerance, particles, mb, s, mb / s,
               static_cast<double>(particles) / s, resident / 1e6, static_cast<double>(peak - rss_before) / 1e6,
               static_cast<double>(peak - rss_before) / resident, set.level_counts().one, set.level_counts().reduced,
-              set.level_counts().full);
+              set.level_counts().full,
+              caching == TextureCaching::kOff ? "off" : report.from_cache ? "read" : report.cache_written ? "written" : "unwritable",
+              cache_mb);
   return 0;
 }
 
@@ -208,13 +216,17 @@ int main(int argc, char** argv) {
     if (argc >= 4 && std::strcmp(argv[1], "rewrite") == 0) return rewrite(argv[2], argv[3]);
     if (argc >= 4 && std::strcmp(argv[1], "load") == 0) {
       int tolerance = kDefaultTextureTolerance;
-      if (argc >= 6 && std::strcmp(argv[4], "--tolerance") == 0) tolerance = std::atoi(argv[5]);
-      return load(argv[2], argv[3], tolerance);
+      TextureCaching caching = TextureCaching::kOff;
+      for (int i = 4; i + 1 < argc; i += 2) {
+        if (std::strcmp(argv[i], "--tolerance") == 0) tolerance = std::atoi(argv[i + 1]);
+        else if (std::strcmp(argv[i], "--cache") == 0) caching = std::strcmp(argv[i + 1], "on") == 0 ? TextureCaching::kOn : TextureCaching::kOff;
+      }
+      return load(argv[2], argv[3], tolerance, caching);
     }
   } catch (const InputError& e) {
     std::fprintf(stderr, "bench_textures: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "usage: bench_textures compressions FILE | rewrite FILE OUT | write-v1 FILE OUT | load FILE SCENE [--tolerance T]\n");
+  std::fprintf(stderr, "usage: bench_textures compressions FILE | rewrite FILE OUT | write-v1 FILE OUT | load FILE SCENE [--tolerance T] [--cache on|off]\n");
   return 2;
 }

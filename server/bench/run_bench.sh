@@ -117,6 +117,13 @@ for n in 20000 200000 1000000; do
   for f in "$tex.v1.exr" "$tex"; do
     for tolerance in 1 -1; do "$bin/bench_textures" load "$f" "$scene" --tolerance "$tolerance"; done
   done
+  # The cache of the 8-bit set (textures/TextureCache.h): the first load decodes and writes it,
+  # the second reads it (a fresh copy of the file, so no cache from an earlier run applies).
+  cp "$tex" "$tex.cached.exr"
+  for tolerance in 1 -1; do
+    for pass in write read; do "$bin/bench_textures" load "$tex.cached.exr" "$scene" --tolerance "$tolerance" --cache on; done
+  done
+  rm -f "$tex.cached.exr" "$data/.fireball-tex-$n.exr.cached.exr".t*.vicinity-texset
 done
 "$bin/bench_textures" compressions "$data/fireball-tex-1000000.exr"
 

@@ -31,6 +31,7 @@ std::vector<OptionSpec> render_options() {
   const std::vector<OptionSpec> own = {
       {"textures", true, "baked vicinity shading (.exr from vicinity bake) for the ambient term"},
       {"texture-tolerance", true, "STEPS: keep a texture at 1x1 or 4x4 when its lookups stay within this many 8-bit steps (default 1; 0 exact, -1 off)"},
+      {"texture-cache", true, "on|off: keep the loaded 8-bit textures beside the file (.NAME.tT.vicinity-texset) and read them from there next time (default on)"},
       {"o", true, "output image, .png or .exr (required)"},
       {"size", true, "WxH in pixels (default 1280x720)"},
       {"eye", true, "camera position X,Y,Z (default: a view of the crop, see --frame)"},
@@ -180,6 +181,8 @@ int run_render(int argc, char** argv) {
   if (threads != tbb::task_arena::automatic && (threads < 1 || threads > 4096)) throw UsageError("--threads must be 1..4096");
   const std::int64_t texture_tolerance = args.integer("texture-tolerance").value_or(kDefaultTextureTolerance);
   if (texture_tolerance < -1 || texture_tolerance > 255) throw UsageError("--texture-tolerance must be -1..255 (8-bit steps)");
+  const std::string texture_cache = args.value("texture-cache").value_or("on");
+  if (texture_cache != "on" && texture_cache != "off") throw UsageError("--texture-cache must be on or off, got '" + texture_cache + "'");
 
   const auto t0 = std::chrono::steady_clock::now();
   const Scene scene = load_scene(args.positionals()[0], load_options_from(args));
@@ -199,7 +202,8 @@ int run_render(int argc, char** argv) {
     selected = bvh.size();
     hidden = bvh.stats().hidden;
     if (const auto path = args.value("textures")) {
-      textures = load_textures_for(*path, scene, crop, bvh.size(), static_cast<int>(texture_tolerance));
+      textures = load_textures_for(*path, scene, crop, bvh.size(), static_cast<int>(texture_tolerance),
+                                   texture_cache == "on" ? TextureCaching::kOn : TextureCaching::kOff);
       settings.shading.textures = &textures;
       if (settings.shading.baked_light && !textures.has_light())
         throw InputError(*path + ": --baked-light needs textures baked with --light, this file has no light channel");

@@ -7,6 +7,7 @@
 #include "jobs/JobParams.h"
 #include "jobs/Sqlite.h"
 #include "scene/SceneHash.h"
+#include "textures/TextureCache.h"
 
 namespace vicinity {
 
@@ -54,9 +55,10 @@ std::string or_list(std::initializer_list<JobState> states) {
   return out;
 }
 
-// Removes `path` and its TextureFileWriter/AtomicFile temporaries ("PATH.tmp-XXXXXX"); returns how many.
+// Removes `path`, its TextureFileWriter/AtomicFile temporaries ("PATH.tmp-XXXXXX") and the caches
+// of its loaded texels (textures/TextureCache.h); returns how many.
 std::size_t remove_result_files(const fs::path& path) {
-  std::size_t removed = 0;
+  std::size_t removed = remove_texture_caches(path);
   std::error_code ec;
   if (fs::remove(path, ec)) ++removed;
   const std::string prefix = path.filename().string() + ".tmp-";

@@ -1,8 +1,10 @@
 # textures: the uv mapping and bilinear lookup, TextureSet (8-bit texels for rendering), LiveTextures
-# (a live bake's textures while it runs) and the baked-texture OpenEXR file.
-add_library(vicinity_textures STATIC TextureFileSchema.cpp TextureFileStreams.cpp TextureFileWriter.cpp TextureFileReader.cpp UvMapping.cpp TextureSet.cpp LiveTextures.cpp LoadTextures.cpp)
-target_link_libraries(vicinity_textures PUBLIC vicinity_scene PRIVATE OpenEXR::OpenEXR TBB::tbb)
+# (a live bake's textures while it runs), the baked-texture OpenEXR file and the cache of its 8-bit set.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+add_library(vicinity_textures STATIC TextureFileSchema.cpp TextureFileStreams.cpp TextureFileWriter.cpp TextureFileReader.cpp UvMapping.cpp TextureSet.cpp TextureCache.cpp LiveTextures.cpp LoadTextures.cpp)
+target_link_libraries(vicinity_textures PUBLIC vicinity_scene PRIVATE OpenEXR::OpenEXR TBB::tbb PkgConfig::ZSTD)
 if(VICINITY_TESTS)
-  vicinity_add_test(textures_tests SOURCES TextureFile_test.cpp UvMapping_test.cpp TextureSet_test.cpp LiveTextures_test.cpp LIBS vicinity_textures)
+  vicinity_add_test(textures_tests SOURCES TextureFile_test.cpp TextureCache_test.cpp UvMapping_test.cpp TextureSet_test.cpp LiveTextures_test.cpp LIBS vicinity_textures)
   target_link_libraries(textures_tests PRIVATE OpenEXR::OpenEXR)
 endif()

@@ -2,6 +2,9 @@
 // 8-bit TextureSet (gamma, quantisation by the set's maximum) streaming the file's rows. `tolerance`
 // (8-bit steps) is TextureSet::Builder's: each particle is kept at 1 x 1, 4 x 4 or full resolution.
 // A file with baked direct light also fills the set's light plane (TextureSet::has_light()).
+// With `caching` on (the default), the set is read from the file's cache when that is current
+// (textures/TextureCache.h), and written there after decoding the file otherwise (where the
+// directory is writable: elsewhere the load is simply not cached).
 #pragma once
 
 #include <string>
@@ -15,7 +18,15 @@ namespace vicinity {
 // The default tolerance of `vicinity render --texture-tolerance`: one 8-bit step (see docs/BAKING.md).
 inline constexpr int kDefaultTextureTolerance = 1;
 
+enum class TextureCaching { kOff, kOn };
+
+struct TextureLoadReport {
+  bool from_cache = false;   // read from the cache, the file's rows not decoded
+  bool cache_written = false;
+};
+
 TextureSet load_textures_for(const std::string& path, const Scene& scene, const Crop& crop, std::size_t particles,
-                             int tolerance = kDefaultTextureTolerance);
+                             int tolerance = kDefaultTextureTolerance, TextureCaching caching = TextureCaching::kOn,
+                             TextureLoadReport* report = nullptr);
 
 }  // namespace vicinity

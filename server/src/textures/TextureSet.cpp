@@ -9,8 +9,10 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <string>
 
 #include "base/Check.h"
+#include "base/InputError.h"
 #include "textures/Bilinear.h"
 
 namespace vicinity {
@@ -340,6 +342,47 @@ TextureSet TextureSet::Builder::finish() && {
     set.slabs_.back() = std::move(fitted);
   }
   return std::move(set);
+}
+
+TextureSet TextureSet::from_flat(const std::string& what, int resolution, std::vector<std::uint8_t> resolution_of,
+                                 std::unique_ptr<std::uint8_t[]> texels, std::size_t texel_bytes, float light_max,
+                                 std::vector<std::uint8_t> light_texels) {
+  if (resolution < 1 || resolution > 255) throw InputError(what + ": resolution " + std::to_string(resolution) + " is out of range");
+  TextureSet set;
+  set.resolution_ = resolution;
+  set.reduced_resolution_ = resolution % 4 == 0 && resolution >= 16 ? resolution / 4 : 0;
+  const std::size_t full = static_cast<std::size_t>(resolution) * static_cast<std::size_t>(resolution);
+  set.block_shift_ = 0;  // as the Builder's: the largest block whose offsets fit 16 bits
+  while (set.block_shift_ < 8 && ((std::size_t{2} << set.block_shift_) - 1) * full <= 65535u) ++set.block_shift_;
+  const std::size_t count = resolution_of.size();
+  set.relative_.resize(count);
+  set.block_base_.reserve((count >> set.block_shift_) + 1);
+  std::size_t at = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const int r = resolution_of[k];
+    if (r == 1) ++set.counts_.one;
+    else if (r == set.reduced_resolution_ && r > 0) ++set.counts_.reduced;
+    else if (r == resolution) ++set.counts_.full;
+    else throw InputError(what + ": particle " + std::to_string(k) + " has a texture of resolution " + std::to_string(r));
+    if ((k & ((std::size_t{1} << set.block_shift_) - 1)) == 0) set.block_base_.push_back(texels.get() + at);
+    set.relative_[k] = static_cast<std::uint16_t>(texels.get() + at - set.block_base_.back());
+    at += static_cast<std::size_t>(r) * static_cast<std::size_t>(r);
+    if (at > texel_bytes) break;
+  }
+  if (at != texel_bytes)
+    throw InputError(what + ": the resolution table needs " + std::to_string(at) + " texels, the texel block has " +
+                     std::to_string(texel_bytes));
+  if (!light_texels.empty() && light_texels.size() != count * full)
+    throw InputError(what + ": the light plane has " + std::to_string(light_texels.size()) + " texels, not " +
+                     std::to_string(count * full));
+  if (set.block_base_.empty()) set.block_base_.push_back(nullptr);
+  set.resolution_of_ = std::move(resolution_of);
+  set.slab_size_ = set.slab_used_ = set.slab_bytes_ = texel_bytes;
+  set.slabs_.push_back(std::move(texels));
+  set.has_light_ = !light_texels.empty();
+  set.light_max_ = set.has_light_ ? light_max : 0.f;
+  set.light_texels_ = std::move(light_texels);
+  return set;
 }
 
 }  // namespace vicinity

@@ -35,6 +35,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace vicinity {
@@ -56,6 +57,20 @@ class TextureSet {
   float lookup_light(std::size_t index, float u, float v) const;
   // 1, reduced_resolution() or resolution().
   int resolution_of(std::size_t index) const { return resolution_of_[index]; }
+  // Particle `index`'s resolution_of()^2 texels (texel (i, j) at j * r + i).
+  const std::uint8_t* texels(std::size_t index) const { return block_base_[index >> block_shift_] + relative_[index]; }
+  // The light plane (resolution()^2 bytes a particle), empty unless has_light().
+  std::span<const std::uint8_t> light_texels() const { return light_texels_; }
+
+  // A set from its flat form, as a cache of the render-ready set stores it (textures/TextureCache.h):
+  // the resolution table, every particle's texels back to back in particle order (`texels`,
+  // `texel_bytes` of them, kept as the set's one slab: no copy), and the light plane (empty, or
+  // resolution^2 bytes a particle, quantised by `light_max`). Throws InputError naming `what` when
+  // they do not fit together (a level the resolution has no room for, a texel count that
+  // disagrees with the table).
+  static TextureSet from_flat(const std::string& what, int resolution, std::vector<std::uint8_t> resolution_of,
+                              std::unique_ptr<std::uint8_t[]> texels, std::size_t texel_bytes, float light_max,
+                              std::vector<std::uint8_t> light_texels);
 
   // How many particles are stored at each level.
   struct LevelCounts {

@@ -1,0 +1,53 @@
+// TextureCache: the render-ready 8-bit TextureSet of a texture file, kept beside it so that the
+// next load reads it instead of decoding the OpenEXR file. Decoding a 1M-particle file is mostly
+// zlib inflating 512 MB of half texels (about 3 s on 2 cores); the set itself is 51 MB at the
+// default tolerance, a tenth of that, and reads back with one zstd stream into its final memory.
+//
+// A cache belongs to one texture file and one tolerance: its header holds the file's size, mtime
+// (nanoseconds) and inode and the tolerance, and kTextureSetVersion (raised whenever the
+// quantisation of TextureSet::Builder changes). Any difference, a truncated or corrupted cache
+// (zstd's checksum) or another format makes read_texture_cache() answer "none", and the caller
+// decodes the file as before: a cache can make a load faster, never wrong. Written atomically
+// (base/AtomicFile), so concurrent loads never see half a cache.
+//
+// Layout (little-endian): the 16-byte magic "vicinity-texset\n", then the header below, then one
+// zstd frame (with checksum) of the resolution table (1 byte a particle), the texels (every
+// particle's in particle order) and the light plane (resolution^2 bytes a particle, or none).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+
+#include "textures/TextureSet.h"
+
+namespace vicinity {
+
+// Raised whenever TextureSet::Builder would turn the same file into other texels.
+inline constexpr std::uint32_t kTextureSetVersion = 1;
+
+struct TextureCacheKey {
+  std::uint64_t source_bytes = 0;
+  std::int64_t source_mtime_ns = 0;
+  std::uint64_t source_inode = 0;
+  std::int32_t tolerance = 0;
+  bool operator==(const TextureCacheKey&) const = default;
+};
+
+// The key of texture file `source` loaded at `tolerance`; nullopt when it cannot be stat'ed.
+std::optional<TextureCacheKey> texture_cache_key(const std::filesystem::path& source, int tolerance);
+
+// Where the cache of `source` at `tolerance` lives: beside it, hidden, ".NAME.tT.vicinity-texset".
+std::filesystem::path texture_cache_path(const std::filesystem::path& source, int tolerance);
+
+// The cached set when `cache` exists, has exactly `key` and reads back whole; else nullopt.
+std::optional<TextureSet> read_texture_cache(const std::filesystem::path& cache, const TextureCacheKey& key);
+
+// Writes `set` as the cache for `key`. Throws InputError when the directory is not writable.
+void write_texture_cache(const std::filesystem::path& cache, const TextureCacheKey& key, const TextureSet& set);
+
+// Removes every cache of `source` (any tolerance) and their temporaries, as whoever deletes a
+// texture file must (the job queue does); returns how many files went.
+std::size_t remove_texture_caches(const std::filesystem::path& source);
+
+}  // namespace vicinity

@@ -1,0 +1,210 @@
+// TextureCache tests: the cached set is the decoded one texel for texel (levels, light plane);
+// a cache of another file, tolerance or version, a truncated or corrupted one is ignored; and
+// load_textures_for writes it on the first load, reads it on the next, and decodes again when
+// the texture file changes or the cache cannot be written.
+#include "textures/TextureCache.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "base/TestFiles.h"
+#include "math/Rng.h"
+#include "scene/SceneBuilder.h"
+#include "scene/SceneHash.h"
+#include "textures/LoadTextures.h"
+#include "textures/TextureFile.h"
+
+namespace vicinity {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TempDir : testing::TempDir {
+  TempDir() : testing::TempDir("vicinity-texcache") {}
+};
+
+constexpr int kRes = 16;
+
+// Rows where particle k is constant (k % 3 == 0), smooth (k % 3 == 1: a 4 x 4 level fits) or
+// noisy (full resolution), so a set at tolerance 4 has all three levels.
+std::vector<float> rows_of(std::size_t particles, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<float> ao(particles * kRes * kRes);
+  for (std::size_t k = 0; k < particles; ++k)
+    for (int j = 0; j < kRes; ++j)
+      for (int i = 0; i < kRes; ++i) {
+        const float v = k % 3 == 0 ? 0.5f : k % 3 == 1 ? 0.5f + 0.05f * static_cast<float>(j) / kRes : rng.uniform_float();
+        ao[(k * kRes + static_cast<std::size_t>(j)) * kRes + static_cast<std::size_t>(i)] = stored_texture_value(v);
+      }
+  return ao;
+}
+
+TextureSet set_of(const std::vector<float>& ao, std::size_t particles, int tolerance, bool light) {
+  TextureSet::Builder builder(kRes, particles, 2.f, 1.f, tolerance);
+  if (light) {
+    builder.enable_light(0.9f);
+    builder.add_rows(ao, ao);
+  } else {
+    builder.add_rows(ao);
+  }
+  return std::move(builder).finish();
+}
+
+void expect_same_set(const TextureSet& a, const TextureSet& b) {
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.resolution(), b.resolution());
+  EXPECT_EQ(a.level_counts().one, b.level_counts().one);
+  EXPECT_EQ(a.level_counts().reduced, b.level_counts().reduced);
+  EXPECT_EQ(a.level_counts().full, b.level_counts().full);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(a.resolution_of(k), b.resolution_of(k)) << k;
+    const int n = a.resolution_of(k) * a.resolution_of(k);
+    ASSERT_EQ(std::vector<std::uint8_t>(a.texels(k), a.texels(k) + n), std::vector<std::uint8_t>(b.texels(k), b.texels(k) + n)) << k;
+    EXPECT_EQ(a.lookup(k, 0.3f, 0.7f), b.lookup(k, 0.3f, 0.7f));
+  }
+  EXPECT_EQ(a.has_light(), b.has_light());
+  EXPECT_EQ(a.light_max(), b.light_max());
+  EXPECT_TRUE(std::equal(a.light_texels().begin(), a.light_texels().end(), b.light_texels().begin(), b.light_texels().end()));
+}
+
+TEST(TextureCache, TheCachedSetIsTheSetTexelForTexel) {
+  TempDir dir;
+  const std::size_t n = 700;  // several blocks of 256 particles
+  const std::vector<float> ao = rows_of(n, 3);
+  const TextureCacheKey key{123456, 42, 7, 1};
+  for (const bool light : {false, true}) {
+    const TextureSet set = set_of(ao, n, 4, light);
+    ASSERT_GT(set.level_counts().one, 0u);
+    ASSERT_GT(set.level_counts().reduced, 0u);
+    ASSERT_GT(set.level_counts().full, 0u);
+    const fs::path cache = dir.path() / (light ? "light.cache" : "ao.cache");
+    write_texture_cache(cache, key, set);
+    const std::optional<TextureSet> back = read_texture_cache(cache, key);
+    ASSERT_TRUE(back.has_value());
+    expect_same_set(set, *back);
+    EXPECT_LT(fs::file_size(cache), set.memory_bytes());  // compressed
+  }
+  const TextureSet empty = set_of({}, 0, 1, false);
+  write_texture_cache(dir.path() / "empty.cache", key, empty);
+  ASSERT_TRUE(read_texture_cache(dir.path() / "empty.cache", key).has_value());
+  EXPECT_EQ(read_texture_cache(dir.path() / "empty.cache", key)->size(), 0u);
+}
+
+TEST(TextureCache, AnotherKeyOrADamagedCacheIsNoCache) {
+  TempDir dir;
+  const std::size_t n = 300;
+  const TextureSet set = set_of(rows_of(n, 5), n, 1, false);
+  const TextureCacheKey key{1000, 2000, 3000, 1};
+  const fs::path cache = dir.path() / "c";
+  write_texture_cache(cache, key, set);
+  ASSERT_TRUE(read_texture_cache(cache, key).has_value());
+  TextureCacheKey bytes_differ = key, mtime_differs = key, inode_differs = key, tolerance_differs = key;
+  bytes_differ.source_bytes += 1;
+  mtime_differs.source_mtime_ns += 1;
+  inode_differs.source_inode += 1;
+  tolerance_differs.tolerance = -1;
+  for (const TextureCacheKey& other : {bytes_differ, mtime_differs, inode_differs, tolerance_differs})
+    EXPECT_FALSE(read_texture_cache(cache, other).has_value());
+  EXPECT_FALSE(read_texture_cache(dir.path() / "absent", key).has_value());
+
+  const std::string bytes = testing::read_all(cache);
+  testing::write_all(dir.path() / "truncated", bytes.substr(0, bytes.size() - 9));
+  EXPECT_FALSE(read_texture_cache(dir.path() / "truncated", key).has_value());
+  testing::write_all(dir.path() / "header-only", bytes.substr(0, 80));
+  EXPECT_FALSE(read_texture_cache(dir.path() / "header-only", key).has_value());
+  testing::write_all(dir.path() / "longer", bytes + "x");
+  EXPECT_FALSE(read_texture_cache(dir.path() / "longer", key).has_value());
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] = static_cast<char>(flipped[bytes.size() / 2] ^ 0x10);  // inside the zstd frame
+  testing::write_all(dir.path() / "flipped", flipped);
+  EXPECT_FALSE(read_texture_cache(dir.path() / "flipped", key).has_value());
+  std::string magic = bytes;
+  magic[0] = 'V';
+  testing::write_all(dir.path() / "magic", magic);
+  EXPECT_FALSE(read_texture_cache(dir.path() / "magic", key).has_value());
+  std::string version = bytes;
+  version[16] = static_cast<char>(kTextureSetVersion + 1);  // the header's first field
+  testing::write_all(dir.path() / "version", version);
+  EXPECT_FALSE(read_texture_cache(dir.path() / "version", key).has_value());
+  std::string count = bytes;
+  count[16 + 40] = static_cast<char>(count[16 + 40] + 1);  // one particle more than the table holds
+  testing::write_all(dir.path() / "count", count);
+  EXPECT_FALSE(read_texture_cache(dir.path() / "count", key).has_value());
+}
+
+Scene tiny_scene(std::size_t n) {
+  ColumnLayout layout;
+  layout.has_radius = true;
+  SceneBuilder builder("tiny", "test", {}, layout);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double p[3] = {static_cast<double>(k), 0, 0};
+    builder.add(p, 0.4, nullptr, RecordRef::line(builder.records_seen() + 1));
+  }
+  return std::move(builder).finish();
+}
+
+void write_texture_file(const fs::path& path, const Scene& scene, const std::vector<float>& ao) {
+  TextureFileInfo info;
+  info.particles = scene.size();
+  info.resolution = kRes;
+  info.samples = 16;
+  info.gamma = 2.f;
+  info.scene_hash = geometry_hash(scene);
+  info.crop = describe(Crop{});
+  TextureFileWriter writer(path.string(), info);
+  writer.append(ao, std::vector<std::uint8_t>(ao.size(), 0));
+  writer.commit();
+}
+
+TEST(TextureCache, LoadsWriteTheCacheThenReadItAndDecodeAgainWhenTheFileChanges) {
+  TempDir dir;
+  const std::size_t n = 400;
+  const Scene scene = tiny_scene(n);
+  const fs::path file = dir.path() / "ao.exr";
+  write_texture_file(file, scene, rows_of(n, 8));
+
+  TextureLoadReport first, second, off;
+  const TextureSet decoded = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureCaching::kOn, &first);
+  EXPECT_FALSE(first.from_cache);
+  EXPECT_TRUE(first.cache_written);
+  EXPECT_TRUE(fs::exists(texture_cache_path(file, 1)));
+  const TextureSet cached = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureCaching::kOn, &second);
+  EXPECT_TRUE(second.from_cache);
+  expect_same_set(decoded, cached);
+  load_textures_for(file.string(), scene, Crop{}, n, 1, TextureCaching::kOff, &off);
+  EXPECT_FALSE(off.from_cache || off.cache_written);
+
+  // Another tolerance has a cache of its own.
+  TextureLoadReport other_tolerance;
+  load_textures_for(file.string(), scene, Crop{}, n, -1, TextureCaching::kOn, &other_tolerance);
+  EXPECT_FALSE(other_tolerance.from_cache);
+
+  // The file rewritten (another bake): its rows are decoded, not the stale cache's.
+  write_texture_file(file, scene, rows_of(n, 9));
+  TextureLoadReport rewritten;
+  const TextureSet fresh = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureCaching::kOn, &rewritten);
+  EXPECT_FALSE(rewritten.from_cache);
+  expect_same_set(fresh, load_textures_for(file.string(), scene, Crop{}, n, 1, TextureCaching::kOff));
+  bool any_differs = false;
+  for (std::size_t k = 0; k < n && !any_differs; ++k) any_differs = fresh.lookup(k, 0.5f, 0.5f) != decoded.lookup(k, 0.5f, 0.5f);
+  EXPECT_TRUE(any_differs);
+
+  // A cache that cannot be written (its path taken by a directory) leaves a normal load.
+  const fs::path blocked = dir.path() / "blocked.exr";
+  write_texture_file(blocked, scene, rows_of(n, 10));
+  fs::create_directories(texture_cache_path(blocked, 1));
+  TextureLoadReport unwritable;
+  expect_same_set(load_textures_for(blocked.string(), scene, Crop{}, n, 1, TextureCaching::kOn, &unwritable),
+                  load_textures_for(blocked.string(), scene, Crop{}, n, 1, TextureCaching::kOff));
+  EXPECT_FALSE(unwritable.cache_written || unwritable.from_cache);
+
+  // A file of another scene is refused as before, cache or not.
+  EXPECT_THROW(load_textures_for(file.string(), tiny_scene(n + 1), Crop{}, n + 1, 1), InputError);
+}
+
+}  // namespace
+}  // namespace vicinity
