@@ -15,8 +15,8 @@ constexpr double kTwoPi = 2 * std::numbers::pi;
 // Caps shrink by this much in cos(angle) before the test, so a configuration covered only up to
 // rounding (tangent spheres, a cap that just reaches another) counts as uncovered.
 constexpr double kCapMargin = 1e-6;
-// Neighbours of a sphere: rings of grid cells around its own, until this many overlapping
-// spheres were seen (at most kCapsTested caps of them are tested) or kMaxRing rings.
+// Neighbours of a sphere: rings of grid cells around its own, until this many caps were cut
+// (at most kCapsTested of them are tested) or kMaxRing rings.
 constexpr std::size_t kEnoughNeighbours = 32;
 constexpr std::size_t kCapsFirst = 10;
 constexpr int kMaxRing = 2;
@@ -144,6 +144,62 @@ bool cap_of(const double c[3], double r, const double o[3], double ro, Cap& cap,
   return true;
 }
 
+// Sphere centres in a uniform grid of about two a cell, whatever the radii (a sphere overlapping
+// thousands of others looks at a few rings of cells round its own, not at all of them).
+class DensityGrid {
+ public:
+  DensityGrid(std::span<const float> spheres, std::size_t count) {
+    double radius_sum = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+      for (int a = 0; a < 3; ++a) lo_[a] = std::min(lo_[a], double(spheres[4 * i + a])), hi_[a] = std::max(hi_[a], double(spheres[4 * i + a]));
+      radius_sum += spheres[4 * i + 3];
+    }
+    const double extent = std::max({hi_[0] - lo_[0], hi_[1] - lo_[1], hi_[2] - lo_[2], 1e-30});
+    // The centres' volume, each side at least a mean radius (flat or linear data has volume too).
+    const double side = std::max(radius_sum / static_cast<double>(count), extent * 1e-3);
+    double volume = 1;
+    for (int a = 0; a < 3; ++a) volume *= std::max(hi_[a] - lo_[a], side);
+    cell_ = std::max(std::cbrt(2 * volume / static_cast<double>(count)), extent / 1024);
+    for (int a = 0; a < 3; ++a) dims_[a] = std::max(1, static_cast<int>(std::floor((hi_[a] - lo_[a]) / cell_)) + 1);
+    // Counting sort of the spheres by cell.
+    start_.assign(static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2] + 1, 0);
+    items_.resize(count);
+    std::vector<std::uint32_t> cell_of(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      const double c[3] = {spheres[4 * i], spheres[4 * i + 1], spheres[4 * i + 2]};
+      cell_of[i] = static_cast<std::uint32_t>(index(coordinate(c[0], 0), coordinate(c[1], 1), coordinate(c[2], 2)));
+      ++start_[cell_of[i] + 1];
+    }
+    for (std::size_t k = 0; k + 1 < start_.size(); ++k) start_[k + 1] += start_[k];
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < count; ++i) items_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  }
+
+  // Calls visit(sphere) for the spheres of the cells exactly `ring` cells from the one holding
+  // `point` (ring 0: that cell), until visit returns false.
+  template <typename Visit>
+  void for_each_in_ring(const double point[3], int ring, Visit&& visit) const {
+    const int g[3] = {coordinate(point[0], 0), coordinate(point[1], 1), coordinate(point[2], 2)};
+    for (int z = std::max(0, g[2] - ring); z <= std::min(dims_[2] - 1, g[2] + ring); ++z)
+      for (int y = std::max(0, g[1] - ring); y <= std::min(dims_[1] - 1, g[1] + ring); ++y)
+        for (int x = std::max(0, g[0] - ring); x <= std::min(dims_[0] - 1, g[0] + ring); ++x) {
+          if (std::max({std::abs(x - g[0]), std::abs(y - g[1]), std::abs(z - g[2])}) != ring) continue;  // inside the ring
+          const std::size_t k = index(x, y, z);
+          for (std::uint32_t p = start_[k]; p < start_[k + 1]; ++p)
+            if (!visit(items_[p])) return;
+        }
+  }
+
+ private:
+  std::size_t index(int x, int y, int z) const { return (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x; }
+  int coordinate(double v, int a) const { return std::clamp(static_cast<int>((v - lo_[a]) / cell_), 0, dims_[a] - 1); }
+
+  double lo_[3] = {INFINITY, INFINITY, INFINITY}, hi_[3] = {-INFINITY, -INFINITY, -INFINITY};
+  double cell_ = 1;
+  int dims_[3] = {1, 1, 1};
+  std::vector<std::uint32_t> start_, items_;  // the spheres of cell k: items_[start_[k] .. start_[k + 1])
+};
+
 }  // namespace
 
 bool surface_covered(const double c[3], double r, std::span<const double> others) {
@@ -162,78 +218,30 @@ bool surface_covered(const double c[3], double r, std::span<const double> others
 std::vector<std::uint8_t> find_hidden_spheres(std::span<const float> spheres, std::size_t count) {
   std::vector<std::uint8_t> hidden(count, 0);
   if (count < 2) return hidden;
-  const auto centre = [&](std::size_t i, double out[3]) {
-    for (int a = 0; a < 3; ++a) out[a] = spheres[4 * i + a];
-  };
-
-  // A grid of about two centres a cell, whatever the radii.
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (std::size_t i = 0; i < count; ++i)
-    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], double(spheres[4 * i + a])), hi[a] = std::max(hi[a], double(spheres[4 * i + a]));
-  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-30});
-  double radius_sum = 0;
-  for (std::size_t i = 0; i < count; ++i) radius_sum += spheres[4 * i + 3];
-  // The centres' volume, each side at least a mean radius (flat or linear data has volume too).
-  const double side = std::max(radius_sum / static_cast<double>(count), extent * 1e-3);
-  double volume = 1;
-  for (int a = 0; a < 3; ++a) volume *= std::max(hi[a] - lo[a], side);
-  const double cell = std::max(std::cbrt(2 * volume / static_cast<double>(count)), extent / 1024);
-  int dims[3];
-  for (int a = 0; a < 3; ++a) dims[a] = std::max(1, static_cast<int>(std::floor((hi[a] - lo[a]) / cell)) + 1);
-  const auto cell_index = [&](int x, int y, int z) { return (static_cast<std::size_t>(z) * dims[1] + y) * dims[0] + x; };
-  const auto coordinate = [&](double v, int a) { return std::clamp(static_cast<int>((v - lo[a]) / cell), 0, dims[a] - 1); };
-  const std::size_t cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
-  std::vector<std::uint32_t> start(cells + 1, 0), items(count);
-  std::vector<std::uint32_t> cell_of(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    double c[3];
-    centre(i, c);
-    cell_of[i] = static_cast<std::uint32_t>(cell_index(coordinate(c[0], 0), coordinate(c[1], 1), coordinate(c[2], 2)));
-    ++start[cell_of[i] + 1];
-  }
-  for (std::size_t k = 0; k < cells; ++k) start[k + 1] += start[k];
-  {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < count; ++i) items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
-  }
-
+  const DensityGrid grid(spheres, count);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 256), [&](const tbb::blocked_range<std::size_t>& range) {
     std::vector<Cap> caps;
     std::vector<std::pair<double, double>> arcs;
     std::vector<double> closest;
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      double c[3];
-      centre(i, c);
+      const double c[3] = {spheres[4 * i], spheres[4 * i + 1], spheres[4 * i + 2]};
       const double r = spheres[4 * i + 3];
       if (!(r > 0)) continue;
-      const int g[3] = {coordinate(c[0], 0), coordinate(c[1], 1), coordinate(c[2], 2)};
       caps.clear();
       bool contained = false;
-      std::size_t overlapping = 0;
-      for (int ring = 0; ring <= kMaxRing && !contained && overlapping < kEnoughNeighbours; ++ring) {
-        for (int z = g[2] - ring; z <= g[2] + ring && !contained; ++z)
-          for (int y = g[1] - ring; y <= g[1] + ring && !contained; ++y)
-            for (int x = g[0] - ring; x <= g[0] + ring && !contained; ++x) {
-              if (std::max({std::abs(x - g[0]), std::abs(y - g[1]), std::abs(z - g[2])}) != ring) continue;  // this ring's shell
-              if (x < 0 || y < 0 || z < 0 || x >= dims[0] || y >= dims[1] || z >= dims[2]) continue;
-              const std::size_t k = cell_index(x, y, z);
-              for (std::uint32_t p = start[k]; p < start[k + 1]; ++p) {
-                const std::uint32_t j = items[p];
-                if (j == i) continue;
-                double o[3];
-                centre(j, o);
-                const double ro = spheres[4 * j + 3];
-                if (o[0] == c[0] && o[1] == c[1] && o[2] == c[2] && ro == r) {  // coincident: the later one is hidden
-                  if (j < i) contained = true;
-                  continue;
-                }
-                Cap cap;
-                bool contains = false;
-                if (cap_of(c, r, o, ro, cap, contains)) caps.push_back(cap), ++overlapping;
-                if (contains) contained = true;
-              }
-            }
-      }
+      for (int ring = 0; ring <= kMaxRing && !contained && caps.size() < kEnoughNeighbours; ++ring)
+        grid.for_each_in_ring(c, ring, [&](std::uint32_t j) {
+          if (j == i) return true;
+          const double o[3] = {spheres[4 * j], spheres[4 * j + 1], spheres[4 * j + 2]};
+          const double ro = spheres[4 * j + 3];
+          if (o[0] == c[0] && o[1] == c[1] && o[2] == c[2] && ro == r) {  // coincident: the later one is hidden
+            contained = j < i;
+            return !contained;
+          }
+          Cap cap;
+          if (cap_of(c, r, o, ro, cap, contained)) caps.push_back(cap);
+          return !contained;
+        });
       hidden[i] = contained || caps_cover_sphere(caps, arcs, closest);
     }
   });
