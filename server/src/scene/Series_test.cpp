@@ -3,6 +3,7 @@
 // file; the index kept, reused and invalidated; follow; and every bad-input rule.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -198,6 +199,29 @@ TEST(Series, IndexGoesToTheStateDirectoryWhenGivenOne) {
   EXPECT_EQ(fs::path(series.open_report().index_path).parent_path(), dir / "state" / "series-index");
   EXPECT_FALSE(fs::exists(dir / ".run.lammpstrj.vicinity-index"));
   EXPECT_TRUE(SceneSeries((dir / "run.lammpstrj").string(), kept_in(dir / "state")).open_report().from_index);
+}
+
+TEST(Series, IndexLocationsBesideThenInTheCacheOrInTheStateDirectory) {
+  const fs::path dir = fresh_dir("locations");
+  const char* saved = std::getenv("XDG_CACHE_HOME");
+  const std::string restore = saved ? saved : "";
+  ::setenv("XDG_CACHE_HOME", (dir / "cache").c_str(), 1);
+  const auto beside = index_locations((dir / "run.lammpstrj").string(), {});
+  const auto pattern = index_locations((dir / "frame_*.ply").string(), {});
+  const auto directory = index_locations(dir.string(), {});
+  const auto state = index_locations((dir / "run.lammpstrj").string(), dir / "state");
+  if (saved) ::setenv("XDG_CACHE_HOME", restore.c_str(), 1);
+  else ::unsetenv("XDG_CACHE_HOME");
+  ASSERT_EQ(beside.size(), 2u);
+  EXPECT_EQ(beside[0], dir / ".run.lammpstrj.vicinity-index");
+  // Where the source's directory is not writable: the user's cache, named by the absolute path's hash.
+  EXPECT_EQ(beside[1].parent_path(), dir / "cache" / "vicinity");
+  EXPECT_TRUE(beside[1].filename().string().ends_with("-run.lammpstrj.vicinity-index")) << beside[1];
+  EXPECT_EQ(pattern[0], dir / ".frame_@.ply.vicinity-index");
+  EXPECT_EQ(directory[0], dir / ".vicinity-index");
+  ASSERT_EQ(state.size(), 1u);
+  EXPECT_EQ(state[0].parent_path(), dir / "state" / "series-index");
+  EXPECT_EQ(state[0].filename(), beside[1].filename());
 }
 
 TEST(Series, IndexRoundTripsThroughItsText) {
