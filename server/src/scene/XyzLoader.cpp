@@ -96,7 +96,8 @@ Scene load_xyz(const std::string& path, const LoadOptions& options) {
   const std::uint64_t count_line = reader.line_number();
   if (!parse_integer(line, count) || count < 0)
     throw InputError(InputLocation::at_line(path, count_line, "count"),
-                     std::string(options.step_start ? "the first line of a frame" : "the first line of an XYZ file") + " must be the atom count, found " + quoted(line));
+                     std::string(options.step_start ? "the first line of a frame" : "the first line of an XYZ file") +
+                         " must be the atom count, found " + quoted(line));
   if (!reader.next(line)) throw InputError(InputLocation::at_line(path, count_line + 1), "file ends before the comment line");
   const std::optional<XyzColumns> extended = extended_columns(line, InputLocation::at_line(path, count_line + 1, "Properties"));
 
