@@ -31,6 +31,10 @@ add_executable(bench_textures bench_textures.cpp)
 target_link_libraries(bench_textures PRIVATE vicinity_textures OpenEXR::OpenEXR vicinity_flags)
 set_target_properties(bench_textures PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+add_executable(bench_texture_levels bench_texture_levels.cpp)
+target_link_libraries(bench_texture_levels PRIVATE vicinity_render vicinity_textures vicinity_flags)
+set_target_properties(bench_texture_levels PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 get_property(bench_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
 add_custom_target(benchmarks)
 add_dependencies(benchmarks ${bench_targets})

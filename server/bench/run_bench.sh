@@ -127,6 +127,13 @@ for n in 20000 200000 1000000; do
 done
 "$bin/bench_textures" compressions "$data/fireball-tex-1000000.exr"
 
+echo "## texture levels (issue 14, item 2): bytes per visible particle against the lookup error, and the bake's own noise"
+# The 20k fireball baked again with another seed: the Monte Carlo noise no compression is judged below.
+tex20="$data/fireball-tex-20000.exr"
+[ -f "$tex20.seed2.exr" ] || "$bin/vicinity" bake "$data/fireball-tex-20000.ply" -o "$tex20.seed2.exr" --hidden-probe 4 --seed 2 --quiet >/dev/null
+"$bin/bench_texture_levels" "$tex20" "$data/fireball-tex-20000.ply" --versus "$tex20.seed2.exr"
+"$bin/bench_texture_levels" "$data/fireball-tex-1000000.exr" "$data/fireball-tex-1000000.ply"
+
 # The issue's full-size bake (955k fireball, every sample, then with the hidden-particle probe)
 # takes about 21 minutes on 2 cores: only with VICINITY_BENCH_FULL=1.
 if [ "${VICINITY_BENCH_FULL:-0}" = 1 ]; then

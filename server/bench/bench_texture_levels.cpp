@@ -1,0 +1,149 @@
+// bench_texture_levels: compression of the textures in memory (issue 14, item 2), for
+// docs/BENCHMARKS.md. For a texture file and its scene, builds the 8-bit TextureSet at every
+// full resolution (tolerance -1: today's 16x16 8-bit textures, the reference) and at the
+// adaptive levels' tolerances 1 to 32 (1x1 / 4x4 / 16x16 per particle, TextureSet::Builder), and
+// prints one Markdown row each:
+//   - bytes per visible particle: the texels and the 3 table bytes of every particle whose
+//     reference texture is not all 0 (the hidden-particle probe's buried ones are 1 byte at any
+//     tolerance), over their number;
+//   - the lookup error against the reference at every 16x16 texel centre of the visible
+//     particles, in 8-bit steps: mean, 99th percentile and max;
+//   - the ambient term of a 1280x720 frame (ambient 1, no direct light, every particle one
+//     colour): PSNR against the reference frame. (A level's lookup costs what a full texture's
+//     does: one bilinear fetch at the particle's own resolution, so frame times are not compared.)
+// With --versus OTHER (the same scene baked with another seed), a last row compares OTHER's
+// full-resolution set with the reference the same way: the Monte Carlo noise of the bake, the
+// error no compression of these textures can be judged below.
+//
+// Usage: bench_texture_levels FILE SCENE [--threads N] [--versus OTHER]
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "base/InputError.h"
+#include "render/Camera.h"
+#include "render/Renderer.h"
+#include "scene/Crop.h"
+#include "scene/Loader.h"
+#include "textures/TextureFile.h"
+#include "textures/TextureSet.h"
+#include "trace/SphereBvh.h"
+
+namespace vicinity {
+namespace {
+
+TextureSet build(const std::string& path, const TextureFileInfo& info, int tolerance) {
+  TextureSet::Builder builder(info.resolution, info.particles, info.gamma, info.ao_max, tolerance);
+  read_texture_half_chunks(path, 4096, [&](const TextureHalfRows& rows) { builder.add_half_rows(rows.ao); });
+  return std::move(builder).finish();
+}
+
+std::vector<std::uint8_t> render_ambient(const SphereBvh& bvh, const CameraParams& camera, const TextureSet& set, int threads) {
+  RenderSettings settings;
+  settings.shading.textures = &set;
+  settings.shading.ambient = 1.f;
+  settings.shading.diffuse = 0.f;
+  Frame frame;
+  tbb::task_arena(threads).execute([&] { frame = Renderer().render(bvh, camera, settings); });
+  return std::move(frame.rgb);
+}
+
+double psnr(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
+  double sq = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) sq += (double(a[k]) - b[k]) * (double(a[k]) - b[k]);
+  if (sq == 0) return INFINITY;
+  return 10 * std::log10(255.0 * 255.0 / (sq / static_cast<double>(a.size())));
+}
+
+int run(const std::string& path, const std::string& scene_path, int threads, const std::string& versus) {
+  const TextureFileInfo info = read_texture_info(path);
+  const Scene scene = load_scene(scene_path);
+  EmbreeDevice device;
+  std::unique_ptr<SphereBvh> bvh;
+  tbb::task_arena(threads).execute([&] { bvh = std::make_unique<SphereBvh>(device, scene, select(scene, Crop{})); });
+  const Bounds3d bounds(Vec3d(bvh->local_bounds().lo) + scene.origin(), Vec3d(bvh->local_bounds().hi) + scene.origin());
+  const CameraParams camera = CameraParams::framing(bounds, 1280.0 / 720.0);
+
+  const int res = info.resolution;
+  const TextureSet reference = build(path, info, -1);
+  std::vector<std::uint8_t> visible(reference.size(), 0);
+  std::size_t visible_count = 0;
+  for (std::size_t k = 0; k < reference.size(); ++k) {
+    const std::uint8_t* t = reference.texels(k);
+    visible[k] = std::any_of(t, t + res * res, [](std::uint8_t v) { return v != 0; });
+    visible_count += visible[k];
+  }
+  const std::vector<std::uint8_t> reference_frame = render_ambient(*bvh, camera, reference, threads);
+  std::printf("%s: %zu particles, %zu visible (texture not all 0), %dx%d\n\n", path.c_str(), reference.size(), visible_count, res, res);
+  std::printf("| tolerance | bytes / visible particle | visible at 1 / 4x4 / 16x16 | mean error (steps) | p99 | max | "
+              "frame PSNR (dB) |\n|---|---|---|---|---|---|---|\n");
+  const auto row = [&](const std::string& what, const TextureSet& set, const std::vector<std::uint8_t>& frame) {
+    std::size_t bytes = 0;
+    std::vector<std::uint32_t> histogram(256 * 16 + 1, 0);  // error in 1/16 steps
+    double sum = 0, worst = 0;
+    std::size_t samples = 0;
+    std::size_t at[3] = {0, 0, 0};
+    for (std::size_t k = 0; k < set.size(); ++k) {
+      if (!visible[k]) continue;
+      const int r = set.resolution_of(k);
+      bytes += static_cast<std::size_t>(r * r) + 3;
+      ++at[r == 1 ? 0 : r == res ? 2 : 1];
+      for (int j = 0; j < res; ++j)
+        for (int i = 0; i < res; ++i) {
+          const float u = (static_cast<float>(i) + 0.5f) / static_cast<float>(res), v = (static_cast<float>(j) + 0.5f) / static_cast<float>(res);
+          const double d = 255.0 * std::abs(static_cast<double>(set.lookup(k, u, v)) - reference.lookup(k, u, v));
+          sum += d;
+          worst = std::max(worst, d);
+          ++histogram[std::min<std::size_t>(histogram.size() - 1, static_cast<std::size_t>(std::lround(d * 16)))];
+          ++samples;
+        }
+    }
+    std::size_t seen = 0, p99 = 0;
+    while (p99 < histogram.size() && (seen += histogram[p99]) < samples - samples / 100) ++p99;
+    std::printf("| %s | %.1f | %zu / %zu / %zu | %.3f | %.2f | %.2f | %.1f |\n", what.c_str(),
+                static_cast<double>(bytes) / static_cast<double>(std::max<std::size_t>(visible_count, 1)), at[0], at[1], at[2],
+                sum / static_cast<double>(std::max<std::size_t>(samples, 1)), static_cast<double>(p99) / 16.0, worst,
+                psnr(frame, reference_frame));
+  };
+  row("-1 (reference)", reference, reference_frame);
+  for (int tolerance : {1, 2, 4, 8, 16, 32}) {
+    const TextureSet set = build(path, info, tolerance);
+    row(std::to_string(tolerance), set, render_ambient(*bvh, camera, set, threads));
+  }
+  if (!versus.empty()) {
+    const TextureFileInfo other_info = read_texture_info(versus);
+    if (other_info.particles != info.particles || other_info.resolution != res)
+      throw InputError(versus + ": not a bake of the same particles at the same resolution");
+    const TextureSet other = build(versus, other_info, -1);
+    row("-1, another seed", other, render_ambient(*bvh, camera, other, threads));
+  }
+  std::printf("\n");
+  return 0;
+}
+
+}  // namespace
+}  // namespace vicinity
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: bench_texture_levels FILE SCENE [--threads N] [--versus OTHER]\n");
+    return 2;
+  }
+  int threads = 2;
+  std::string versus;
+  for (int i = 3; i + 1 < argc; i += 2) {
+    if (std::strcmp(argv[i], "--threads") == 0) threads = std::atoi(argv[i + 1]);
+    else if (std::strcmp(argv[i], "--versus") == 0) versus = argv[i + 1];
+  }
+  try {
+    return vicinity::run(argv[1], argv[2], threads, versus);
+  } catch (const vicinity::InputError& e) {
+    std::fprintf(stderr, "bench_texture_levels: %s\n", e.what());
+    return 1;
+  }
+}
