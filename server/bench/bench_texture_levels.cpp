@@ -15,7 +15,13 @@
 // full-resolution set with the reference the same way: the Monte Carlo noise of the bake, the
 // error no compression of these textures can be judged below.
 //
-// Usage: bench_texture_levels FILE SCENE [--threads N] [--versus OTHER]
+// With --converged REF (the same scene baked with many more samples: the AO the textures
+// estimate), a second table judges candidate encodings of FILE's visible textures against REF's
+// instead: FILE's own 16x16 texels, their 8x8 and 4x4 box filters (64 and 16 bytes), and a 3x3
+// tent filter of them at 16x16 (what smoothing alone does), each looked up bilinearly at the
+// 16x16 texel centres like the renderer does.
+//
+// Usage: bench_texture_levels FILE SCENE [--threads N] [--versus OTHER] [--converged REF]
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -30,6 +36,7 @@
 #include "render/Renderer.h"
 #include "scene/Crop.h"
 #include "scene/Loader.h"
+#include "textures/Bilinear.h"
 #include "textures/TextureFile.h"
 #include "textures/TextureSet.h"
 #include "trace/SphereBvh.h"
@@ -60,7 +67,84 @@ double psnr(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>&
   return 10 * std::log10(255.0 * 255.0 / (sq / static_cast<double>(a.size())));
 }
 
-int run(const std::string& path, const std::string& scene_path, int threads, const std::string& versus) {
+// FILE's visible textures, encoded several ways, against the converged AO of REF.
+void against_converged(const std::string& path, const TextureFileInfo& info, const std::string& converged_path) {
+  const TextureFileInfo ref_info = read_texture_info(converged_path);
+  const int res = info.resolution;
+  if (ref_info.particles != info.particles || ref_info.resolution != res || res % 4 != 0)
+    throw InputError(converged_path + ": not a bake of the same particles at the same resolution (a multiple of 4)");
+  const TextureSet baked = build(path, info, -1), converged = build(converged_path, ref_info, -1);
+  const int texels = res * res;
+  struct Candidate {
+    const char* name;
+    int res;    // stored resolution
+    int bytes;  // per particle, with the 3 table bytes
+    std::vector<std::uint8_t> texels;  // per visible particle, res^2 each
+  };
+  std::vector<Candidate> candidates = {{"16x16 as baked", res, texels + 3, {}},
+                                       {"8x8 box filter", res / 2, texels / 4 + 3, {}},
+                                       {"4x4 box filter", res / 4, texels / 16 + 3, {}},
+                                       {"16x16, 3x3 tent filter", res, texels + 3, {}}};
+  std::vector<std::size_t> visible;
+  for (std::size_t k = 0; k < baked.size(); ++k) {
+    const std::uint8_t* t = converged.texels(k);
+    if (std::any_of(t, t + texels, [](std::uint8_t v) { return v != 0; })) visible.push_back(k);
+  }
+  for (const std::size_t k : visible) {
+    const std::uint8_t* t = baked.texels(k);
+    candidates[0].texels.insert(candidates[0].texels.end(), t, t + texels);
+    for (int c : {1, 2}) {
+      const int r = candidates[static_cast<std::size_t>(c)].res, f = res / r;
+      for (int b = 0; b < r; ++b)
+        for (int a = 0; a < r; ++a) {
+          int sum = 0;
+          for (int j = b * f; j < (b + 1) * f; ++j)
+            for (int i = a * f; i < (a + 1) * f; ++i) sum += t[j * res + i];
+          candidates[static_cast<std::size_t>(c)].texels.push_back(static_cast<std::uint8_t>((sum + f * f / 2) / (f * f)));
+        }
+    }
+    for (int j = 0; j < res; ++j)
+      for (int i = 0; i < res; ++i) {
+        int sum = 0, weight = 0;
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di) {
+            const int jj = std::clamp(j + dj, 0, res - 1), ii = (i + di + res) % res;  // clamped in v, wrapped in u
+            const int w = (2 - std::abs(di)) * (2 - std::abs(dj));
+            sum += w * t[jj * res + ii];
+            weight += w;
+          }
+        candidates[3].texels.push_back(static_cast<std::uint8_t>((sum + weight / 2) / weight));
+      }
+  }
+  std::printf("against the converged AO of %s (%zu visible particles):\n\n", converged_path.c_str(), visible.size());
+  std::printf("| encoding of the S = %d textures | bytes / visible particle | mean error (steps) | p99 | max |\n|---|---|---|---|---|\n",
+              info.samples);
+  for (const Candidate& c : candidates) {
+    std::vector<std::uint32_t> histogram(256 * 16 + 1, 0);
+    double sum = 0, worst = 0;
+    std::size_t samples = 0;
+    for (std::size_t n = 0; n < visible.size(); ++n) {
+      const std::uint8_t* stored = c.texels.data() + n * static_cast<std::size_t>(c.res * c.res);
+      for (int j = 0; j < res; ++j)
+        for (int i = 0; i < res; ++i) {
+          const float u = (static_cast<float>(i) + 0.5f) / static_cast<float>(res), v = (static_cast<float>(j) + 0.5f) / static_cast<float>(res);
+          const float value = bilinear::lookup_with([&](int q) { return stored[q]; }, c.res, u, v);
+          const double d = std::abs(static_cast<double>(value) - 255.0 * converged.lookup(visible[n], u, v));
+          sum += d;
+          worst = std::max(worst, d);
+          ++histogram[std::min<std::size_t>(histogram.size() - 1, static_cast<std::size_t>(std::lround(d * 16)))];
+          ++samples;
+        }
+    }
+    std::size_t seen = 0, p99 = 0;
+    while (p99 < histogram.size() && (seen += histogram[p99]) < samples - samples / 100) ++p99;
+    std::printf("| %s | %d | %.3f | %.2f | %.2f |\n", c.name, c.bytes, sum / static_cast<double>(std::max<std::size_t>(samples, 1)),
+                static_cast<double>(p99) / 16.0, worst);
+  }
+  std::printf("\n");
+}
+
+int run(const std::string& path, const std::string& scene_path, int threads, const std::string& versus, const std::string& converged) {
   const TextureFileInfo info = read_texture_info(path);
   const Scene scene = load_scene(scene_path);
   EmbreeDevice device;
@@ -123,6 +207,7 @@ int run(const std::string& path, const std::string& scene_path, int threads, con
     row("-1, another seed", other, render_ambient(*bvh, camera, other, threads));
   }
   std::printf("\n");
+  if (!converged.empty()) against_converged(path, info, converged);
   return 0;
 }
 
@@ -131,17 +216,18 @@ int run(const std::string& path, const std::string& scene_path, int threads, con
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: bench_texture_levels FILE SCENE [--threads N] [--versus OTHER]\n");
+    std::fprintf(stderr, "usage: bench_texture_levels FILE SCENE [--threads N] [--versus OTHER] [--converged REF]\n");
     return 2;
   }
   int threads = 2;
-  std::string versus;
+  std::string versus, converged;
   for (int i = 3; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--threads") == 0) threads = std::atoi(argv[i + 1]);
     else if (std::strcmp(argv[i], "--versus") == 0) versus = argv[i + 1];
+    else if (std::strcmp(argv[i], "--converged") == 0) converged = argv[i + 1];
   }
   try {
-    return vicinity::run(argv[1], argv[2], threads, versus);
+    return vicinity::run(argv[1], argv[2], threads, versus, converged);
   } catch (const vicinity::InputError& e) {
     std::fprintf(stderr, "bench_texture_levels: %s\n", e.what());
     return 1;

@@ -131,7 +131,10 @@ echo "## texture levels (issue 14, item 2): bytes per visible particle against t
 # The 20k fireball baked again with another seed: the Monte Carlo noise no compression is judged below.
 tex20="$data/fireball-tex-20000.exr"
 [ -f "$tex20.seed2.exr" ] || "$bin/vicinity" bake "$data/fireball-tex-20000.ply" -o "$tex20.seed2.exr" --hidden-probe 4 --seed 2 --quiet >/dev/null
-"$bin/bench_texture_levels" "$tex20" "$data/fireball-tex-20000.ply" --versus "$tex20.seed2.exr"
+# And with 16x the samples (S = 784, about 4.5 minutes on 2 cores): the converged AO the candidate
+# encodings are judged against in the second table.
+[ -f "$tex20.s784.exr" ] || "$bin/vicinity" bake "$data/fireball-tex-20000.ply" -o "$tex20.s784.exr" --hidden-probe 4 --samples 784 --seed 3 --quiet >/dev/null
+"$bin/bench_texture_levels" "$tex20" "$data/fireball-tex-20000.ply" --versus "$tex20.seed2.exr" --converged "$tex20.s784.exr"
 "$bin/bench_texture_levels" "$data/fireball-tex-1000000.exr" "$data/fireball-tex-1000000.ply"
 
 # The issue's full-size bake (955k fireball, every sample, then with the hidden-particle probe)
