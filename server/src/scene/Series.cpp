@@ -57,13 +57,28 @@ std::vector<std::int64_t> step_ids(const Scene& scene, const std::string& where)
     if (!std::isfinite(v) || std::fabs(v) > 16777216.f) return {};
     ids[i] = static_cast<std::int64_t>(v);
   }
+  const auto duplicate = [&](std::size_t first, std::size_t second) {
+    return InputError(where + ": id " + std::to_string(ids[second]) + " appears twice (particles " + std::to_string(first) + " and " +
+                      std::to_string(second) + " of the step, counted from 0); ids must be unique within a step");
+  };
+  if (ids.empty()) return ids;
+  const auto [lo, hi] = std::minmax_element(ids.begin(), ids.end());
+  const auto range = static_cast<std::size_t>(*hi - *lo) + 1;
+  if (range <= 8 * ids.size() + 1024) {
+    // Dense ids (the usual 1..N): one pass over a first-seen table, no sort on the load path.
+    std::vector<std::int32_t> first(range, -1);
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      std::int32_t& seen = first[static_cast<std::size_t>(ids[i] - *lo)];
+      if (seen >= 0) throw duplicate(static_cast<std::size_t>(seen), i);
+      seen = static_cast<std::int32_t>(i);
+    }
+    return ids;
+  }
   std::vector<std::uint32_t> order(ids.size());
   std::iota(order.begin(), order.end(), 0u);
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return ids[a] != ids[b] ? ids[a] < ids[b] : a < b; });
   for (std::size_t i = 1; i < order.size(); ++i)
-    if (ids[order[i]] == ids[order[i - 1]])
-      throw InputError(where + ": id " + std::to_string(ids[order[i]]) + " appears twice (particles " + std::to_string(order[i - 1]) +
-                       " and " + std::to_string(order[i]) + " of the step, counted from 0); ids must be unique within a step");
+    if (ids[order[i]] == ids[order[i - 1]]) throw duplicate(order[i - 1], order[i]);
   return ids;
 }
 

@@ -371,6 +371,10 @@ TEST(Series, DuplicateIdsWithinAStepNameTheIdAndTheStep) {
   EXPECT_EQ(series.load_step(0).ids, (std::vector<std::int64_t>{1, 2}));
   expect_input_error([&] { (void)series.load_step(1); },
                      {"dup.lammpstrj:12: step 1 (timestep 5): id 7 appears twice (particles 1 and 2"});
+  // Sparse ids (a range far beyond the count) are checked by sorting: the same message.
+  write_file(dir / "sparse.lammpstrj", block(0, "id x y z", {"5 0 0 0", "9000000 1 1 1", "5 2 2 2"}));
+  expect_input_error([&] { (void)SceneSeries((dir / "sparse.lammpstrj").string(), in_memory()).load_step(0); },
+                     {"sparse.lammpstrj:1: step 0 (timestep 0): id 5 appears twice (particles 0 and 2"});
   // Counts may change between steps, and ids match particles across them.
   EXPECT_EQ(series.step(0).count, 2u);
   EXPECT_EQ(series.step(1).count, 3u);
