@@ -1,5 +1,5 @@
-# base: what every stage needs and none owns: typed user errors, checks, atomic file output.
-add_library(vicinity_base STATIC AtomicFile.cpp)
+# base: what every stage needs and none owns: typed user errors, checks, atomic file output, file stamps.
+add_library(vicinity_base STATIC AtomicFile.cpp FileStamp.cpp)
 target_include_directories(vicinity_base PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(vicinity_base PUBLIC vicinity_flags)
 

@@ -1,11 +1,8 @@
 #include "scene/SeriesFiles.h"
 
 #include <glob.h>
-#include <sys/stat.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
 
 #include "base/InputError.h"
@@ -55,13 +52,6 @@ std::vector<std::string> directory_files(const std::string& dir) {
 }
 
 }  // namespace
-
-FileStamp stamp_of(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) throw InputError(path + ": cannot stat: " + std::strerror(errno));
-  return {static_cast<std::uint64_t>(st.st_size), static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec,
-          static_cast<std::uint64_t>(st.st_ino)};
-}
 
 bool is_glob_pattern(const std::string& source) { return source.find_first_of("*?[") != std::string::npos; }
 

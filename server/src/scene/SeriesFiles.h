@@ -12,19 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "base/FileStamp.h"
+
 namespace vicinity {
-
-// What a file is on disk: an index keyed by these notices a change (an append grows size and
-// mtime, a replacement changes the inode or shrinks the size).
-struct FileStamp {
-  std::uint64_t size = 0;
-  std::int64_t mtime_ns = 0;
-  std::uint64_t inode = 0;
-  bool operator==(const FileStamp&) const = default;
-};
-
-// Throws InputError naming the path when it cannot be read.
-FileStamp stamp_of(const std::string& path);
 
 bool is_glob_pattern(const std::string& source);
 

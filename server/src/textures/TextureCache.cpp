@@ -1,6 +1,5 @@
 #include "textures/TextureCache.h"
 
-#include <sys/stat.h>
 #include <zstd.h>
 
 #include <bit>
@@ -109,14 +108,9 @@ bool read_frame(std::FILE* file, std::span<const std::span<std::uint8_t>> target
 }  // namespace
 
 std::optional<TextureCacheKey> texture_cache_key(const std::filesystem::path& source, int tolerance) {
-  struct stat st {};
-  if (::stat(source.c_str(), &st) != 0) return std::nullopt;
-  TextureCacheKey key;
-  key.source_bytes = static_cast<std::uint64_t>(st.st_size);
-  key.source_mtime_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
-  key.source_inode = static_cast<std::uint64_t>(st.st_ino);
-  key.tolerance = tolerance;
-  return key;
+  const std::optional<FileStamp> stamp = try_stamp_of(source.string());
+  if (!stamp) return std::nullopt;
+  return TextureCacheKey{*stamp, tolerance};
 }
 
 std::filesystem::path texture_cache_path(const std::filesystem::path& source, int tolerance) {
@@ -131,7 +125,7 @@ std::optional<TextureSet> read_texture_cache(const std::filesystem::path& cache,
   if (std::fread(magic, 1, sizeof magic, file.get()) != sizeof magic || std::memcmp(magic, kMagic, sizeof magic) != 0 ||
       std::fread(&h, sizeof h, 1, file.get()) != 1)
     return std::nullopt;
-  const TextureCacheKey stored{h.source_bytes, h.source_mtime_ns, h.source_inode, h.tolerance};
+  const TextureCacheKey stored{{h.source_bytes, h.source_mtime_ns, h.source_inode}, h.tolerance};
   if (h.version != kTextureSetVersion || !(stored == key) || h.resolution < 1 || h.resolution > 255) return std::nullopt;
   // Sizes a header can claim are bounded by what its own resolution allows, and the buffers are
   // made only then: a damaged header cannot ask for more than its texture file's worth.
@@ -158,9 +152,9 @@ void write_texture_cache(const std::filesystem::path& cache, const TextureCacheK
   Header h{};
   h.version = kTextureSetVersion;
   h.tolerance = key.tolerance;
-  h.source_bytes = key.source_bytes;
-  h.source_mtime_ns = key.source_mtime_ns;
-  h.source_inode = key.source_inode;
+  h.source_bytes = key.source.size;
+  h.source_mtime_ns = key.source.mtime_ns;
+  h.source_inode = key.source.inode;
   h.resolution = set.resolution();
   h.light_max = set.light_max();
   h.count = count;

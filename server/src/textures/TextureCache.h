@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "base/FileStamp.h"
 #include "textures/TextureSet.h"
 
 namespace vicinity {
@@ -27,9 +28,7 @@ namespace vicinity {
 inline constexpr std::uint32_t kTextureSetVersion = 1;
 
 struct TextureCacheKey {
-  std::uint64_t source_bytes = 0;
-  std::int64_t source_mtime_ns = 0;
-  std::uint64_t source_inode = 0;
+  FileStamp source;  // of the texture file
   std::int32_t tolerance = 0;
   bool operator==(const TextureCacheKey&) const = default;
 };

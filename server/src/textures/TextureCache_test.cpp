@@ -75,7 +75,7 @@ TEST(TextureCache, TheCachedSetIsTheSetTexelForTexel) {
   TempDir dir;
   const std::size_t n = 700;  // several blocks of 256 particles
   const std::vector<float> ao = rows_of(n, 3);
-  const TextureCacheKey key{123456, 42, 7, 1};
+  const TextureCacheKey key{{123456, 42, 7}, 1};
   for (const bool light : {false, true}) {
     const TextureSet set = set_of(ao, n, 4, light);
     ASSERT_GT(set.level_counts().one, 0u);
@@ -98,14 +98,14 @@ TEST(TextureCache, AnotherKeyOrADamagedCacheIsNoCache) {
   TempDir dir;
   const std::size_t n = 300;
   const TextureSet set = set_of(rows_of(n, 5), n, 1, false);
-  const TextureCacheKey key{1000, 2000, 3000, 1};
+  const TextureCacheKey key{{1000, 2000, 3000}, 1};
   const fs::path cache = dir.path() / "c";
   write_texture_cache(cache, key, set);
   ASSERT_TRUE(read_texture_cache(cache, key).has_value());
   TextureCacheKey bytes_differ = key, mtime_differs = key, inode_differs = key, tolerance_differs = key;
-  bytes_differ.source_bytes += 1;
-  mtime_differs.source_mtime_ns += 1;
-  inode_differs.source_inode += 1;
+  bytes_differ.source.size += 1;
+  mtime_differs.source.mtime_ns += 1;
+  inode_differs.source.inode += 1;
   tolerance_differs.tolerance = -1;
   for (const TextureCacheKey& other : {bytes_differ, mtime_differs, inode_differs, tolerance_differs})
     EXPECT_FALSE(read_texture_cache(cache, other).has_value());
