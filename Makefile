@@ -31,14 +31,21 @@ timed = TIMEFORMAT="time: $(1) %0R s wall, %0U+%0S s CPU (user+sys)"; time
 # it compiles in far less time than RelWithDebInfo's -O2 -g (docs/BENCHMARKS.md, "make test time").
 ASAN_FLAGS := -O1 -g1 -DNDEBUG
 
-.PHONY: deps build web venv run test test-unit test-asan test-integration test-web test-e2e test-load loadtest bench image test-image clean
+.PHONY: deps build build-server web venv run test test-unit test-asan test-integration test-web test-e2e test-load loadtest bench image test-image image-clean clean
 
 deps:
 	@deps/install.sh
 
+CONFIGURE_RELEASE := cmake -S server -B $(RELEASE) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 build: deps web
-	@cmake -S server -B $(RELEASE) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+	@$(CONFIGURE_RELEASE)
 	@$(call timed,release build) cmake --build $(RELEASE) -j $(JOBS)
+
+# The server and the client only (the image's build stage, docker/Dockerfile): the same release
+# binary as `make build` and web/dist, without compiling the unit tests and benchmarks.
+build-server: deps web
+	@$(CONFIGURE_RELEASE)
+	@$(call timed,server build) cmake --build $(RELEASE) -j $(JOBS) --target vicinity
 
 # The browser client (web/, docs/WEB.md): `npm ci` whenever package-lock.json is newer than the
 # installed tree, then the Vite build into web/dist (what `vicinity serve` serves), redone only
@@ -141,42 +148,62 @@ bench: build
 # The container image (docker/Dockerfile) without a daemon or a registry (docker/README.md):
 # debootstrap makes the Debian 12 bases from the archive apt uses (cached in build/image/, keyed
 # by suite and archive date: docker/debootstrap-base.sh), buildah builds the Dockerfile on them
-# (chroot isolation: no runc, no cgroups) into a vfs storage of its own in build/image/storage:
-# target runtime, then mpi on its cached layers. Needs root and the
-# network (npm ci and apt-get run inside, as on a fresh machine). `make test-image` runs the
-# image (tests/image/); CI does not run it yet (docker/README.md).
+# (chroot isolation: no runc, no cgroups) into a storage of its own in build/image/storage-DRIVER:
+# target runtime, then mpi on its cached layers. Needs root and the network (npm ci and apt-get
+# run inside, as on a fresh machine). `make test-image` runs the image (tests/image/); CI
+# (.ci/run) runs it after `make test`, then `make image-clean`.
 IMAGE_DIR    := $(abspath $(BUILD))/image
 IMAGE_SUITE  ?= bookworm
 IMAGE_MIRROR ?= http://deb.debian.org/debian
 IMAGE        ?= localhost/vicinity:latest
 IMAGE_MPI    ?= localhost/vicinity-mpi:latest
+# overlay: the kernel's overlayfs, each layer holds only what its step changed (about 5 GB for
+# the cached build here); vfs copies the whole tree for every step (23 GB, and minutes of copying)
+# but needs no overlay mounts, for machines that refuse them (docker/README.md).
+IMAGE_STORAGE_DRIVER ?= overlay
+IMAGE_STORAGE := $(IMAGE_DIR)/storage-$(IMAGE_STORAGE_DRIVER)
+IMAGE_STORAGE_CONF := $(IMAGE_DIR)/storage-$(IMAGE_STORAGE_DRIVER).conf
 # Every buildah call: docker/containers.conf (no raised rlimits: refused here) and that storage.
-IMAGE_ENV    := CONTAINERS_CONF=$(abspath docker/containers.conf) CONTAINERS_STORAGE_CONF=$(IMAGE_DIR)/storage.conf
+IMAGE_ENV    := CONTAINERS_CONF=$(abspath docker/containers.conf) CONTAINERS_STORAGE_CONF=$(IMAGE_STORAGE_CONF)
 # Docker's image format: OCI's has no HEALTHCHECK.
 BUILDAH_BUD  := nice -n 10 buildah bud --isolation chroot --layers --format docker \
                 --ignorefile docker/Dockerfile.dockerignore -f docker/Dockerfile
 
-$(IMAGE_DIR)/storage.conf:
+$(IMAGE_STORAGE_CONF):
 	@mkdir -p $(@D)
-	@printf '[storage]\ndriver = "vfs"\ngraphroot = "%s"\nrunroot = "%s"\n' $(IMAGE_DIR)/storage $(IMAGE_DIR)/run > $@
+	@printf '[storage]\ndriver = "%s"\ngraphroot = "%s"\nrunroot = "%s"\n' \
+	  $(IMAGE_STORAGE_DRIVER) $(IMAGE_STORAGE) $(IMAGE_DIR)/run-$(IMAGE_STORAGE_DRIVER) > $@
 
-image: deps $(IMAGE_DIR)/storage.conf
+image: deps $(IMAGE_STORAGE_CONF)
 	@start=$$(date +%s); \
 	bases=$$($(IMAGE_ENV) docker/debootstrap-base.sh $(IMAGE_DIR) $(IMAGE_SUITE) $(IMAGE_MIRROR)); \
 	set -- $$bases; \
+	echo "make image: bases ready after $$(( $$(date +%s) - start )) s"; \
 	for target in runtime mpi; do \
 	  tag=$$([ $$target = mpi ] && echo $(IMAGE_MPI) || echo $(IMAGE)); \
 	  echo "make image: $$tag (target $$target) on $$1 and $$2 (build/image/build-$$target.log)"; \
 	  $(IMAGE_ENV) $(BUILDAH_BUD) --build-arg BASE_IMAGE=$$1 --build-arg RUNTIME_BASE_IMAGE=$$2 \
 	    --target $$target -t $$tag . > $(IMAGE_DIR)/build-$$target.log 2>&1 \
 	    || { tail -n 30 $(IMAGE_DIR)/build-$$target.log; echo "make image: buildah failed: $(IMAGE_DIR)/build-$$target.log"; exit 1; }; \
+	  echo "make image: $$tag done after $$(( $$(date +%s) - start )) s"; \
 	done; \
 	for tag in $(IMAGE) $(IMAGE_MPI); do $(IMAGE_ENV) buildah images --format '{{.Name}}:{{.Tag}} {{.Size}}' $$tag; done; \
-	echo "make image: $$(( $$(date +%s) - start )) s"
+	echo "make image: $$(( $$(date +%s) - start )) s, storage $$(du -sh $(IMAGE_STORAGE) | cut -f1) ($(IMAGE_STORAGE_DRIVER))"
 
 test-image: build image
-	@$(IMAGE_ENV) VICINITY_BIN=$(abspath $(VICINITY)) VICINITY_IMAGE=$(IMAGE) VICINITY_IMAGE_MPI=$(IMAGE_MPI) \
-	  $(PYTHON) -m pytest -q tests/image
+	@$(call timed,test-image) $(IMAGE_ENV) VICINITY_BIN=$(abspath $(VICINITY)) VICINITY_IMAGE=$(IMAGE) \
+	  VICINITY_IMAGE_MPI=$(IMAGE_MPI) $(PYTHON) -m pytest -q tests/image
+
+# buildah's storage of `make image` deleted (CI's last step: the next fresh clone builds its own),
+# its containers and overlay mounts first; the debootstrap tarballs and build logs stay.
+image-clean:
+	@for conf in $(IMAGE_DIR)/storage-*.conf; do \
+	  [ -f "$$conf" ] || continue; \
+	  CONTAINERS_CONF=$(abspath docker/containers.conf) CONTAINERS_STORAGE_CONF=$$conf buildah rm --all > /dev/null || true; \
+	done
+	@awk -v d=$(IMAGE_DIR)/ 'index($$2, d) == 1 { print $$2 }' /proc/mounts | sort -r | xargs -r umount
+	@rm -rf $(IMAGE_DIR)/storage-* $(IMAGE_DIR)/run-* $(IMAGE_DIR)/storage $(IMAGE_DIR)/run $(IMAGE_DIR)/storage.conf
+	@echo "make image-clean: $(IMAGE_DIR)/storage-* removed; $$(df -h --output=avail $(IMAGE_DIR) | tail -1 | tr -d ' ') free"
 
 clean:
 	rm -rf $(BUILD) web/dist web/src/gen

@@ -4,7 +4,7 @@
 #   docker build -f docker/Dockerfile --target mpi -t vicinity-mpi .  # + Open MPI for `mpirun ... vicinity bake --mpi`
 # (podman build the same.) Without a registry, `make image` builds this file with buildah on
 # bases made by debootstrap (docker/debootstrap-base.sh), given as the two build arguments
-# below, and `make test-image` (CI) runs the result (tests/image/). tests/integration/test_docker_packages.py
+# below, and `make test-image` (CI, after `make test`) runs the result (tests/image/). tests/integration/test_docker_packages.py
 # (make test) checks the package lists: the build stage installs deps/apt-packages.txt through
 # deps/install.sh and nothing else, the runtime stage installs exactly the packages
 # docker/runtime-packages.sh derives from the built binary, and those belong to the list's.
@@ -13,17 +13,18 @@
 ARG BASE_IMAGE=debian:12
 ARG RUNTIME_BASE_IMAGE=debian:12-slim
 
-# ---- build: the list's packages without its [test] ones, then `make build` (release binary + web/dist)
+# ---- build: the list's packages without its [test] ones, then `make build-server` (release binary + web/dist)
 FROM ${BASE_IMAGE} AS build
 ENV DEBIAN_FRONTEND=noninteractive VICINITY_DEPS_PROFILE=build
 COPY deps/ /src/deps/
 RUN /src/deps/install.sh && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
-# `make build` runs deps/install.sh again (a no-op now), npm ci + the Vite build, then CMake/Ninja.
-# Build outputs a context might still carry (the legacy builder ignores Dockerfile.dockerignore;
-# a host CMakeCache.txt would stop CMake) go first.
-RUN rm -rf build web/node_modules web/dist web/src/gen && make build
+# `make build-server` runs deps/install.sh again (a no-op now), npm ci + the Vite build, then
+# CMake/Ninja for the `vicinity` binary alone: `make build`'s binary without its unit tests and
+# benchmarks, which the image does not use. Build outputs a context might still carry (the
+# legacy builder ignores Dockerfile.dockerignore; a host CMakeCache.txt would stop CMake) go first.
+RUN rm -rf build web/node_modules web/dist web/src/gen && make build-server
 # The runtime libraries: ldd of the binary, each library mapped to its package with dpkg -S.
 RUN docker/runtime-packages.sh build/release/bin/vicinity > /runtime-packages.txt && cat /runtime-packages.txt
 

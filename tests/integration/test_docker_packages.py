@@ -109,7 +109,8 @@ def test_build_stage_installs_the_list_through_install_sh():
     assert copy and install and copy[0] < install[0], "the build stage must COPY deps/ and then RUN deps/install.sh"
     assert any(re.search(r"VICINITY_DEPS_PROFILE=build\b", line) for line in build if line.startswith("ENV")), \
         "the build stage installs the build profile (ENV VICINITY_DEPS_PROFILE=build, which `make build` keeps)"
-    assert any(line.startswith("RUN") and re.search(r"\bmake build\b", line) for line in build)
+    # `make build-server`: `make build`'s release binary and web/dist, without the unit tests.
+    assert any(line.startswith("RUN") and re.search(r"\bmake build-server\b", line) for line in build)
     named = [p for line in build for p in installed_by_name(line)]
     assert not named, f"the build stage installs {named} by name: add them to deps/apt-packages.txt instead"
 
@@ -118,7 +119,8 @@ def test_build_profile_leaves_out_only_test_packages_and_can_build():
     everything, build = listed("all"), listed("build")
     assert set(build) < set(everything)
     assert "chromium" not in build and "python3-pytest" not in build
-    # What `make build` runs: the toolchain, CMake/Ninja, protoc, node/npm, GoogleTest (unit tests are built too).
+    # What `make build-server` runs: the toolchain, CMake/Ninja, protoc, node/npm, GoogleTest (CMake's
+    # configure step finds it even when the unit tests are not compiled).
     for needed in ("g++", "cmake", "ninja-build", "make", "protobuf-compiler", "nodejs", "npm", "libgtest-dev"):
         assert needed in build, needed
     # Every runtime library of the binary comes with a package of the build profile.
