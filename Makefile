@@ -188,7 +188,7 @@ image: deps $(IMAGE_STORAGE_CONF)
 	  echo "make image: $$tag done after $$(( $$(date +%s) - start )) s"; \
 	done; \
 	for tag in $(IMAGE) $(IMAGE_MPI); do $(IMAGE_ENV) buildah images --format '{{.Name}}:{{.Tag}} {{.Size}}' $$tag; done; \
-	echo "make image: $$(( $$(date +%s) - start )) s, storage $$(du -sh $(IMAGE_STORAGE) | cut -f1) ($(IMAGE_STORAGE_DRIVER))"
+	echo "make image: $$(( $$(date +%s) - start )) s, storage $$(du -sxh $(IMAGE_STORAGE) | cut -f1) ($(IMAGE_STORAGE_DRIVER))"
 
 test-image: build image
 	@$(call timed,test-image) $(IMAGE_ENV) VICINITY_BIN=$(abspath $(VICINITY)) VICINITY_IMAGE=$(IMAGE) \
@@ -196,6 +196,7 @@ test-image: build image
 
 # buildah's storage of `make image` deleted (CI's last step: the next fresh clone builds its own),
 # its containers and overlay mounts first; the debootstrap tarballs and build logs stay.
+# (build/image/storage, run and storage.conf: the vfs layout before 2026-12-21, where a checkout has it.)
 image-clean:
 	@for conf in $(IMAGE_DIR)/storage-*.conf; do \
 	  [ -f "$$conf" ] || continue; \

@@ -50,7 +50,11 @@ def test_openapi_document_holds_for_the_live_server(vicinity_bin, tmp_path):
                "--checks", CHECKS, "--phases", "examples,coverage,fuzzing",
                "--max-examples", os.environ.get("SCHEMATHESIS_MAX_EXAMPLES", "30"),
                "--seed", os.environ.get("SCHEMATHESIS_SEED", "1"), "--max-time", "80",
-               "--request-timeout", "10", "--generation-database", "none", "--workers", "2", "--no-color",
+               "--request-timeout", "10", "--generation-database", "none", "--no-color",
+               # One worker: with two, hypothesis parses lambdas' sources (ast.parse) in two threads, which
+               # Debian 12's Python 3.11.2 can fail with "SystemError: AST constructor recursion depth
+               # mismatch" (CPython gh-106905): seen twice in full `make test` runs on the loaded VM.
+               "--workers", "1",
                # libwebsockets drops a connection whose request line holds %00 before the server
                # sees it (no response at all; test_rest.py checks the server keeps serving).
                "--generation-allow-x00", "false",
