@@ -157,8 +157,8 @@ IMAGE_SUITE  ?= bookworm
 IMAGE_MIRROR ?= http://deb.debian.org/debian
 IMAGE        ?= localhost/vicinity:latest
 IMAGE_MPI    ?= localhost/vicinity-mpi:latest
-# overlay: the kernel's overlayfs, each layer holds only what its step changed (about 5 GB for
-# the cached build here); vfs copies the whole tree for every step (23 GB, and minutes of copying)
+# overlay: the kernel's overlayfs, each layer holds only what its step changed (1.7 GB after a
+# cold build here); vfs copies the whole tree for every step (23 GB, and minutes of copying)
 # but needs no overlay mounts, for machines that refuse them (docker/README.md).
 IMAGE_STORAGE_DRIVER ?= overlay
 IMAGE_STORAGE := $(IMAGE_DIR)/storage-$(IMAGE_STORAGE_DRIVER)
