@@ -48,6 +48,15 @@ for f in random-1m.csv water-1m.data water-1m.gro; do
   "$bin/bench_load" "$data/$f" --repeat 3
 done
 
+echo "## series: a 200-step LAMMPS dump (gen fireball -n 100000 --steps 200, ~1.3 GB): first open (index build) and an open with its index against plain reads of the file, seeking to the last step against loading the first (best of 3, page cache warm)"
+[ -f "$data/series-200.lammpstrj" ] || "$bin/vicinity" gen fireball -n 100000 --seed 1 --steps 200 -o "$data/series-200.lammpstrj" >/dev/null
+cat "$data/series-200.lammpstrj" >/dev/null
+"$bin/bench_series" "$data/series-200.lammpstrj" --repeat 3
+echo "## series: the issue's 224k-particle, 50-step series (gen cylinder -n 224000 --steps 50, ~0.83 GB)"
+[ -f "$data/series-224k-50.lammpstrj" ] || "$bin/vicinity" gen cylinder -n 224000 --seed 1 --steps 50 -o "$data/series-224k-50.lammpstrj" >/dev/null
+cat "$data/series-224k-50.lammpstrj" >/dev/null
+"$bin/bench_series" "$data/series-224k-50.lammpstrj" --repeat 3
+
 echo "## render: 1280x720 frames, 1 and 2 threads, with the raw Embree rate for the same rays (best of 3)"
 "$bin/bench_render" --repeat 3
 
@@ -117,8 +126,25 @@ for n in 20000 200000 1000000; do
   for f in "$tex.v1.exr" "$tex"; do
     for tolerance in 1 -1; do "$bin/bench_textures" load "$f" "$scene" --tolerance "$tolerance"; done
   done
+  # The cache of the 8-bit set (textures/TextureCache.h): the first load decodes and writes it,
+  # the second reads it (a fresh copy of the file, so no cache from an earlier run applies).
+  cp "$tex" "$tex.cached.exr"
+  for tolerance in 1 -1; do
+    for pass in write read; do "$bin/bench_textures" load "$tex.cached.exr" "$scene" --tolerance "$tolerance" --cache on; done
+  done
+  rm -f "$tex.cached.exr" "$data/.fireball-tex-$n.exr.cached.exr".t*.vicinity-texset
 done
 "$bin/bench_textures" compressions "$data/fireball-tex-1000000.exr"
+
+echo "## texture levels (issue 14, item 2): bytes per visible particle against the lookup error, and the bake's own noise"
+# The 20k fireball baked again with another seed: the Monte Carlo noise no compression is judged below.
+tex20="$data/fireball-tex-20000.exr"
+[ -f "$tex20.seed2.exr" ] || "$bin/vicinity" bake "$data/fireball-tex-20000.ply" -o "$tex20.seed2.exr" --hidden-probe 4 --seed 2 --quiet >/dev/null
+# And with 16x the samples (S = 784, about 4.5 minutes on 2 cores): the converged AO the candidate
+# encodings are judged against in the second table.
+[ -f "$tex20.s784.exr" ] || "$bin/vicinity" bake "$data/fireball-tex-20000.ply" -o "$tex20.s784.exr" --hidden-probe 4 --samples 784 --seed 3 --quiet >/dev/null
+"$bin/bench_texture_levels" "$tex20" "$data/fireball-tex-20000.ply" --versus "$tex20.seed2.exr" --converged "$tex20.s784.exr"
+"$bin/bench_texture_levels" "$data/fireball-tex-1000000.exr" "$data/fireball-tex-1000000.ply"
 
 # The issue's full-size bake (955k fireball, every sample, then with the hidden-particle probe)
 # takes about 21 minutes on 2 cores: only with VICINITY_BENCH_FULL=1.

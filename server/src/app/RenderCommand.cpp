@@ -19,6 +19,7 @@
 #include "render/Renderer.h"
 #include "scene/Fields.h"
 #include "scene/Loader.h"
+#include "scene/OverlapCheck.h"
 
 namespace vicinity {
 
@@ -26,10 +27,12 @@ namespace {
 
 std::vector<OptionSpec> render_options() {
   std::vector<OptionSpec> specs = load_option_specs();
+  specs.push_back(step_option_spec());
   specs.insert(specs.end(), crop_option_specs().begin(), crop_option_specs().end());
   const std::vector<OptionSpec> own = {
       {"textures", true, "baked vicinity shading (.exr from vicinity bake) for the ambient term"},
       {"texture-tolerance", true, "STEPS: keep a texture at 1x1 or 4x4 when its lookups stay within this many 8-bit steps (default 1; 0 exact, -1 off)"},
+      {"texture-cache", true, "on|off: keep the loaded 8-bit textures beside the file (.NAME.tT.vicinity-texset) and read them from there next time (default on)"},
       {"o", true, "output image, .png or .exr (required)"},
       {"size", true, "WxH in pixels (default 1280x720)"},
       {"eye", true, "camera position X,Y,Z (default: a view of the crop, see --frame)"},
@@ -179,9 +182,11 @@ int run_render(int argc, char** argv) {
   if (threads != tbb::task_arena::automatic && (threads < 1 || threads > 4096)) throw UsageError("--threads must be 1..4096");
   const std::int64_t texture_tolerance = args.integer("texture-tolerance").value_or(kDefaultTextureTolerance);
   if (texture_tolerance < -1 || texture_tolerance > 255) throw UsageError("--texture-tolerance must be -1..255 (8-bit steps)");
+  const std::string texture_cache = args.value("texture-cache").value_or("on");
+  if (texture_cache != "on" && texture_cache != "off") throw UsageError("--texture-cache must be on or off, got '" + texture_cache + "'");
 
   const auto t0 = std::chrono::steady_clock::now();
-  const Scene scene = load_scene(args.positionals()[0], load_options_from(args));
+  const Scene scene = load_input_scene(args.positionals()[0], args);
   const double load_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   CropSelection selection = select(scene, crop);
   const CameraParams camera = camera_from(args, scene, selection, settings);
@@ -189,14 +194,17 @@ int run_render(int argc, char** argv) {
   tbb::task_arena arena(threads);
   Frame frame;
   double build_ms = 0;
-  std::size_t selected = 0;
+  std::size_t selected = 0, hidden = 0;
   TextureSet textures;
   arena.execute([&] {
-    const SphereBvh bvh(device, scene, std::move(selection));
+    // Where the radius looks wrong, spheres buried in others are left out of what rays trace.
+    const SphereBvh bvh(device, scene, std::move(selection), hidden_surfaces_for(estimate_overlaps(scene)));
     build_ms = bvh.stats().build_ms;
     selected = bvh.size();
+    hidden = bvh.stats().hidden;
     if (const auto path = args.value("textures")) {
-      textures = load_textures_for(*path, scene, crop, bvh.size(), static_cast<int>(texture_tolerance));
+      textures = load_textures_for(*path, scene, crop, bvh.size(), static_cast<int>(texture_tolerance),
+                                   texture_cache == "on" ? TextureCaching::kOn : TextureCaching::kOff);
       settings.shading.textures = &textures;
       if (settings.shading.baked_light && !textures.has_light())
         throw InputError(*path + ": --baked-light needs textures baked with --light, this file has no light channel");
@@ -207,6 +215,7 @@ int run_render(int argc, char** argv) {
   composite_edges(frame);
   write_image(*out, frame);
   const FrameTimings& t = frame.timings;
+  if (hidden > 0) std::printf("%zu spheres lie inside others: left out of the traced surface\n", hidden);
   std::printf("%dx%d, %zu of %zu particles: load %.1f ms, BVH %.1f ms, trace %.1f ms, shade %.1f ms, edges %.1f ms -> %s\n",
               frame.width, frame.height, selected, scene.size(), load_ms, build_ms, t.trace_ms, t.shade_ms, t.edges_ms,
               out->c_str());
