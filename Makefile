@@ -8,6 +8,8 @@ BUILD    ?= build
 JOBS     ?= $(shell nproc)
 RELEASE  := $(BUILD)/release
 ASAN     := $(BUILD)/asan
+TSAN     := $(BUILD)/tsan
+TSAN_TBB := $(BUILD)/tsan-tbb
 VICINITY := $(RELEASE)/bin/vicinity
 DEMO     := $(BUILD)/demo/fireball.ply
 # Debian's interpreter, which has the python3-* packages of deps/ (not whatever python3 is first on PATH).
@@ -18,6 +20,11 @@ PYTHON   := /usr/bin/python3
 ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_tests src/edges/edges_tests src/codec/codec_tests \
               src/textures/textures_tests src/net/net_tests src/jobs/jobs_tests src/catalog/catalog_tests src/api/api_tests \
               src/live/live_tests
+# Built with ThreadSanitizer: the suites whose code runs on several threads (the server's event
+# loop and its render and bake workers, the job queue, the catalog's scans, the bake's tasks), run
+# against a TSan build of oneTBB (deps/tsan-tbb.sh, cached in $(TSAN_TBB)) so that TBB's
+# happens-before is visible; what is suppressed and why: server/tsan.supp.
+TSAN_TESTS := src/net/net_tests src/jobs/jobs_tests src/catalog/catalog_tests src/bake/bake_tests
 
 # `make test` prints one line per phase, "time: NAME W s wall, U+S s CPU (user+sys)" (bash's
 # `time`: the wall clock, and the user and system seconds of everything the phase ran), so a CI
@@ -29,9 +36,10 @@ timed = TIMEFORMAT="time: $(1) %0R s wall, %0U+%0S s CPU (user+sys)"; time
 # The sanitizer build's optimisation: -O1 (the level AddressSanitizer's documentation suggests:
 # the same checks, less code inlined away) and -g1 (line tables only: reports keep file:line);
 # it compiles in far less time than RelWithDebInfo's -O2 -g (docs/BENCHMARKS.md, "make test time").
+# The ThreadSanitizer build uses the same.
 ASAN_FLAGS := -O1 -g1 -DNDEBUG
 
-.PHONY: deps build web venv run test test-unit test-asan test-integration test-web test-e2e test-load loadtest bench image test-image clean
+.PHONY: deps build web venv run test test-unit test-asan test-tsan test-integration test-web test-e2e test-load loadtest bench image test-image clean
 
 deps:
 	@deps/install.sh
@@ -77,7 +85,7 @@ run: build
 	@$(VICINITY) serve --scene $(DEMO) $(DEMO_CROP) --textures $(DEMO_TEXTURES) --listen $(SERVE_LISTEN) \
 	  --data $(dir $(DEMO)) --state-dir $(BUILD)/demo-state
 
-test: test-unit test-asan test-integration test-web test-e2e test-load
+test: test-unit test-asan test-tsan test-integration test-web test-e2e test-load
 	@echo "make test: all suites passed in $$(( $$(date +%s) - $(MAKE_START) )) s"
 
 test-unit: build
@@ -90,6 +98,24 @@ test-asan: deps
 	@for t in $(ASAN_TESTS); do \
 	  echo "== $$t (address,undefined)"; \
 	  $(call timed,asan $$t) ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 $(ASAN)/$$t --gtest_brief=1; \
+	done
+
+# The test binaries find the TSan oneTBB through their RUNPATH (so does libembree3: the loader
+# takes the libtbb.so.12 the binary loaded first); the loop checks that each one does load it
+# before running it, since Debian's would make every TBB task body look racy. halt_on_error:
+# the first report fails the suite (exit code 66) instead of scrolling past.
+TSAN_OPTIONS := halt_on_error=1 second_deadlock_stack=1 suppressions=$(abspath server/tsan.supp)
+test-tsan: deps
+	@$(call timed,tsan tbb) deps/tsan-tbb.sh $(TSAN_TBB)
+	@cmake -S server -B $(TSAN) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(ASAN_FLAGS)" \
+	  -DVICINITY_SANITIZE=thread -DVICINITY_BENCH=OFF \
+	  -DCMAKE_EXE_LINKER_FLAGS="-Wl,-rpath,$(abspath $(TSAN_TBB))/lib" >/dev/null
+	@$(call timed,tsan build) cmake --build $(TSAN) -j $(JOBS) --target $(notdir $(TSAN_TESTS))
+	@for t in $(TSAN_TESTS); do \
+	  echo "== $$t (thread)"; \
+	  LD_TRACE_LOADED_OBJECTS=1 $(TSAN)/$$t | grep 'libtbb.so.12 => $(abspath $(TSAN_TBB))/lib/' >/dev/null \
+	    || { echo "test-tsan: $$t does not load $(TSAN_TBB)/lib/libtbb.so.12"; exit 1; }; \
+	  $(call timed,tsan $$t) TSAN_OPTIONS="$(TSAN_OPTIONS)" $(TSAN)/$$t --gtest_brief=1; \
 	done
 
 # PyPI test tools (schemathesis, for proto/openapi.yaml against the live server) in a virtual

@@ -5,9 +5,9 @@
 add_library(vicinity_bake STATIC BakeSettings.cpp BakeScheduler.cpp Baker.cpp BakeToFile.cpp Dilation.cpp NeighbourCulling.cpp
             ParticleBaker.cpp TexelRays.cpp TexelSampler.cpp)
 target_link_libraries(vicinity_bake PUBLIC vicinity_trace vicinity_textures TBB::tbb)
-# The ray loops are compiled twice (target_clones: AVX2 and baseline x86-64, chosen at load
-# time). Without contraction into FMA both clones round identically, so a bake is the same bit
-# for bit on every x86-64 machine.
+# The ray loops are compiled twice (target_clones, base/CpuDispatch.h: AVX2 and baseline x86-64,
+# chosen at load time; once, baseline, under TSan). Without contraction into FMA both clones round
+# identically, so a bake is the same bit for bit on every x86-64 machine.
 # Nothing reads floating-point exception flags; without -fno-trapping-math GCC keeps the
 # comparisons of the neighbour selection from vectorising (values and rounding do not change).
 target_compile_options(vicinity_bake PRIVATE -ffp-contract=off -fno-trapping-math)

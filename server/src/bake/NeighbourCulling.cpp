@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/CpuDispatch.h"
+
 namespace vicinity {
 
 void NearNeighbours::gather(const SphereGrid& grid, const SphereBvh& bvh, std::uint32_t prim, float reach) {
@@ -106,8 +108,8 @@ template <bool kBounded>
 
 }  // namespace
 
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void NearNeighbours::mark_blocked(const TexelRays& rays, int first, int last, std::optional<float> tfar,
-                                  std::int32_t* blocked) const {
+VICINITY_X86_64_V3_CLONES void NearNeighbours::mark_blocked(const TexelRays& rays, int first, int last,
+                                                           std::optional<float> tfar, std::int32_t* blocked) const {
   for (int k = first; k < last; ++k) blocked[k] = 0;
   constexpr std::size_t kGroup = 4;  // neighbours between checks for "every ray blocked"
   for (std::size_t group = 0; group < x_.size(); group += kGroup) {

@@ -5,6 +5,7 @@
 
 #include "bake/Sampling.h"
 #include "base/Check.h"
+#include "base/CpuDispatch.h"
 #include "textures/UvMapping.h"
 
 namespace vicinity {
@@ -23,10 +24,12 @@ constexpr float kHalfBits = 0x1p-16f;
 
 // The vectorised loop: no calls and no branches. A free function with restrict pointers only
 // (inside the member function GCC 12 did not vectorise it).
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void rays_from_numbers(int count, float i, float j, float inv_res, const float* __restrict su, const float* __restrict sv,
-                       const float* __restrict r1, const float* __restrict r2, Vec3f centre, float lift, float base, float slope,
-                       Vec3f up, float* __restrict ox, float* __restrict oy, float* __restrict oz, float* __restrict dx,
-                       float* __restrict dy, float* __restrict dz, float* __restrict luminance) {
+VICINITY_X86_64_V3_CLONES void rays_from_numbers(int count, float i, float j, float inv_res, const float* __restrict su,
+                                                 const float* __restrict sv, const float* __restrict r1,
+                                                 const float* __restrict r2, Vec3f centre, float lift, float base,
+                                                 float slope, Vec3f up, float* __restrict ox, float* __restrict oy,
+                                                 float* __restrict oz, float* __restrict dx, float* __restrict dy,
+                                                 float* __restrict dz, float* __restrict luminance) {
   for (int k = 0; k < count; ++k) {
     const Vec3f n = direction_of_uv_fast((i + su[k]) * inv_res, (j + sv[k]) * inv_res);
     Vec3f t, b;
