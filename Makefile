@@ -20,11 +20,11 @@ PYTHON   := /usr/bin/python3
 ASAN_TESTS := src/scene/scene_tests src/base/base_tests src/imageio/imageio_tests src/edges/edges_tests src/codec/codec_tests \
               src/textures/textures_tests src/net/net_tests src/session/session_tests src/jobs/jobs_tests src/catalog/catalog_tests src/api/api_tests \
               src/live/live_tests
-# Built with ThreadSanitizer: the suites whose code runs on several threads (the server's event
-# loop and its render and bake workers, the job queue, the catalog's scans, the bake's tasks), run
+# Built with ThreadSanitizer: the transport (net) and the suites whose code runs on several threads
+# (the sessions and their render workers, the job queue, the catalog, the bake's tasks), run
 # against a TSan build of oneTBB (deps/tsan-tbb.sh, cached in $(TSAN_TBB)) so that TBB's
 # happens-before is visible; what is suppressed and why: server/tsan.supp.
-TSAN_TESTS := src/net/net_tests src/jobs/jobs_tests src/catalog/catalog_tests src/bake/bake_tests
+TSAN_TESTS := src/net/net_tests src/session/session_tests src/jobs/jobs_tests src/catalog/catalog_tests src/bake/bake_tests
 
 # `make test` prints one line per phase, "time: NAME W s wall, U+S s CPU (user+sys)" (bash's
 # `time`: the wall clock, and the user and system seconds of everything the phase ran), so a CI
