@@ -103,8 +103,9 @@ test-asan: deps
 # The test binaries find the TSan oneTBB through their RUNPATH (so does libembree3: the loader
 # takes the libtbb.so.12 the binary loaded first); the loop checks that each one does load it
 # before running it, since Debian's would make every TBB task body look racy. halt_on_error:
-# the first report fails the suite (exit code 66) instead of scrolling past.
-TSAN_OPTIONS := halt_on_error=1 second_deadlock_stack=1 suppressions=$(abspath server/tsan.supp)
+# the first report fails the suite (exit code 66) instead of scrolling past. (Not named
+# TSAN_OPTIONS: make would export it to every recipe when the environment has one.)
+TSAN_RUN_OPTIONS := halt_on_error=1 second_deadlock_stack=1 suppressions=$(abspath server/tsan.supp)
 test-tsan: deps
 	@$(call timed,tsan tbb) deps/tsan-tbb.sh $(TSAN_TBB)
 	@cmake -S server -B $(TSAN) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(ASAN_FLAGS)" \
@@ -115,7 +116,7 @@ test-tsan: deps
 	  echo "== $$t (thread)"; \
 	  LD_TRACE_LOADED_OBJECTS=1 $(TSAN)/$$t | grep 'libtbb.so.12 => $(abspath $(TSAN_TBB))/lib/' >/dev/null \
 	    || { echo "test-tsan: $$t does not load $(TSAN_TBB)/lib/libtbb.so.12"; exit 1; }; \
-	  $(call timed,tsan $$t) TSAN_OPTIONS="$(TSAN_OPTIONS)" $(TSAN)/$$t --gtest_brief=1; \
+	  $(call timed,tsan $$t) TSAN_OPTIONS="$(TSAN_RUN_OPTIONS)" $(TSAN)/$$t --gtest_brief=1; \
 	done
 
 # PyPI test tools (schemathesis, for proto/openapi.yaml against the live server) in a virtual
