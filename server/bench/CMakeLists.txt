@@ -5,6 +5,10 @@ add_executable(bench_load bench_load.cpp)
 target_link_libraries(bench_load PRIVATE vicinity_scene vicinity_flags)
 set_target_properties(bench_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+add_executable(bench_series bench_series.cpp)
+target_link_libraries(bench_series PRIVATE vicinity_scene vicinity_flags)
+set_target_properties(bench_series PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE vicinity_render vicinity_flags)
 set_target_properties(bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -30,6 +34,10 @@ set_target_properties(bench_live_engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PR
 add_executable(bench_textures bench_textures.cpp)
 target_link_libraries(bench_textures PRIVATE vicinity_textures OpenEXR::OpenEXR vicinity_flags)
 set_target_properties(bench_textures PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(bench_texture_levels bench_texture_levels.cpp)
+target_link_libraries(bench_texture_levels PRIVATE vicinity_render vicinity_textures vicinity_flags)
+set_target_properties(bench_texture_levels PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 get_property(bench_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
 add_custom_target(benchmarks)
