@@ -67,6 +67,29 @@ double psnr(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>&
   return 10 * std::log10(255.0 * 255.0 / (sq / static_cast<double>(a.size())));
 }
 
+// Lookup errors in 8-bit steps: their mean, 99th percentile (to 1/16 step) and maximum.
+class ErrorStats {
+ public:
+  void add(double steps) {
+    sum_ += steps;
+    worst_ = std::max(worst_, steps);
+    ++histogram_[std::min<std::size_t>(histogram_.size() - 1, static_cast<std::size_t>(std::lround(steps * 16)))];
+    ++count_;
+  }
+  double mean() const { return sum_ / static_cast<double>(std::max<std::size_t>(count_, 1)); }
+  double max() const { return worst_; }
+  double p99() const {
+    std::size_t seen = 0, bin = 0;
+    while (bin < histogram_.size() && (seen += histogram_[bin]) < count_ - count_ / 100) ++bin;
+    return static_cast<double>(bin) / 16.0;
+  }
+
+ private:
+  std::vector<std::uint32_t> histogram_ = std::vector<std::uint32_t>(256 * 16 + 1, 0);  // 1/16 steps
+  double sum_ = 0, worst_ = 0;
+  std::size_t count_ = 0;
+};
+
 // FILE's visible textures, encoded several ways, against the converged AO of REF.
 void against_converged(const std::string& path, const TextureFileInfo& info, const std::string& converged_path) {
   const TextureFileInfo ref_info = read_texture_info(converged_path);
@@ -120,26 +143,17 @@ void against_converged(const std::string& path, const TextureFileInfo& info, con
   std::printf("| encoding of the S = %d textures | bytes / visible particle | mean error (steps) | p99 | max |\n|---|---|---|---|---|\n",
               info.samples);
   for (const Candidate& c : candidates) {
-    std::vector<std::uint32_t> histogram(256 * 16 + 1, 0);
-    double sum = 0, worst = 0;
-    std::size_t samples = 0;
+    ErrorStats errors;
     for (std::size_t n = 0; n < visible.size(); ++n) {
       const std::uint8_t* stored = c.texels.data() + n * static_cast<std::size_t>(c.res * c.res);
       for (int j = 0; j < res; ++j)
         for (int i = 0; i < res; ++i) {
           const float u = (static_cast<float>(i) + 0.5f) / static_cast<float>(res), v = (static_cast<float>(j) + 0.5f) / static_cast<float>(res);
           const float value = bilinear::lookup_with([&](int q) { return stored[q]; }, c.res, u, v);
-          const double d = std::abs(static_cast<double>(value) - 255.0 * converged.lookup(visible[n], u, v));
-          sum += d;
-          worst = std::max(worst, d);
-          ++histogram[std::min<std::size_t>(histogram.size() - 1, static_cast<std::size_t>(std::lround(d * 16)))];
-          ++samples;
+          errors.add(std::abs(static_cast<double>(value) - 255.0 * converged.lookup(visible[n], u, v)));
         }
     }
-    std::size_t seen = 0, p99 = 0;
-    while (p99 < histogram.size() && (seen += histogram[p99]) < samples - samples / 100) ++p99;
-    std::printf("| %s | %d | %.3f | %.2f | %.2f |\n", c.name, c.bytes, sum / static_cast<double>(std::max<std::size_t>(samples, 1)),
-                static_cast<double>(p99) / 16.0, worst);
+    std::printf("| %s | %d | %.3f | %.2f | %.2f |\n", c.name, c.bytes, errors.mean(), errors.p99(), errors.max());
   }
   std::printf("\n");
 }
@@ -168,9 +182,7 @@ int run(const std::string& path, const std::string& scene_path, int threads, con
               "frame PSNR (dB) |\n|---|---|---|---|---|---|---|\n");
   const auto row = [&](const std::string& what, const TextureSet& set, const std::vector<std::uint8_t>& frame) {
     std::size_t bytes = 0;
-    std::vector<std::uint32_t> histogram(256 * 16 + 1, 0);  // error in 1/16 steps
-    double sum = 0, worst = 0;
-    std::size_t samples = 0;
+    ErrorStats errors;
     std::size_t at[3] = {0, 0, 0};
     for (std::size_t k = 0; k < set.size(); ++k) {
       if (!visible[k]) continue;
@@ -180,19 +192,12 @@ int run(const std::string& path, const std::string& scene_path, int threads, con
       for (int j = 0; j < res; ++j)
         for (int i = 0; i < res; ++i) {
           const float u = (static_cast<float>(i) + 0.5f) / static_cast<float>(res), v = (static_cast<float>(j) + 0.5f) / static_cast<float>(res);
-          const double d = 255.0 * std::abs(static_cast<double>(set.lookup(k, u, v)) - reference.lookup(k, u, v));
-          sum += d;
-          worst = std::max(worst, d);
-          ++histogram[std::min<std::size_t>(histogram.size() - 1, static_cast<std::size_t>(std::lround(d * 16)))];
-          ++samples;
+          errors.add(255.0 * std::abs(static_cast<double>(set.lookup(k, u, v)) - reference.lookup(k, u, v)));
         }
     }
-    std::size_t seen = 0, p99 = 0;
-    while (p99 < histogram.size() && (seen += histogram[p99]) < samples - samples / 100) ++p99;
     std::printf("| %s | %.1f | %zu / %zu / %zu | %.3f | %.2f | %.2f | %.1f |\n", what.c_str(),
                 static_cast<double>(bytes) / static_cast<double>(std::max<std::size_t>(visible_count, 1)), at[0], at[1], at[2],
-                sum / static_cast<double>(std::max<std::size_t>(samples, 1)), static_cast<double>(p99) / 16.0, worst,
-                psnr(frame, reference_frame));
+                errors.mean(), errors.p99(), errors.max(), psnr(frame, reference_frame));
   };
   row("-1 (reference)", reference, reference_frame);
   for (int tolerance : {1, 2, 4, 8, 16, 32}) {
