@@ -148,7 +148,7 @@ std::optional<TextureSet> read_texture_cache(const std::filesystem::path& cache,
 void write_texture_cache(const std::filesystem::path& cache, const TextureCacheKey& key, const TextureSet& set) {
   const std::size_t count = set.size();
   std::uint64_t texel_bytes = 0;
-  for (std::size_t k = 0; k < count; ++k) texel_bytes += static_cast<std::uint64_t>(set.resolution_of(k)) * set.resolution_of(k);
+  for (const std::uint8_t r : set.resolution_table()) texel_bytes += std::uint64_t{r} * r;
   Header h{};
   h.version = kTextureSetVersion;
   h.tolerance = key.tolerance;
@@ -165,9 +165,7 @@ void write_texture_cache(const std::filesystem::path& cache, const TextureCacheK
   file.write(kMagic, sizeof kMagic);
   file.write(&h, sizeof h);
   FrameWriter frame(file, count + texel_bytes + h.light_bytes);
-  std::vector<std::uint8_t> resolution_of(count);
-  for (std::size_t k = 0; k < count; ++k) resolution_of[k] = static_cast<std::uint8_t>(set.resolution_of(k));
-  frame.add(resolution_of);
+  frame.add(set.resolution_table());
   // Consecutive particles' texels are contiguous within a slab: one call per run.
   const std::uint8_t* run = nullptr;
   std::size_t run_bytes = 0;

@@ -57,6 +57,8 @@ class TextureSet {
   float lookup_light(std::size_t index, float u, float v) const;
   // 1, reduced_resolution() or resolution().
   int resolution_of(std::size_t index) const { return resolution_of_[index]; }
+  // resolution_of() of every particle, in order.
+  std::span<const std::uint8_t> resolution_table() const { return resolution_of_; }
   // Particle `index`'s resolution_of()^2 texels (texel (i, j) at j * r + i).
   const std::uint8_t* texels(std::size_t index) const { return block_base_[index >> block_shift_] + relative_[index]; }
   // The light plane (resolution()^2 bytes a particle), empty unless has_light().

@@ -78,13 +78,14 @@ bool circle_covered(std::span<const Cap> caps, std::size_t j, std::vector<std::p
   return reached >= kTwoPi;
 }
 
-// Moves `k` caps spread over the sphere to the front of `caps`: the largest first, then each the
-// one farthest from those before it (its axis' largest dot with theirs, plus its own cos, least).
-// A few well-spread caps cover a buried sphere where the largest few, all from one side, do not.
-void spread_to_front(std::vector<Cap>& caps, std::size_t k, std::vector<double>& closest) {
-  k = std::min(k, caps.size());
-  closest.assign(caps.size(), -1.0);
-  for (std::size_t t = 0; t < k; ++t) {
+// Moves caps spread over the sphere to positions [first, last) of `caps`: the largest first, then
+// each the one farthest from those before it (its axis' largest dot with theirs, plus its own cos,
+// least). A few well-spread caps cover a buried sphere where the largest few, all from one side,
+// do not. `closest` carries the dots from one call to the next, which continues the same order.
+void spread_to_front(std::vector<Cap>& caps, std::size_t first, std::size_t last, std::vector<double>& closest) {
+  last = std::min(last, caps.size());
+  if (first == 0) closest.assign(caps.size(), -1.0);
+  for (std::size_t t = first; t < last; ++t) {
     std::size_t best = t;
     for (std::size_t i = t + 1; i < caps.size(); ++i)
       if (closest[i] + caps[i].cos_angle < closest[best] + caps[best].cos_angle) best = i;
@@ -121,10 +122,10 @@ bool caps_cover(std::span<const Cap> caps, std::vector<std::pair<double, double>
 
 // First kCapsFirst spread caps (enough for almost every buried sphere), then kCapsTested.
 bool caps_cover_sphere(std::vector<Cap>& caps, std::vector<std::pair<double, double>>& arcs, std::vector<double>& closest) {
-  spread_to_front(caps, kCapsFirst, closest);
+  spread_to_front(caps, 0, kCapsFirst, closest);
   if (caps_cover(std::span(caps).first(std::min(caps.size(), kCapsFirst)), arcs)) return true;
   if (caps.size() <= kCapsFirst) return false;
-  spread_to_front(caps, kCapsTested, closest);
+  spread_to_front(caps, kCapsFirst, kCapsTested, closest);
   return caps_cover(std::span(caps).first(std::min<std::size_t>(caps.size(), kCapsTested)), arcs);
 }
 
