@@ -249,3 +249,17 @@ def test_compose_file_serves_the_runtime_target_with_both_volumes():
     assert "VICINITY_TOKEN" not in code, "the token comes from the env file, never the compose file"
     assert "VICINITY_TOKEN=" in (ROOT / "docker" / "vicinity.env.example").read_text()
     assert "/docker/vicinity.env" in (ROOT / ".gitignore").read_text().splitlines()
+
+
+def test_a_failed_base_download_says_so_on_one_line_and_fails(tmp_path):
+    """`make image` without the Debian archive (no network): debootstrap-base.sh names what it
+    could not fetch on one line and exits non-zero, so `make test-image` never passes silently."""
+    if os.geteuid() != 0:
+        pytest.skip("debootstrap-base.sh needs root, as make image does")
+    # Port 9 (discard) on loopback: nothing listens, the fetch is refused at once.
+    r = subprocess.run([str(ROOT / "docker" / "debootstrap-base.sh"), str(tmp_path / "image"), "bookworm", "http://127.0.0.1:9/debian"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1
+    assert r.stdout == ""
+    assert r.stderr.splitlines() == [
+        "make image: debootstrap's download failed: cannot fetch http://127.0.0.1:9/debian/dists/bookworm/Release (no network?)"]
