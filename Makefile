@@ -38,6 +38,10 @@ timed = TIMEFORMAT="time: $(1) %0R s wall, %0U+%0S s CPU (user+sys)"; time
 # it compiles in far less time than RelWithDebInfo's -O2 -g (docs/BENCHMARKS.md, "make test time").
 # The ThreadSanitizer build uses the same.
 ASAN_FLAGS := -O1 -g1 -DNDEBUG
+# The sanitizer builds' configuration: $(call configure_sanitized,DIR,SANITIZERS[,MORE CMAKE ARGS]).
+comma := ,
+configure_sanitized = cmake -S server -B $(1) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(ASAN_FLAGS)" \
+  -DVICINITY_SANITIZE=$(2) -DVICINITY_BENCH=OFF $(3) >/dev/null
 
 .PHONY: deps build build-server web venv run test test-unit test-asan test-tsan test-integration test-web test-e2e test-load loadtest bench image test-image image-clean clean
 
@@ -99,8 +103,7 @@ test-unit: build
 	@$(call timed,ctest) (cd $(RELEASE) && ctest --output-on-failure -j $(JOBS))
 
 test-asan: deps
-	@cmake -S server -B $(ASAN) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(ASAN_FLAGS)" \
-	  -DVICINITY_SANITIZE=address,undefined -DVICINITY_BENCH=OFF >/dev/null
+	@$(call configure_sanitized,$(ASAN),address$(comma)undefined)
 	@$(call timed,asan build) cmake --build $(ASAN) -j $(JOBS) --target $(notdir $(ASAN_TESTS))
 	@for t in $(ASAN_TESTS); do \
 	  echo "== $$t (address,undefined)"; \
@@ -115,9 +118,7 @@ test-asan: deps
 TSAN_RUN_OPTIONS := halt_on_error=1 second_deadlock_stack=1 suppressions=$(abspath server/tsan.supp)
 test-tsan: deps
 	@$(call timed,tsan tbb) deps/tsan-tbb.sh $(TSAN_TBB)
-	@cmake -S server -B $(TSAN) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(ASAN_FLAGS)" \
-	  -DVICINITY_SANITIZE=thread -DVICINITY_BENCH=OFF \
-	  -DCMAKE_EXE_LINKER_FLAGS="-Wl,-rpath,$(abspath $(TSAN_TBB))/lib" >/dev/null
+	@$(call configure_sanitized,$(TSAN),thread,-DCMAKE_EXE_LINKER_FLAGS="-Wl$(comma)-rpath$(comma)$(abspath $(TSAN_TBB))/lib")
 	@$(call timed,tsan build) cmake --build $(TSAN) -j $(JOBS) --target $(notdir $(TSAN_TESTS))
 	@for t in $(TSAN_TESTS); do \
 	  echo "== $$t (thread)"; \
