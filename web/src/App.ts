@@ -12,8 +12,13 @@ import {
   type Outgoing,
   type ServerMessage,
   type LiveAo,
-  type TextureSummary,
+  type SeriesInfo,
+  type SeriesStepsInfo,
+  type StepShownInfo,
   type Welcome,
+  seriesOf,
+  seriesStepsOf,
+  stepShownOf,
 } from './protocol';
 import { RestClient } from './rest';
 import { Connection, type ConnectionState } from './stream/Connection';
@@ -22,6 +27,7 @@ import { BakesPanel } from './ui/BakesPanel';
 import { Controls } from './ui/Controls';
 import { el } from './ui/dom';
 import { ScenesPanel } from './ui/ScenesPanel';
+import { type SeriesStats, Timeline } from './ui/Timeline';
 import { CameraInput, SHORTCUTS, type ShortcutAction } from './view/CameraInput';
 import { Hud } from './view/Hud';
 import { type DrawStats, FramePresenter } from './view/FramePresenter';
@@ -47,7 +53,15 @@ export interface ViewerStats extends DrawStats {
   errors: string[];
   /** SnapshotFiles received (and offered as downloads). */
   snapshots: { filename: string; bytes: number }[];
+  /** A series: the timeline's state (refreshed every animation frame); null for a single scene. */
+  series: SeriesStats | null;
+  selectStepsSent: number;
+  /** The steps StepShown named, oldest first (the last 200). */
+  stepsShown: number[];
 }
+
+/** Steps kept in ViewerStats.stepsShown. */
+const STEPS_SHOWN_KEPT = 200;
 
 declare global {
   interface Window {
@@ -55,8 +69,8 @@ declare global {
   }
 }
 
-type Dirty = { camera: boolean; crop: boolean; edges: boolean; shading: boolean; quality: boolean };
-const CLEAN: Dirty = { camera: false, crop: false, edges: false, shading: false, quality: false };
+type Dirty = { camera: boolean; crop: boolean; edges: boolean; shading: boolean; quality: boolean; step: boolean };
+const CLEAN: Dirty = { camera: false, crop: false, edges: false, shading: false, quality: false, step: false };
 
 export class App {
   private readonly connection: Connection;
@@ -67,6 +81,7 @@ export class App {
   private readonly controls: Controls;
   private readonly bakes: BakesPanel;
   private readonly scenes: ScenesPanel;
+  private readonly timeline: Timeline;
   private readonly status: HTMLElement;
   private readonly notice: HTMLElement;
   private input: CameraInput | null = null;
@@ -75,6 +90,12 @@ export class App {
   private bounds: Bounds = { min: [0, 0, 0], max: [1, 1, 1] };
   private sceneKey = '';
   private welcome: Welcome | null = null;
+  /** The scene is a series of timesteps (Welcome.series), else null. */
+  private series: SeriesInfo | null = null;
+  /** The step's scene id ("<series>@<k>"): bakes submitted from the panel bake the step shown. */
+  private stepSceneId = '';
+  /** The step shown has baked textures (StepShown.textures.available). */
+  private stepHasTextures = false;
   /** The socket reopened: the next Welcome starts a fresh server session that needs our state. */
   private needState = false;
   private dirty: Dirty = { ...CLEAN };
@@ -103,6 +124,9 @@ export class App {
     bounds: null,
     snapshots: [],
     errors: [],
+    series: null,
+    selectStepsSent: 0,
+    stepsShown: [],
   };
 
   constructor(root: HTMLElement, location: Location) {
@@ -130,6 +154,7 @@ export class App {
 
     this.view = new View(viewElement, () => this.sendHello());
     this.hud = new Hud(viewElement);
+    this.timeline = new Timeline(viewElement, { changed: () => (this.dirty.step = true) });
     this.controls = new Controls(side, {
       crop: () => {
         this.dirty.crop = true;
@@ -144,6 +169,7 @@ export class App {
       shading: () => {
         this.dirty.shading = true;
         this.updateLegend();
+        this.updateStepNote();
       },
       quality: () => (this.dirty.quality = true),
       action: (name) => this.act(name),
@@ -152,7 +178,7 @@ export class App {
     const up = savedUpAxis(window.localStorage);
     if (up) this.controls.setUpAxis(up);
     this.bakes = new BakesPanel(rest, {
-      sceneId: () => this.welcome?.sceneId || null,
+      sceneId: () => (this.series ? this.stepSceneId : this.welcome?.sceneId) || null,
       crop: () => ({ json: cropToJson(this.controls.cropState()), canonical: describeCrop(this.controls.cropState()) }),
       use: (bakeId) => {
         this.aoOnTextures = bakeId;
@@ -163,7 +189,8 @@ export class App {
     this.controls.addPanel('Bakes', this.bakes.element);
     this.controls.addPanel('Scenes', this.scenes.element, true);
 
-    this.presenter = new FramePresenter(this.view, this.hud, this.stats, () => this.controls.edges.enabled);
+    this.presenter = new FramePresenter(this.view, this.hud, this.stats, () => this.controls.edges.enabled, (frame) =>
+      this.timeline.frameDrawn(frame.step));
     this.decoder = new FrameDecoder({
       frame: (d) => this.presenter.frameDecoded(d),
       overlay: (d) => this.presenter.overlayDecoded(d),
@@ -184,6 +211,7 @@ export class App {
     this.controls.dispose();
     this.bakes.dispose();
     this.scenes.dispose();
+    this.timeline.dispose();
     this.hud.dispose();
     this.view.dispose();
     this.presenter.dispose();
@@ -244,8 +272,14 @@ export class App {
         return this.say(shortCrop(k.value.text), false);
       case 'error': {
         const e = k.value;
+        // A step that did not load: the session stays on the step it showed, and so does the timeline.
+        if (e.field === 'select_step.index') this.timeline.failed();
         return this.say(`server: ${e.message}${e.field ? ` (${e.field})` : ''}`, true);
       }
+      case 'stepShown':
+        return this.stepShown(stepShownOf(k.value));
+      case 'seriesSteps':
+        return this.seriesSteps(seriesStepsOf(k.value));
       case 'bakeProgress':
         return this.bakes.progress(k.value);
       case 'textures':
@@ -264,9 +298,11 @@ export class App {
   private welcomed(w: Welcome): void {
     this.welcome = w;
     const bounds: Bounds = { min: fromVec(w.bounds?.min), max: fromVec(w.bounds?.max) };
-    // A scene is the same one across reconnects when the server says so (scene_id) or, for a
-    // server that does not name scenes, when its source and size are the same.
-    const key = w.sceneId || `${w.sceneSource}|${w.count}|${bounds.min}|${bounds.max}`;
+    const series = seriesOf(w.series);
+    // A scene is the same one across reconnects when the server says so (scene_id; a series by
+    // its id, whatever step the new session starts on) or, for a server that does not name
+    // scenes, when its source and size are the same.
+    const key = (series && `series|${series.seriesId}`) || w.sceneId || `${w.sceneSource}|${w.count}|${bounds.min}|${bounds.max}`;
     const dc = w.defaultCamera;
     const defaultCamera: CameraState = {
       eye: fromVec(dc?.eye),
@@ -286,19 +322,31 @@ export class App {
       this.input = new CameraInput(this.view.overlayCanvas.parentElement!, this.camera, {
         change: () => (this.dirty.camera = true),
         action: (name) => this.act(name),
+        series: () => this.timeline.active,
       });
       // The session starts with the crop the scene's own textures were baked for (the server's
       // --crop-box); sending it back makes the session's crop one the client knows exactly.
       const crop = (w.textures?.available && parseCrop(w.textures.crop)) || ALL;
-      this.controls.setScene(bounds, w.attributes.map((a) => ({ name: a.name, min: a.min, max: a.max })), crop);
+      this.controls.setScene(bounds, w.attributes.map((a) => ({ name: a.name, min: a.min, max: a.max })), crop, series !== null);
       this.view.clearOverlay();
       this.needState = true;
       this.scenes.setCurrent(w.sceneId);
+      this.series = series;
+      this.timeline.setSeries(series);
+      this.stepSceneId = series ? `${series.seriesId}@${series.step}` : '';
+    } else if (series && this.series) {
+      // The same series again (a reconnect): its list may have grown meanwhile.
+      this.series.steps = series.steps;
+      this.timeline.stepsChanged(series.steps);
     }
     if (this.needState) {
       this.needState = false;
-      this.dirty = { camera: true, crop: true, edges: true, shading: true, quality: true };
+      this.dirty = { camera: true, crop: true, edges: true, shading: true, quality: true, step: false };
     }
+    // A new session of the same series starts on its own step: ask again for the one on screen.
+    if (series && this.timeline.resync(series.step)) this.dirty.step = true;
+    this.stepHasTextures = w.textures?.available ?? false;
+    this.updateStepNote();
     this.stats.sceneId = w.sceneId;
     this.stats.bounds = this.bounds;
     this.texturesChanged(w.textures);
@@ -335,7 +383,7 @@ export class App {
     this.bakes.setLive(ao);
   }
 
-  private texturesChanged(t: TextureSummary | undefined): void {
+  private texturesChanged(t: { available: boolean; crop: string; bakeId: string } | undefined): void {
     const textures = t?.available ? { available: true, crop: t.crop, bakeId: t.bakeId } : null;
     this.stats.textures = textures;
     this.bakes.setTextures(textures);
@@ -346,12 +394,51 @@ export class App {
     }
   }
 
+  // ---- a series of timesteps ----
+
+  /** The session shows another step: its ranges, bounds and textures; the camera and crop stay. */
+  private stepShown(s: StepShownInfo): void {
+    if (!this.series) return;
+    this.stats.stepsShown.push(s.step.index);
+    if (this.stats.stepsShown.length > STEPS_SHOWN_KEPT) this.stats.stepsShown.shift();
+    this.timeline.stepShown(s.step, s.loadMs, s.prefetched);
+    this.stepSceneId = s.sceneId || `${this.series.seriesId}@${s.step.index}`;
+    if (s.bounds) {
+      // Fit frames the step's spheres; the crop sliders keep the Welcome's bounds.
+      this.bounds = s.bounds;
+      this.camera?.setSceneBounds(s.bounds);
+      this.stats.bounds = s.bounds;
+    }
+    // Per step, the server colours by this step's range: the legend shows that range.
+    this.controls.setStepRanges(s.attributes);
+    this.updateLegend();
+    this.texturesChanged(s.textures);
+    this.stepHasTextures = s.textures.available;
+    this.updateStepNote();
+  }
+
+  private seriesSteps(m: SeriesStepsInfo): void {
+    if (!this.series || (m.seriesId && m.seriesId !== this.series.seriesId)) return;
+    this.series.steps = m.steps;
+    this.timeline.stepsChanged(m.steps);
+    if (m.message) this.say(`series: ${m.message}`, false);
+  }
+
+  /** Baked AO is per step: say when the step shown has none and the live bake does not stand in. */
+  private updateStepNote(): void {
+    const missing = this.series !== null && this.controls.shading.ao && !this.stepHasTextures && !this.welcome?.liveAo?.enabled;
+    this.timeline.setNote(missing ? `no baked AO for step ${this.timeline.confirmed}` : '');
+  }
+
   // ---- the per-animation-frame send ----
 
   private tick(now: number): void {
     this.rafId = requestAnimationFrame((t) => this.tick(t));
     this.hud.update(now, this.connection.bytesReceived);
     if (!this.welcome || !this.connection.isOpen || !this.camera) return;
+    // Play's next step, when its interval passed and the last step's frame is on screen.
+    this.timeline.tick(now);
+    this.stats.series = this.timeline.stats();
     const d = this.dirty;
     this.dirty = { ...CLEAN };
     if (d.crop) {
@@ -361,6 +448,10 @@ export class App {
     if (d.edges) this.send({ kind: 'edges', edges: this.controls.edgeSettings() });
     if (d.shading) this.send({ kind: 'shading', shading: this.controls.shadingSettings() });
     if (d.quality) this.send({ kind: 'quality', still: this.controls.view.still });
+    if (d.step && this.series) {
+      this.stats.selectStepsSent++;
+      this.send({ kind: 'selectStep', index: this.timeline.requested });
+    }
     // The camera goes last, so settings and view changed in the same animation frame are
     // rendered together (the server coalesces requests that arrive before a render starts).
     if (d.camera) {
@@ -375,6 +466,12 @@ export class App {
 
   private act(name: ShortcutAction): void {
     switch (name) {
+      case 'stepBack':
+      case 'stepForward':
+      case 'play':
+      case 'firstStep':
+      case 'lastStep':
+        return this.timeline.act(name);
       case 'reset':
         if (this.camera && this.defaultCamera) this.camera.set(this.withChosenUp(this.defaultCamera));
         this.dirty.camera = true;

@@ -9,7 +9,12 @@ import {
   ServerMessageSchema,
   type Vec3 as PbVec3,
   Quality,
+  type SeriesSteps as PbSeriesSteps,
+  type SeriesSummary as PbSeriesSummary,
+  type StepShown as PbStepShown,
+  type StepSummary as PbStepSummary,
 } from './gen/vicinity_pb';
+import type { Bounds } from './camera';
 import type { CameraState } from './camera';
 import type { CropState } from './crop';
 import type { Vec3 } from './vec3';
@@ -49,7 +54,8 @@ export type Outgoing =
   | { kind: 'quality'; still: boolean }
   | { kind: 'selectScene'; sceneId: string }
   | { kind: 'useTextures'; bakeId: string }
-  | { kind: 'snapshot' };
+  | { kind: 'snapshot' }
+  | { kind: 'selectStep'; index: number };
 
 const vec = (v: Vec3) => ({ x: v[0], y: v[1], z: v[2] });
 export const fromVec = (v: PbVec3 | undefined): Vec3 => (v ? [v.x, v.y, v.z] : [0, 0, 0]);
@@ -124,9 +130,93 @@ function toMessage(m: Outgoing): ClientMessage {
         return { case: 'useTextures', value: { bakeId: m.bakeId } };
       case 'snapshot':
         return { case: 'snapshot', value: {} };
+      case 'selectStep':
+        return { case: 'selectStep', value: { index: m.index } };
     }
   })();
   return create(ClientMessageSchema, { kind });
+}
+
+// ---- a series of timesteps, as plain data ----
+
+/** One step of a series (StepSummary). */
+export interface StepInfo {
+  index: number;
+  /** The file's timestep value (LAMMPS ITEM: TIMESTEP, XYZ step=, a numbered file's number). */
+  timestep: number;
+  count: number;
+  /** Simulation time, when the file gives one. */
+  time: number | null;
+}
+
+/** Welcome.series: the scene is a series of timesteps. */
+export interface SeriesInfo {
+  seriesId: string;
+  steps: StepInfo[];
+  /** The step this session shows. */
+  step: number;
+  /** serve --follow: appended steps are pushed as SeriesSteps. */
+  follow: boolean;
+  stepCacheBytes: number;
+}
+
+/** StepShown: the session shows a new step now. */
+export interface StepShownInfo {
+  step: StepInfo;
+  /** "<series_id>@<index>": bakes of this step name it. */
+  sceneId: string;
+  bounds: Bounds | null;
+  /** This step's own min/max of each attribute (the per-step colour range). */
+  attributes: { name: string; min: number; max: number }[];
+  /** The textures this step is shaded with; available = false: no baked AO for this step. */
+  textures: { available: boolean; crop: string; bakeId: string };
+  loadMs: number;
+  prefetched: boolean;
+}
+
+/** SeriesSteps (serve --follow): the whole step list now, and why it was listed anew when it was not an append. */
+export interface SeriesStepsInfo {
+  seriesId: string;
+  steps: StepInfo[];
+  message: string;
+}
+
+export function stepOf(s: PbStepSummary | undefined): StepInfo {
+  return {
+    index: s?.index ?? 0,
+    timestep: Number(s?.timestep ?? 0n),
+    count: Number(s?.count ?? 0n),
+    time: s?.hasTime ? s.time : null,
+  };
+}
+
+/** The Welcome's series, or null for a single scene. */
+export function seriesOf(s: PbSeriesSummary | undefined): SeriesInfo | null {
+  if (!s) return null;
+  return {
+    seriesId: s.seriesId,
+    steps: s.steps.map(stepOf),
+    step: s.step,
+    follow: s.follow,
+    stepCacheBytes: Number(s.stepCacheBytes),
+  };
+}
+
+export function stepShownOf(m: PbStepShown): StepShownInfo {
+  const t = m.textures;
+  return {
+    step: stepOf(m.step),
+    sceneId: m.sceneId,
+    bounds: m.bounds ? { min: fromVec(m.bounds.min), max: fromVec(m.bounds.max) } : null,
+    attributes: m.attributes.map((a) => ({ name: a.name, min: a.min, max: a.max })),
+    textures: { available: t?.available ?? false, crop: t?.crop ?? '', bakeId: t?.bakeId ?? '' },
+    loadMs: m.loadMs,
+    prefetched: m.prefetched,
+  };
+}
+
+export function seriesStepsOf(m: PbSeriesSteps): SeriesStepsInfo {
+  return { seriesId: m.seriesId, steps: m.steps.map(stepOf), message: m.message };
 }
 
 export function encodeClient(m: Outgoing): Uint8Array {

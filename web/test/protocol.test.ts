@@ -2,7 +2,9 @@
 // the generated code with the values the server will read, and server messages decode.
 import { describe, expect, it } from 'vitest';
 import { ALL, describeCrop, formatG17, parseCrop, shortCrop } from '../src/crop';
-import { Codec, decodeClient, decodeServer, encodeClient, encodeServer, PROTOCOL_VERSION } from '../src/protocol';
+import {
+  Codec, decodeClient, decodeServer, encodeClient, encodeServer, PROTOCOL_VERSION, seriesOf, seriesStepsOf, stepShownOf,
+} from '../src/protocol';
 import { execFileSync } from 'node:child_process';
 
 describe('client messages', () => {
@@ -58,6 +60,11 @@ describe('client messages', () => {
     expect(decodeClient(encodeClient({ kind: 'selectScene', sceneId: 'fireball-2' })).kind).toMatchObject({ case: 'selectScene', value: { sceneId: 'fireball-2' } });
     expect(decodeClient(encodeClient({ kind: 'useTextures', bakeId: '3f2a9c0d11e2b4a7' })).kind).toMatchObject({ case: 'useTextures', value: { bakeId: '3f2a9c0d11e2b4a7' } });
   });
+
+  it('select_step, step 0 included (a proto3 default the oneof still carries)', () => {
+    expect(decodeClient(encodeClient({ kind: 'selectStep', index: 4 })).kind).toMatchObject({ case: 'selectStep', value: { index: 4 } });
+    expect(decodeClient(encodeClient({ kind: 'selectStep', index: 0 })).kind).toMatchObject({ case: 'selectStep', value: { index: 0 } });
+  });
 });
 
 describe('server messages', () => {
@@ -91,6 +98,75 @@ describe('server messages', () => {
     expect(w.attributes[0]).toMatchObject({ name: 'temperature', min: 0.1, max: 3.2 });
     expect(parseCrop(w.textures!.crop)).toEqual({ box: { min: [-1, -1, -1], max: [1, 1, 0.1] }, attribute: null });
     expect(w.defaultCamera!.up).toMatchObject({ x: 0, y: 0, z: 1 });
+  });
+});
+
+describe('series messages', () => {
+  const steps = [
+    { index: 0, timestep: 0n, count: 3000n },
+    { index: 1, timestep: 100n, count: 3000n, time: 0.25, hasTime: true },
+    { index: 2, timestep: 2n ** 40n, count: 2999n },
+  ];
+
+  it('a Welcome of a series gives its steps, the current step and follow; a single scene has none', () => {
+    const m = decodeServer(encodeServer({
+      kind: { case: 'welcome', value: { sceneId: 'run', series: { steps, step: 1, follow: true, stepCacheBytes: 1n << 31n, seriesId: 'run' } } },
+    }));
+    if (m.kind.case !== 'welcome') throw new Error(m.kind.case);
+    expect(seriesOf(m.kind.value.series)).toEqual({
+      seriesId: 'run',
+      step: 1,
+      follow: true,
+      stepCacheBytes: 2 ** 31,
+      steps: [
+        { index: 0, timestep: 0, count: 3000, time: null },
+        { index: 1, timestep: 100, count: 3000, time: 0.25 },
+        { index: 2, timestep: 2 ** 40, count: 2999, time: null },
+      ],
+    });
+    const single = decodeServer(encodeServer({ kind: { case: 'welcome', value: { sceneId: 'fireball' } } }));
+    if (single.kind.case !== 'welcome') throw new Error(single.kind.case);
+    expect(seriesOf(single.kind.value.series)).toBeNull();
+  });
+
+  it('StepShown decodes into the step, its scene id, bounds, per-step ranges and textures', () => {
+    const m = decodeServer(encodeServer({
+      kind: {
+        case: 'stepShown',
+        value: {
+          step: steps[1], sceneId: 'run@1',
+          bounds: { min: { x: -1, y: -2, z: 0 }, max: { x: 1, y: 2, z: 4.5 } },
+          attributes: [{ name: 'speed', min: 0.125, max: 3.5 }],
+          textures: { available: false },
+          loadMs: 12.5, prefetched: false,
+        },
+      },
+    }));
+    if (m.kind.case !== 'stepShown') throw new Error(m.kind.case);
+    expect(stepShownOf(m.kind.value)).toEqual({
+      step: { index: 1, timestep: 100, count: 3000, time: 0.25 },
+      sceneId: 'run@1',
+      bounds: { min: [-1, -2, 0], max: [1, 2, 4.5] },
+      attributes: [{ name: 'speed', min: 0.125, max: 3.5 }],
+      textures: { available: false, crop: '', bakeId: '' },
+      loadMs: 12.5,
+      prefetched: false,
+    });
+    // Absent parts read as absent, not as a zero box or a texture set.
+    const bare = decodeServer(encodeServer({ kind: { case: 'stepShown', value: { sceneId: 'run@0', prefetched: true } } }));
+    if (bare.kind.case !== 'stepShown') throw new Error(bare.kind.case);
+    expect(stepShownOf(bare.kind.value)).toMatchObject({ step: { index: 0 }, bounds: null, textures: { available: false }, prefetched: true });
+  });
+
+  it('SeriesSteps and the Frame\'s step', () => {
+    const m = decodeServer(encodeServer({ kind: { case: 'seriesSteps', value: { seriesId: 'run', steps, message: 'run.lammpstrj shrank: listed again' } } }));
+    if (m.kind.case !== 'seriesSteps') throw new Error(m.kind.case);
+    const s = seriesStepsOf(m.kind.value);
+    expect(s.steps.map((x) => x.timestep)).toEqual([0, 100, 2 ** 40]);
+    expect(s).toMatchObject({ seriesId: 'run', message: 'run.lammpstrj shrank: listed again' });
+    const f = decodeServer(encodeServer({ kind: { case: 'frame', value: { frameId: 3n, step: 5 } } }));
+    if (f.kind.case !== 'frame') throw new Error(f.kind.case);
+    expect(f.kind.value.step).toBe(5);
   });
 });
 

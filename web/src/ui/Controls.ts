@@ -34,6 +34,9 @@ export class Controls {
   readonly gui: GUI;
   private folders: GUI[] = [];
   private attributes: AttributeInfo[] = [];
+  /** A series: the shown step's own ranges (StepShown), which "per step" colours by. */
+  private stepRanges: AttributeInfo[] = [];
+  private series = false;
   private bounds: Bounds = { min: [0, 0, 0], max: [1, 1, 1] };
   private rangeControllers: Controller[] = [];
   /**
@@ -92,12 +95,16 @@ export class Controls {
 
   /**
    * New scene: rebuilds the crop, edge and shading folders for its bounds and attributes, with
-   * the crop set to `crop` (what the session starts with).
+   * the crop set to `crop` (what the session starts with). For a series the shading's range is
+   * "per step" (no range sent: the server colours each step by its own) or "fixed over the
+   * series" (the range sent, starting with the one showing when it was chosen).
    */
-  setScene(bounds: Bounds, attributes: AttributeInfo[], crop: CropState): void {
+  setScene(bounds: Bounds, attributes: AttributeInfo[], crop: CropState, series = false): void {
     for (const f of this.folders) f.destroy();
     this.bounds = bounds;
     this.attributes = attributes;
+    this.stepRanges = [];
+    this.series = series;
     this.setCrop(crop);
     if (!attributes.some((a) => a.name === this.shading.attribute))
       this.shading.attribute = attributes[0]?.name ?? NO_ATTRIBUTE;
@@ -140,7 +147,14 @@ export class Controls {
     };
   }
 
-  /** The range the legend shows: the edited one, or the attribute's over the whole scene. */
+  /** A series showed another step: with the range per step, the legend and the range fields follow its ranges. */
+  setStepRanges(ranges: AttributeInfo[]): void {
+    this.stepRanges = ranges;
+    this.autoRange();
+    this.gui.controllersRecursive().forEach((c) => c.updateDisplay());
+  }
+
+  /** The range the legend shows: the edited one, or the attribute's over the whole scene (a series: the step's). */
   legendRange(): { lo: number; hi: number } {
     return { lo: Math.min(this.shading.lo, this.shading.hi), hi: Math.max(this.shading.lo, this.shading.hi) };
   }
@@ -180,7 +194,8 @@ export class Controls {
   }
 
   private autoRange(): void {
-    const a = this.attributes.find((x) => x.name === this.shading.attribute);
+    const name = this.shading.attribute;
+    const a = this.stepRanges.find((x) => x.name === name) ?? this.attributes.find((x) => x.name === name);
     if (!a || !this.shading.autoRange) return;
     this.shading.lo = a.min;
     this.shading.hi = a.max;
@@ -253,17 +268,15 @@ export class Controls {
       for (const c of this.rangeControllers) c.disable(!a || s.autoRange);
       f.controllersRecursive().forEach((x) => x.updateDisplay());
     };
-    f.add(s, 'attribute', names).onChange(() => {
+    const rangeChanged = () => {
       this.autoRange();
       syncRange();
       this.host.shading();
-    });
+    };
+    f.add(s, 'attribute', names).onChange(rangeChanged);
     f.add(s, 'colormap', [...COLORMAPS]).onChange(() => this.host.shading());
-    f.add(s, 'autoRange').name('auto range').onChange(() => {
-      this.autoRange();
-      syncRange();
-      this.host.shading();
-    });
+    if (this.series) f.add(s, 'autoRange', { 'per step': true, 'fixed over the series': false }).name('colour range').onChange(rangeChanged);
+    else f.add(s, 'autoRange').name('auto range').onChange(rangeChanged);
     this.rangeControllers.push(
       f.add(s, 'lo').name('range lo').decimals(DECIMALS).onChange(() => this.host.shading()),
       f.add(s, 'hi').name('range hi').decimals(DECIMALS).onChange(() => this.host.shading()),

@@ -2,23 +2,27 @@
 // and calls onChange; app.ts sends the result at most once per animation frame however many
 // events arrive in between.
 import type { OrbitCamera } from '../camera';
+import type { StepAction } from './playback';
 
 export interface CameraInputEvents {
   /** The camera changed. */
   change(): void;
   /** A keyboard shortcut that is not a camera move (see SHORTCUTS). */
   action(name: ShortcutAction): void;
+  /** The scene is a series: ← → step instead of orbiting, Space plays, Home / End go to the ends. */
+  series(): boolean;
 }
 
 export type ShortcutAction =
-  | 'reset' | 'fit' | 'edges' | 'snapshot' | 'snapshotExr' | 'hud' | 'thresholdDown' | 'thresholdUp' | 'viewX' | 'viewY' | 'viewZ';
+  | 'reset' | 'fit' | 'edges' | 'snapshot' | 'snapshotExr' | 'hud' | 'thresholdDown' | 'thresholdUp' | 'viewX' | 'viewY' | 'viewZ'
+  | StepAction;
 
 /** The keyboard shortcuts, for the help text and docs/WEB.md. */
 export const SHORTCUTS: readonly [string, string][] = [
   ['drag', 'orbit (trackball)'],
   ['shift/right/middle drag', 'pan'],
   ['wheel, pinch', 'zoom'],
-  ['arrows', 'orbit (shift: pan)'],
+  ['arrows', 'orbit (shift: pan); in a series ← → step'],
   ['+ / -', 'zoom in / out'],
   ['R', 'reset to the default view'],
   ['F', 'fit the crop box'],
@@ -28,7 +32,36 @@ export const SHORTCUTS: readonly [string, string][] = [
   ['X', 'snapshot (OpenEXR with depth, rendered by the server)'],
   ['H', 'HUD on / off'],
   ['1 / 2 / 3', 'view from +X / +Y / +Z (with the chosen up axis)'],
+  ['← / → or , / .', 'a series: step back / forward'],
+  ['Space', 'a series: play / pause'],
+  ['Home / End', 'a series: first / last step'],
 ];
+
+/** The timeline's keys, when the scene is a series (without shift: shift + ← → still pans). */
+const SERIES_KEYS: Record<string, StepAction> = {
+  ArrowLeft: 'stepBack',
+  ArrowRight: 'stepForward',
+  ',': 'stepBack',
+  '.': 'stepForward',
+  ' ': 'play',
+  Home: 'firstStep',
+  End: 'lastStep',
+};
+
+/** Inputs whose keys are not text: the shortcuts go on working while one of them has the focus. */
+const NOT_TEXT = new Set(['range', 'checkbox', 'radio', 'button', 'submit', 'reset', 'color']);
+
+/** A field the user types in: shortcuts stay out of its way. */
+function typingIn(target: HTMLElement | null): boolean {
+  if (!target) return false;
+  if (target.isContentEditable || target.tagName === 'SELECT' || target.tagName === 'TEXTAREA') return true;
+  return target instanceof HTMLInputElement && !NOT_TEXT.has(target.type);
+}
+
+/** A focused button or check box: Space is its own click, not play / pause. */
+function activatedBySpace(target: HTMLElement | null): boolean {
+  return target instanceof HTMLButtonElement || (target instanceof HTMLInputElement && (target.type === 'checkbox' || target.type === 'radio'));
+}
 
 const KEY_ACTIONS: Record<string, ShortcutAction> = {
   r: 'reset',
@@ -136,9 +169,16 @@ export class CameraInput {
   }
 
   private key(e: KeyboardEvent): void {
-    const target = e.target as HTMLElement | null;
-    if (target && (target.isContentEditable || ['INPUT', 'SELECT', 'TEXTAREA'].includes(target.tagName))) return;
+    const target = e.target instanceof HTMLElement ? e.target : null;
+    if (typingIn(target)) return;
     if (e.ctrlKey || e.metaKey || e.altKey) return;
+    const stepKey = !e.shiftKey && this.events.series() ? SERIES_KEYS[e.key] : undefined;
+    if (stepKey) {
+      if (e.key === ' ' && activatedBySpace(target)) return;
+      e.preventDefault(); // the slider's own arrow keys, and Space scrolling or clicking
+      this.events.action(stepKey);
+      return;
+    }
     const arrows: Record<string, [number, number]> = {
       ArrowLeft: [-KEY_STEP, 0],
       ArrowRight: [KEY_STEP, 0],

@@ -1,7 +1,7 @@
 // Puts decoded frames and edge overlays on screen in the right pairs, and measures what the HUD
 // shows about them: motion-to-photon latency (from a camera seq's send to the drawing of the frame
 // that echoes it) and bytes per frame. Main thread; fed by the FrameDecoder's events.
-import { Codec } from '../protocol';
+import { Codec, type Frame } from '../protocol';
 import type { DecodedFrame, DecodedOverlay } from '../stream/FrameDecoder';
 import type { Hud } from './Hud';
 import type { View } from './View';
@@ -14,7 +14,8 @@ export interface DrawStats {
   framesDrawn: number;
   overlaysDrawn: number;
   latencyMs: number | null;
-  lastFrame: { id: number; reduce: number; final: boolean } | null;
+  /** step: the series step it shows (Frame.step; 0 for a single scene). */
+  lastFrame: { id: number; reduce: number; final: boolean; step: number } | null;
   /** Frames drawn per payload codec. */
   codecs: { zstd: number; jpeg: number };
 }
@@ -33,6 +34,8 @@ export class FramePresenter {
     private readonly stats: DrawStats,
     /** Whether the server was asked for edges, i.e. an overlay follows each frame. */
     private readonly edgesOn: () => boolean,
+    /** A frame is on screen (the timeline's play waits for its step's). */
+    private readonly drawn: (frame: Frame) => void = () => {},
   ) {}
 
   cameraSent(seq: number): void {
@@ -117,6 +120,7 @@ export class FramePresenter {
     });
     this.stats.framesDrawn++;
     this.stats.codecs[f.codec === Codec.JPEG ? 'jpeg' : 'zstd']++;
-    this.stats.lastFrame = { id: Number(f.frameId), reduce, final: f.final };
+    this.stats.lastFrame = { id: Number(f.frameId), reduce, final: f.final, step: f.step };
+    this.drawn(f);
   }
 }
