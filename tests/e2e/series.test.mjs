@@ -170,7 +170,7 @@ describe('the timeline of a series', () => {
     await field('attribute').locator('select').selectOption('height');
     const s0 = await settle(page);
     // Per step (the default): the range fields show the step's own range of height, read-only.
-    assert.equal(await field('colour range').locator('select').inputValue(), '0');
+    assert.equal(await field('colour range').locator('select').inputValue(), 'per step');
     const perStepHi = Number(await field('range hi').locator('input').inputValue());
     assert.ok(Math.abs(perStepHi - 0.9596) < 1e-3, `the step's height range ends at ${perStepHi}`);
     // Fixed over the series: the range showing is kept and can be edited; it holds across steps.

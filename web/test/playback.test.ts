@@ -145,6 +145,21 @@ describe('playback', () => {
     expect(p.playing).toBe(false);
   });
 
+  it('a step asked for while its frame is already on screen needs no new frame (the server sends none)', () => {
+    const p = new Playback(6, 2);
+    p.frameDrawn(2);
+    p.select(3, 0);
+    p.select(2, 0); // back before the server showed 3: it answers StepShown(2) and no frame
+    expect(p.frameArrived).toBe(false);
+    p.shown(2);
+    expect(p.frameArrived).toBe(true);
+    p.play(0);
+    expect(p.advance(1000)).toBe(true);
+    // A StepShown of a new step waits for that step's frame.
+    p.shown(3);
+    expect(p.frameArrived).toBe(false);
+  });
+
   it('a step list that shrank below the requested step selects its last', () => {
     const p = new Playback(6, 5);
     expect(p.setCount(4, 0)).toBe(true);

@@ -20,6 +20,8 @@ export class Playback {
   private confirmedStep: number;
   /** A frame of requestedStep has been drawn. */
   private arrived = false;
+  /** The step of the frame on screen (-1: none yet). */
+  private drawnStep = -1;
   /** When requestedStep was asked for (ms, the caller's clock). */
   private requestedAt = -Infinity;
   private speed = 5;
@@ -109,12 +111,18 @@ export class Playback {
 
   /** A frame showing `step` was drawn. */
   frameDrawn(step: number): void {
+    this.drawnStep = step;
     if (step === this.requestedStep) this.arrived = true;
   }
 
-  /** The server shows `step` now (StepShown). */
+  /**
+   * The server shows `step` now (StepShown). Asked for the step it already showed (say, the
+   * slider went away and back before the server answered), it sends no new frame: the frame on
+   * screen is that step's, so play does not wait for one.
+   */
   shown(step: number): void {
     this.confirmedStep = step;
+    if (step === this.requestedStep && step === this.drawnStep) this.arrived = true;
   }
 
   /**
