@@ -10,7 +10,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import {
-  VICINITY, changed, nonBackground, openBrowser, screenshot, setControl, startServer, stats, viewPixels, waitFor,
+  VICINITY, changed, nonBackground, openBrowser, screenshot, setControl, settle, startServer, stats, viewPixels, waitFor,
 } from './support.mjs';
 
 const STEPS = 6;
@@ -29,18 +29,6 @@ async function waitForStepFrame(page, step, what = `a final frame of step ${step
     const s = window.__vicinity;
     return s?.lastFrame?.step === k && s.lastFrame.final && s.series?.confirmed === k;
   }, step, { what });
-}
-
-/** Waits until nothing arrives for quietMs: the server has finished with the last request. */
-async function settle(page, quietMs = 400) {
-  let last = '';
-  for (;;) {
-    const s = await stats(page);
-    const now = `${s.framesReceived}/${s.overlaysReceived}/${s.stepsShown.length}`;
-    if (now === last) return s;
-    last = now;
-    await page.waitForTimeout(quietMs);
-  }
 }
 
 describe('the timeline of a series', () => {

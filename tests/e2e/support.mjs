@@ -98,6 +98,21 @@ export async function setControl(page, label, value) {
 
 export const stats = (page) => page.evaluate(() => ({ ...window.__vicinity }));
 
+/**
+ * Waits until no frame, overlay or StepShown has arrived for quietMs (the server has nothing in
+ * flight); the viewer's counters then.
+ */
+export async function settle(page, quietMs = 500) {
+  let last = '';
+  for (;;) {
+    const s = await stats(page);
+    const now = `${s.framesReceived}/${s.overlaysReceived}/${s.stepsShown?.length ?? 0}`;
+    if (now === last) return s;
+    last = now;
+    await page.waitForTimeout(quietMs);
+  }
+}
+
 /** Waits until a final (full-resolution, lossless) frame newer than `after` frames is drawn, and the view rests. */
 export async function waitForFinalFrame(page, after = 0) {
   await waitFor(page, (n) => {

@@ -7,21 +7,9 @@ import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import {
-  ARTIFACTS, VICINITY, changed, makeScene, nonBackground, openBrowser, screenshot, setControl, startServer, stats, viewPixels, waitFor,
-  waitForFinalFrame,
+  ARTIFACTS, VICINITY, changed, makeScene, nonBackground, openBrowser, screenshot, setControl, settle, startServer, stats, viewPixels,
+  waitFor, waitForFinalFrame,
 } from './support.mjs';
-
-/** Waits until no frame or overlay has arrived for quietMs (the server has nothing in flight). */
-async function settle(page, quietMs = 500) {
-  let last = '';
-  for (;;) {
-    const s = await stats(page);
-    const now = `${s.framesReceived}/${s.overlaysReceived}`;
-    if (now === last) return s;
-    last = now;
-    await page.waitForTimeout(quietMs);
-  }
-}
 
 /** The overlay canvas's alpha channel (the edge coverage as drawn). */
 const overlayAlpha = async (page) => {
