@@ -92,10 +92,10 @@ describe('the timeline of a series', () => {
     assert.equal((await stats(page)).series.stepsPerSecond, 30);
     await page.locator('.timeline button.play').click();
     // Through the end and around: from step 1 to 5, then 0 and on.
-    await waitFor(page, (n) => {
+    await waitFor(page, ({ n, steps }) => {
       const shown = window.__vicinity.stepsShown.slice(n);
-      return shown.includes(0) && shown.length >= STEPS + 1;
-    }, s0.stepsShown.length, { what: 'play around the loop', timeoutMs: 60000 });
+      return shown.includes(0) && shown.length >= steps + 1;
+    }, { n: s0.stepsShown.length, steps: STEPS }, { what: 'play around the loop', timeoutMs: 60000 });
     await page.locator('.timeline button.play').click(); // pause
     const s1 = await settle(page);
     assert.equal(s1.series.playing, false);

@@ -84,7 +84,9 @@ export async function waitFor(page, fn, arg, { timeoutMs = 30000, what = 'condit
     await page.waitForFunction(fn, arg, { timeout: timeoutMs, polling: 50 });
   } catch (error) {
     const stats = await page.evaluate(() => JSON.stringify(window.__vicinity)).catch(() => '?');
-    throw new Error(`timed out waiting for ${what}; viewer stats ${stats}`, { cause: error });
+    // A predicate that throws (a name the page does not have) fails here too: say which.
+    const why = /Timeout/.test(error?.message ?? '') ? 'timed out' : `failed (${String(error?.message).split('\n')[0]})`;
+    throw new Error(`${why} waiting for ${what}; viewer stats ${stats}`, { cause: error });
   }
 }
 

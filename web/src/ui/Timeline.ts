@@ -68,11 +68,11 @@ export class Timeline {
     this.follow.addEventListener('change', () => this.change((p, now) => p.setFollow(this.follow.checked, now)));
     this.followLabel = el('label', { class: 'follow-newest', title: 'Jump to each step the simulation appends (serve --follow)' }, this.follow, 'follow newest');
     this.element = el('div', { class: 'timeline', role: 'group', 'aria-label': 'Timeline', hidden: true },
-      button('first', 'First step (Home)', '⏮', 'firstStep'),
-      button('back', 'Step back (← or ,)', '◀', 'stepBack'),
+      button('first', 'First step (Home)', '«', 'firstStep'),
+      button('back', 'Step back (← or ,)', '‹', 'stepBack'),
       this.playButton,
-      button('forward', 'Step forward (→ or .)', '▶|', 'stepForward'),
-      button('last', 'Last step (End)', '⏭', 'lastStep'),
+      button('forward', 'Step forward (→ or .)', '›', 'stepForward'),
+      button('last', 'Last step (End)', '»', 'lastStep'),
       this.slider,
       this.label,
       el('label', { title: 'Steps per second while playing (slower when the render is slower)' }, this.speed, '/s'),
@@ -228,7 +228,7 @@ export class Timeline {
     const loading = p.requested !== p.confirmed;
     this.label.textContent = describeStep(step, p.count) + (loading ? ' …' : '');
     this.label.title = `${step.count} particles${this.loadFacts && !loading ? `; ${this.loadFacts}` : ''}`;
-    this.playButton.textContent = p.playing ? '⏸' : '▶';
+    this.playButton.textContent = p.playing ? '▮▮' : '▶';
     this.playButton.setAttribute('aria-pressed', String(p.playing));
     this.playButton.disabled = p.count < 2;
     if (document.activeElement !== this.speed) this.speed.value = String(p.stepsPerSecond);
