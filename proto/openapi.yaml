@@ -43,7 +43,8 @@ info:
       `Authorization: Bearer T` or `?token=T`, else 401. Without `--token` (the default, loopback
       only) no credentials are needed, so no operation requires a security scheme.
     - **Ids**: a scene id is `[A-Za-z0-9._-]+` (the file name's stem, other characters replaced by
-      `_`, `-2`, `-3`... appended when taken); a bake id is 16 lowercase hex digits. Anything
+      `_`, `-2`, `-3`... appended when taken), and step k of a served series is `<series id>@k`
+      (`/scenes/{id}/steps` lists them); a bake id is 16 lowercase hex digits. Anything
       else in a path is simply an unknown id (404).
     - **Dedup** (content address = scene geometry hash + canonical crop + canonical params): a
       request identical to a queued or running job answers 202 with that job and
@@ -160,6 +161,29 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
 
+  /scenes/{sceneId}/steps:
+    parameters:
+      - $ref: "#/components/parameters/SceneId"
+    get:
+      operationId: listSteps
+      tags: [scenes]
+      summary: The steps of a series of timesteps, in order.
+      description: |
+        From the series' index (one header-only pass over the source, kept in the state
+        directory and keyed by each file's size, mtime and inode). `problems` lists what was
+        left out or warned about, each naming file and line (a truncated last step, steps whose
+        columns differ, timesteps out of order). A scene that is not a series is 404.
+      responses:
+        "200":
+          description: The steps.
+          headers:
+            Cache-Control: {$ref: "#/components/headers/CacheControl"}
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/SeriesSteps"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+
   /data:
     get:
       operationId: listDataFiles
@@ -213,10 +237,14 @@ paths:
     post:
       operationId: submitBake
       tags: [bakes]
-      summary: Submit a bake of a scene (or a crop of it).
+      summary: Submit a bake of a scene (or a crop of it), or of a range of a series' steps.
       description: |
         New, or identical to a queued or running job: 202 (`existing` tells which). Identical
         to a done job whose result file exists: 200 with that job, `existing: true`.
+        A series' step is baked as the scene `<series>@<k>`. With `steps` (and `scene` a series'
+        id) every step of the range gets its job, answered as `bakes` (202, or 200 when every
+        one was done before; `Location` is the first step's job); every step is loaded and
+        its crop checked before any job is queued, so a bad range or crop queues nothing.
       requestBody:
         required: true
         content:
@@ -237,7 +265,10 @@ paths:
             Cache-Control: {$ref: "#/components/headers/CacheControl"}
           content:
             application/json:
-              schema: {$ref: "#/components/schemas/SubmittedBake"}
+              schema:
+                oneOf:
+                  - $ref: "#/components/schemas/SubmittedBake"
+                  - $ref: "#/components/schemas/SubmittedStepBakes"
         "202":
           description: Queued (a new job), or an identical job is queued or running (`existing` true).
           headers:
@@ -245,7 +276,10 @@ paths:
             Cache-Control: {$ref: "#/components/headers/CacheControl"}
           content:
             application/json:
-              schema: {$ref: "#/components/schemas/SubmittedBake"}
+              schema:
+                oneOf:
+                  - $ref: "#/components/schemas/SubmittedBake"
+                  - $ref: "#/components/schemas/SubmittedStepBakes"
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
@@ -328,10 +362,10 @@ components:
       name: sceneId
       in: path
       required: true
-      description: A scene id as GET /scenes lists it.
+      description: A scene id as GET /scenes lists it; a series' step is `<series id>@<step index>`.
       schema:
         type: string
-        pattern: '^[A-Za-z0-9._-]+$'
+        pattern: '^[A-Za-z0-9._-]+(@[0-9]+)?$'
         maxLength: 255
     BakeId:
       name: bakeId
@@ -505,8 +539,8 @@ components:
       type: object
       required: [id, source, count, hash, bounds, attributes, textures]
       properties:
-        id: {type: string, pattern: '^[A-Za-z0-9._-]+$'}
-        source: {type: string, minLength: 1, description: The absolute path it was loaded from.}
+        id: {type: string, pattern: '^[A-Za-z0-9._-]+(@[0-9]+)?$', description: "A series' step is `<series id>@<step index>`."}
+        source: {type: string, minLength: 1, description: The absolute path it was loaded from (a series' step - the step's file).}
         format: {type: string, description: "What the loader read, as `vicinity info` says it (e.g. `ply binary_little_endian`, `csv`)."}
         count: {type: integer, minimum: 0}
         hash: {type: string, pattern: '^[0-9a-f]{16}$', description: The geometry hash (positions and radii).}
@@ -541,6 +575,18 @@ components:
         radius_warning:
           type: [string, "null"]
           description: Set when the radius looks wrong (the median sphere overlaps more than 12 others, so the scene renders as one blob; check --radius and its unit); null otherwise.
+        series:
+          type: object
+          description: |
+            Set for a series of timesteps (serve --scene with a multi-step dump or XYZ file, a
+            pattern or a directory) and for each of its steps. The series' own entry describes
+            its initial step (count, bounds, attributes); `/scenes/{id}/steps` lists the steps.
+          required: [id, step, steps, follow]
+          properties:
+            id: {type: string, pattern: '^[A-Za-z0-9._-]+$'}
+            step: {type: integer, minimum: 0, description: "The step this entry describes."}
+            steps: {type: integer, minimum: 1}
+            follow: {type: boolean, description: "serve --follow: steps a running simulation appends are picked up."}
 
     LoadSceneRequest:
       type: object
@@ -694,9 +740,17 @@ components:
       additionalProperties: false
       required: [scene]
       properties:
-        scene: {type: string, minLength: 1, description: A scene id (GET /scenes).}
+        scene: {type: string, minLength: 1, description: "A scene id (GET /scenes); a series' step `<series>@<k>`; with `steps`, a series' id."}
         crop: {$ref: "#/components/schemas/CropRequest"}
         params: {$ref: "#/components/schemas/BakeParamsRequest"}
+        steps:
+          type: object
+          additionalProperties: false
+          description: One job per step first..last (inclusive) of the series `scene`; at most the queue's limit (--max-queued) at once.
+          required: [first, last]
+          properties:
+            first: {type: integer, minimum: 0}
+            last: {type: integer, minimum: 0}
 
     BakeParams:
       type: object
@@ -757,7 +811,7 @@ components:
           type: string
           pattern: '^/api/v1/bakes/[0-9a-f]{16}/result$'
           description: Present exactly when state is done.
-        scene: {type: string, pattern: '^[A-Za-z0-9._-]+$'}
+        scene: {type: string, pattern: '^[A-Za-z0-9._-]+(@[0-9]+)?$'}
         crop:
           type: string
           minLength: 1
@@ -791,6 +845,40 @@ components:
             properties: {state: {const: queued}}
           then:
             properties: {started: {type: "null"}, finished: {type: "null"}}
+
+    SubmittedStepBakes:
+      type: object
+      description: POST /bakes with `steps`, one job per step in order.
+      required: [bakes, existing]
+      properties:
+        bakes:
+          type: array
+          minItems: 1
+          items: {$ref: "#/components/schemas/Bake"}
+        existing: {type: integer, minimum: 0, description: "Of those, how many already existed (queued, running or done)."}
+
+    SeriesSteps:
+      type: object
+      required: [series, source, follow, steps, problems]
+      properties:
+        series: {type: string, pattern: '^[A-Za-z0-9._-]+$'}
+        source: {type: string, description: "The file, pattern or directory as serve --scene named it."}
+        follow: {type: boolean}
+        steps:
+          type: array
+          items:
+            type: object
+            required: [index, scene, timestep, time, count, file]
+            properties:
+              index: {type: integer, minimum: 0}
+              scene: {type: string, description: "The step's scene id `<series>@<index>` (GET /scenes/{id}, bakes)."}
+              timestep: {type: [integer, "null"], description: "LAMMPS ITEM: TIMESTEP, XYZ step=/timestep=, a numbered file's number."}
+              time: {type: [number, "null"], description: "Simulation time where the file gives one (extended XYZ Time=)."}
+              count: {type: [integer, "null"], minimum: 0, description: "Particles the step declares; null where the format does not say up front."}
+              file: {type: string}
+        problems:
+          type: array
+          items: {type: string}
 
     SubmittedBake:
       description: A Bake as POST /bakes answers it, with `existing`.

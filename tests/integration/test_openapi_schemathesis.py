@@ -34,9 +34,10 @@ def test_openapi_document_holds_for_the_live_server(vicinity_bin, tmp_path):
     exe = schemathesis_bin()
     data = tmp_path / "data"
     (data / "runs").mkdir(parents=True)
-    scene = tmp_path / "fireball.ply"
-    for path, n in ((scene, 200), (data / "runs" / "fireball.ply", 300)):
-        r = subprocess.run([vicinity_bin, "gen", "fireball", "-n", str(n), "-o", str(path)], capture_output=True, text=True)
+    # The startup scene is a series of three steps, so the series' routes meet real steps too.
+    scene = tmp_path / "fireball.lammpstrj"
+    for path, extra in ((scene, ["-n", "200", "--steps", "3"]), (data / "runs" / "fireball.ply", ["-n", "300"])):
+        r = subprocess.run([vicinity_bin, "gen", "fireball", *extra, "-o", str(path)], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
     (data / "bad.csv").write_text("x,y,z\n1,2\n")
     server = rs.RestServer(vicinity_bin, scene, tmp_path / "state", "--threads", "1", "--bake-threads", "1",

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "base/InputError.h"
+#include "catalog/StepCache.h"
 #include "jobs/JobParams.h"
 
 namespace vicinity::api {
@@ -234,6 +235,14 @@ BakeRequestBody parse_bake_request(const Json& body) {
   if (request.scene.empty()) fail("scene", "must not be empty");
   if (const Json* crop = r.get("crop")) request.crop = parse_crop_json(*crop);
   if (const Json* params = r.get("params")) request.settings = parse_params(*params);
+  if (const Json* steps = r.get("steps")) {
+    ObjectReader range(*steps, "steps");
+    const auto first = static_cast<std::size_t>(integer(range.required("first"), "steps.first", 0, std::int64_t{1} << 40));
+    const auto last = static_cast<std::size_t>(integer(range.required("last"), "steps.last", 0, std::int64_t{1} << 40));
+    range.finish();
+    if (last < first) fail("steps.last", "must be at least steps.first");
+    request.steps = std::pair{first, last};
+  }
   r.finish();
   return request;
 }
@@ -344,6 +353,33 @@ Json scene_json(const CatalogScene& s) {
   const std::string warning = radius_warning(s.stats.overlaps);
   j["radius_warning"] = warning.empty() ? Json(nullptr) : Json(warning);
   return j;
+}
+
+Json series_scene_json(const StepCache& series, const CatalogScene& step, bool as_series) {
+  Json j = scene_json(step);
+  if (as_series) j["id"] = series.id();
+  j["series"] = {{"id", series.id()},
+                 {"step", step.step ? step.step->index : 0},
+                 {"steps", series.size()},
+                 {"follow", series.config().follow}};
+  return j;
+}
+
+Json series_steps_json(const StepCache& series) {
+  const SceneSeries& s = series.series();
+  Json steps = Json::array();
+  const std::vector<StepInfo> infos = s.steps();
+  for (std::size_t k = 0; k < infos.size(); ++k) {
+    const StepInfo& info = infos[k];
+    steps.push_back({{"index", k},
+                     {"scene", StepCache::step_id(series.id(), k)},
+                     {"timestep", info.timestep ? Json(*info.timestep) : Json(nullptr)},
+                     {"time", info.time ? Json(*info.time) : Json(nullptr)},
+                     {"count", info.count ? Json(*info.count) : Json(nullptr)},
+                     {"file", s.file_of(info)}});
+  }
+  return {{"series", series.id()}, {"source", s.source()}, {"follow", series.config().follow},
+          {"steps", std::move(steps)}, {"problems", s.problems()}};
 }
 
 }  // namespace vicinity::api

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <optional>
+#include <utility>
 #include <string>
 
 #include "bake/BakeSettings.h"
@@ -24,6 +26,7 @@ struct BakeRequestBody {
   std::string scene;
   Crop crop;
   BakeSettings settings;
+  std::optional<std::pair<std::size_t, std::size_t>> steps;  // a series' steps first..last (inclusive): one job each
 };
 BakeRequestBody parse_bake_request(const Json& body);
 // POST /api/v1/scenes {path}
@@ -34,6 +37,11 @@ Json params_json(const BakeSettings& settings);
 // A job as GET /api/v1/bakes/{id} shows it; `now_ms` (Unix ms) for rays/s and the ETA.
 Json job_json(const Job& job, std::int64_t now_ms);
 Json scene_json(const CatalogScene& scene);
+// A series' entry (GET /scenes, /scenes/{series}): its initial step's scene with the series' id,
+// and `series` {id, step, steps, follow}; a step's (GET /scenes/{series}@{k}) has `series` too.
+Json series_scene_json(const StepCache& series, const CatalogScene& step, bool as_series);
+// GET /scenes/{series}/steps.
+Json series_steps_json(const StepCache& series);
 
 // Rays per second and seconds left of a running (or finished) job; 0 and negative when unknown.
 struct JobRates {

@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "api/JsonBodies.h"
+#include "catalog/StepCache.h"
 
 namespace vicinity::api {
 
@@ -130,6 +131,7 @@ HttpResponse RestApi::route(const HttpRequest& request) const {
     return m == Method::post ? scene_load(request) : not_allowed(request, "GET, POST");
   }
   if (is({"scenes", "*"})) return m == Method::get ? scene_get(parts[1]) : not_allowed(request, "GET");
+  if (is({"scenes", "*", "steps"})) return m == Method::get ? scene_steps(parts[1]) : not_allowed(request, "GET");
   if (is({"data"})) return m == Method::get ? data_list() : not_allowed(request, "GET");
   if (is({"bakes"})) {
     if (m == Method::get) return bakes_list(request);
@@ -155,14 +157,26 @@ HttpResponse RestApi::health() const {
 
 HttpResponse RestApi::scenes_list() const {
   Json list = Json::array();
+  for (const auto& series : scenes_.series_list())  // a series' initial step stays loaded: no parse here
+    list.push_back(series_scene_json(*series, *series->get(series->initial_step()), true));
   for (const auto& s : scenes_.list()) list.push_back(scene_json(*s));
   return json_response(200, {{"scenes", std::move(list)}});
 }
 
 HttpResponse RestApi::scene_get(const std::string& id) const {
-  const auto s = scenes_.find(id);
+  const auto s = scenes_.find(id);  // a series' step loads here (on this worker) when no one holds it
   if (!s) return problem(404, "no scene '" + id + "' on this server (GET /api/v1/scenes lists them)", "id");
+  if (const auto series = scenes_.series_of(*s)) return json_response(200, series_scene_json(*series, *s, id == series->id()));
   return json_response(200, scene_json(*s));
+}
+
+HttpResponse RestApi::scene_steps(const std::string& id) const {
+  const auto series = scenes_.series(id);
+  if (!series) {
+    if (scenes_.find(id)) return problem(404, "scene '" + id + "' is not a series of timesteps", "id");
+    return problem(404, "no scene '" + id + "' on this server (GET /api/v1/scenes lists them)", "id");
+  }
+  return json_response(200, series_steps_json(*series));
 }
 
 HttpResponse RestApi::scene_load(const HttpRequest& request) const {
@@ -203,32 +217,84 @@ HttpResponse RestApi::bakes_list(const HttpRequest& request) const {
   return json_response(200, {{"bakes", std::move(list)}});
 }
 
-HttpResponse RestApi::bake_submit(const HttpRequest& request) const {
-  BakeRequestBody body = parse_bake_request(json_body(request));
-  const auto scene = scenes_.find(body.scene);
-  if (!scene) return problem(404, "no scene '" + body.scene + "' on this server (GET /api/v1/scenes lists them)", "scene");
-  if (body.crop.attribute && !scene->scene.find_attribute(body.crop.attribute->name))
-    return problem(400, "the scene has no attribute '" + body.crop.attribute->name + "'", "crop.attribute.name");
-  if (body.crop.attribute && !body.crop.attribute->labels.empty()) {
-    const Attribute* a = scene->scene.find_attribute(body.crop.attribute->name);
+std::optional<HttpResponse> RestApi::crop_problem(const CatalogScene& scene, const Crop& crop) const {
+  if (crop.attribute && !scene.scene.find_attribute(crop.attribute->name))
+    return problem(400, "the scene has no attribute '" + crop.attribute->name + "'", "crop.attribute.name");
+  if (crop.attribute && !crop.attribute->labels.empty()) {
+    const Attribute* a = scene.scene.find_attribute(crop.attribute->name);
     if (!a->categorical())
       return problem(400, "attribute '" + a->name + "' is numeric: crop it by min and max", "crop.attribute.labels");
-    for (const std::string& label : body.crop.attribute->labels)
+    for (const std::string& label : crop.attribute->labels)
       if (a->label_index(label) < 0)
         return problem(400, "attribute '" + a->name + "' has no label '" + label + "'", "crop.attribute.labels");
   }
-  if (select(scene->scene, body.crop).size() == 0) return problem(400, "selects no particle of the scene", "crop");
+  if (select(scene.scene, crop).size() == 0)
+    return problem(400, scene.step ? "selects no particle of step " + std::to_string(scene.step->index) : "selects no particle of the scene",
+                   "crop");
+  return std::nullopt;
+}
+
+JobStore::Submitted RestApi::submit(const std::string& scene, std::uint64_t hash, const BakeRequestBody& body) const {
   JobRequest job_request;
-  job_request.scene = scene->id;
-  job_request.scene_hash = scene->hash;
+  job_request.scene = scene;
+  job_request.scene_hash = hash;
   job_request.crop = body.crop;
   job_request.settings = body.settings;
-  const JobStore::Submitted submitted = jobs_.submit(job_request);
+  JobStore::Submitted submitted = jobs_.submit(job_request);
   if (!submitted.existing && job_submitted_) job_submitted_();
+  return submitted;
+}
+
+HttpResponse RestApi::bake_submit(const HttpRequest& request) const {
+  BakeRequestBody body = parse_bake_request(json_body(request));
+  if (body.steps) return bake_steps(body);
+  const auto scene = scenes_.find(body.scene);
+  if (!scene) return problem(404, "no scene '" + body.scene + "' on this server (GET /api/v1/scenes lists them)", "scene");
+  if (auto bad = crop_problem(*scene, body.crop)) return std::move(*bad);
+  const JobStore::Submitted submitted = submit(scene->id, scene->hash, body);
   Json j = job_json(submitted.job, now_ms());
   j["existing"] = submitted.existing;
   HttpResponse r = json_response(submitted.job.state == JobState::done ? 200 : 202, j);
   r.headers.emplace_back("location", std::string(kPrefix) + "/bakes/" + submitted.job.id);
+  return r;
+}
+
+HttpResponse RestApi::bake_steps(const BakeRequestBody& body) const {
+  const auto series = scenes_.series(body.scene);
+  if (!series) {
+    if (scenes_.find(body.scene)) return problem(400, "scene '" + body.scene + "' is not a series: leave out steps", "steps");
+    return problem(404, "no scene '" + body.scene + "' on this server (GET /api/v1/scenes lists them)", "scene");
+  }
+  const auto [first, last] = *body.steps;
+  if (last >= series->size())
+    return problem(400, "the series has " + std::to_string(series->size()) + " steps (0.." + std::to_string(series->size() - 1) + ")",
+                   "steps.last");
+  if (last - first + 1 > jobs_.limits().max_queued)
+    return problem(400, "at most " + std::to_string(jobs_.limits().max_queued) + " steps at once (the queue's limit)", "steps");
+  // Every step is checked before any job is queued, so a bad crop queues nothing. Each step is
+  // loaded for its geometry hash (through the step cache, whose memory bound holds here too).
+  std::vector<std::pair<std::string, std::uint64_t>> steps;  // scene id, geometry hash
+  for (std::size_t k = first; k <= last; ++k) {
+    std::shared_ptr<const CatalogScene> step;
+    try {
+      step = series->get(k);
+    } catch (const InputError& e) {
+      return problem(400, "step " + std::to_string(k) + " does not load: " + e.what(), "steps");
+    }
+    if (auto bad = crop_problem(*step, body.crop)) return std::move(*bad);
+    steps.emplace_back(step->id, step->hash);
+  }
+  Json list = Json::array();
+  std::size_t existing = 0;
+  for (const auto& [id, hash] : steps) {
+    const JobStore::Submitted submitted = submit(id, hash, body);
+    existing += submitted.existing ? 1 : 0;
+    list.push_back(job_json(submitted.job, now_ms()));
+  }
+  const int status = existing == list.size() ? 200 : 202;  // 200: every step was baked (or queued) before
+  const std::string first_url = std::string(kPrefix) + "/bakes/" + list.front()["id"].get<std::string>();
+  HttpResponse r = json_response(status, {{"bakes", std::move(list)}, {"existing", existing}});
+  r.headers.emplace_back("location", first_url);
   return r;
 }
 

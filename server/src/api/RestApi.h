@@ -7,8 +7,10 @@
 
 #include <chrono>
 #include <functional>
+#include <optional>
 
 #include "api/Http.h"
+#include "api/JsonBodies.h"
 #include "catalog/SceneCatalog.h"
 #include "jobs/JobStore.h"
 
@@ -29,10 +31,14 @@ class RestApi {
   HttpResponse health() const;
   HttpResponse scenes_list() const;
   HttpResponse scene_get(const std::string& id) const;
+  HttpResponse scene_steps(const std::string& id) const;
   HttpResponse scene_load(const HttpRequest& request) const;
   HttpResponse data_list() const;
   HttpResponse bakes_list(const HttpRequest& request) const;
   HttpResponse bake_submit(const HttpRequest& request) const;
+  HttpResponse bake_steps(const BakeRequestBody& body) const;  // one job per step of a range
+  std::optional<HttpResponse> crop_problem(const CatalogScene& scene, const Crop& crop) const;
+  JobStore::Submitted submit(const std::string& scene, std::uint64_t hash, const BakeRequestBody& body) const;
   HttpResponse bake_get(const std::string& id) const;
   HttpResponse bake_cancel(const std::string& id) const;
   HttpResponse bake_result(const std::string& id) const;

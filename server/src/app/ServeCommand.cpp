@@ -8,6 +8,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +21,7 @@
 #include "app/LoadArgs.h"
 #include "base/InputError.h"
 #include "catalog/SceneCatalog.h"
+#include "catalog/StepCache.h"
 #include "jobs/JobRunner.h"
 #include "jobs/JobStore.h"
 #include "jobs/LauncherBake.h"
@@ -29,6 +31,7 @@
 #include "scene/SceneHash.h"
 #include "render/Camera.h"
 #include "scene/SceneStats.h"
+#include "scene/Series.h"
 #include "textures/LoadTextures.h"
 
 namespace vicinity {
@@ -37,9 +40,14 @@ namespace {
 
 std::vector<OptionSpec> serve_options() {
   std::vector<OptionSpec> specs = load_option_specs();
+  specs.push_back(step_option_spec());
   specs.insert(specs.end(), crop_option_specs().begin(), crop_option_specs().end());
   const std::vector<OptionSpec> own = {
-      {"scene", true, "the particle file to serve (required)"},
+      {"scene", true, "the particle file to serve (required); a multi-step dump or XYZ file, a pattern 'run/frame_*.ply' "
+                      "or a directory is served as a series of timesteps (--step / --timestep: the first shown)"},
+      {"follow", false, "a series: pick up the steps a running simulation appends (polled twice a second)"},
+      {"step-cache", true, "a series: MiB of loaded steps kept for prefetch and sharing beyond those shown (default 1024)"},
+      {"prefetch", true, "a series: steps loaded ahead of the one shown, in the direction of travel (default 2; 0 off)"},
       {"textures", true, "baked vicinity shading (.exr) for the crop given by --crop-box/--crop-attribute"},
       {"listen", true, "HOST:PORT (default 127.0.0.1:8080; port 0 picks a free one)"},
       {"web", true, "static client directory (default: the repository's web/dist, else web/)"},
@@ -182,6 +190,53 @@ class TemporaryStateDir {
   std::filesystem::path path_;
 };
 
+// A series' id: the file's stem, a pattern's name without its wildcards, a directory's name.
+std::string series_stem(const std::string& source) {
+  std::filesystem::path p(source);
+  std::error_code ec;
+  if (std::filesystem::is_directory(p, ec)) return std::filesystem::absolute(p, ec).lexically_normal().filename().string();
+  std::string stem = p.stem().string();
+  stem.erase(std::remove_if(stem.begin(), stem.end(), [](char c) { return c == '*' || c == '?' || c == '[' || c == ']'; }),
+             stem.end());
+  while (!stem.empty() && (stem.back() == '_' || stem.back() == '-' || stem.back() == '.')) stem.pop_back();
+  return stem.empty() ? p.parent_path().filename().string() : stem;
+}
+
+// `--scene` as a series when it is one (several steps in one file, a pattern, a directory);
+// null for a single scene, which keeps the plain load (and its --timestep).
+std::shared_ptr<StepCache> open_series(const std::string& source, const Args& args, const LoadOptions& load_options,
+                                       const std::filesystem::path& state_dir, const Crop& crop, EmbreeDevice& device,
+                                       const SceneCatalog& catalog) {
+  const bool numbered = names_numbered_series(source);
+  if (!numbered && !args.integer("step") && !args.flag("follow")) {
+    // Only multi-step dumps and XYZ files can be series; other single files load as before.
+    const Format format = load_options.format != Format::Auto ? load_options.format : detect_format(source);
+    if (format != Format::Lammps && format != Format::Xyz) return nullptr;
+  }
+  SeriesOptions options;
+  options.load = load_options;
+  options.state_dir = state_dir;
+  auto series = std::make_shared<SceneSeries>(source, options);
+  for (const std::string& problem : series->problems()) std::fprintf(stderr, "vicinity serve: %s\n", problem.c_str());
+  if (series->size() < 2 && !numbered && !args.flag("follow") && !args.integer("step")) return nullptr;
+  StepCacheConfig config;
+  config.memory_limit = static_cast<std::size_t>(positive(args, "step-cache", 1024, std::int64_t{1} << 30)) << 20;
+  if (const auto prefetch = args.integer("prefetch")) {
+    if (*prefetch < 0 || *prefetch > 64) throw UsageError("--prefetch must be 0..64");
+    config.prefetch = static_cast<int>(*prefetch);
+  }
+  config.follow = args.flag("follow");
+  config.initial_step = chosen_step(*series, args);
+  if (config.initial_step >= series->size())
+    throw UsageError("--step " + std::to_string(config.initial_step) + ": the series has " + std::to_string(series->size()) +
+                     " steps (0.." + std::to_string(series->size() - 1) + ")");
+  const SeriesOpenReport& report = series->open_report();
+  std::fprintf(stderr, "vicinity serve: series %s: %zu steps, %s in %.3f s\n", source.c_str(), series->size(),
+               report.from_index ? "listed from its index" : "indexed", report.seconds);
+  return std::make_shared<StepCache>(catalog.free_id(series_stem(source)), std::move(series), crop, load_options, device,
+                                     config);
+}
+
 }  // namespace
 
 int run_serve(int argc, char** argv) {
@@ -207,19 +262,6 @@ int run_serve(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 64 << 20);
 
-  EmbreeDevice device;
-  SceneCatalog catalog(device, config.data_dir);
-  const std::string scene_path = *args.value("scene");
-  const LoadOptions load_options = load_options_from(args);
-  const std::shared_ptr<CatalogScene> scene = catalog.make(scene_path, load_scene(scene_path, load_options), crop);
-  scene->load_options = load_options;
-  // The initial crop's BVH stays built for the server's lifetime: the first frame of every
-  // session that keeps the default crop needs no build.
-  const std::shared_ptr<const SphereBvh> warm = scene->bvhs.get(crop, describe(crop));
-  if (const auto path = args.value("textures"))
-    scene->textures = std::make_shared<const SceneTextures>(load_textures_for(*path, scene->scene, crop, warm->size()), crop);
-  catalog.add(scene);
-
   std::optional<TemporaryStateDir> temporary;
   std::filesystem::path state_dir;
   if (const auto dir = args.value("state-dir")) {
@@ -230,6 +272,32 @@ int run_serve(int argc, char** argv) {
     std::fprintf(stderr, "vicinity serve: bake jobs are kept in %s until the server stops (--state-dir keeps them)\n",
                  state_dir.c_str());
   }
+
+  EmbreeDevice device;
+  SceneCatalog catalog(device, config.data_dir);
+  const std::string scene_path = *args.value("scene");
+  const LoadOptions load_options = load_options_from(args);
+  std::shared_ptr<const CatalogScene> initial;
+  // The initial crop's BVH stays built for the server's lifetime: the first frame of every
+  // session that keeps the default crop needs no build.
+  std::shared_ptr<const SphereBvh> warm;
+  if (std::shared_ptr<StepCache> steps = open_series(scene_path, args, load_options, state_dir, crop, device, catalog)) {
+    if (args.value("textures"))
+      throw UsageError("--textures is for a single scene: bake a series' steps with POST /api/v1/bakes {\"scene\": \"" +
+                       steps->id() + "\", \"steps\": {...}}");
+    initial = steps->get(steps->initial_step());  // held for the server's lifetime, as its BVH
+    catalog.add_series(steps);
+  } else {
+    const std::shared_ptr<CatalogScene> scene = catalog.make(scene_path, load_scene(scene_path, load_options), crop);
+    scene->load_options = load_options;
+    warm = scene->bvhs.get(crop, describe(crop));
+    if (const auto path = args.value("textures"))
+      scene->textures = std::make_shared<const SceneTextures>(load_textures_for(*path, scene->scene, crop, warm->size()), crop);
+    catalog.add(scene);
+    initial = scene;
+  }
+  if (!warm) warm = initial->bvhs.get(crop, describe(crop));
+
   JobLimits limits;
   limits.max_queued = static_cast<std::size_t>(positive(args, "max-queued", static_cast<std::int64_t>(limits.max_queued), 100000));
   JobStore jobs(state_dir, limits);
@@ -264,7 +332,7 @@ int run_serve(int argc, char** argv) {
   }
   JobRunner runner(jobs, std::move(bake), runner_config);
 
-  net::Server server(catalog, scene, jobs, [&runner] { runner.wake(); }, config);
+  net::Server server(catalog, initial, jobs, [&runner] { runner.wake(); }, config);
   std::thread waiter([&server, signals] {
     int received = 0;
     sigwait(&signals, &received);

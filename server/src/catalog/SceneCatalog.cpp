@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "base/AtomicFile.h"
+#include "catalog/StepCache.h"
 #include "jobs/JobParams.h"
 #include "scene/Loader.h"
 #include "scene/SceneHash.h"
@@ -38,7 +39,8 @@ std::string SceneCatalog::unique_id(const std::string& stem) const {
   for (const char c : stem) base += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' ? c : '_';
   if (base.empty() || base == "." || base == "..") base = "scene";
   const auto taken = [&](const std::string& id) {
-    return std::any_of(scenes_.begin(), scenes_.end(), [&](const auto& s) { return s->id == id; });
+    return std::any_of(scenes_.begin(), scenes_.end(), [&](const auto& s) { return s->id == id; }) ||
+           std::any_of(series_.begin(), series_.end(), [&](const auto& s) { return s->id() == id; });
   };
   if (!taken(base)) return base;
   for (int n = 2;; ++n)
@@ -57,11 +59,43 @@ std::shared_ptr<CatalogScene> SceneCatalog::make(const fs::path& source, Scene s
                                         device_);
 }
 
+std::string SceneCatalog::free_id(const std::string& stem) const {
+  const std::lock_guard lock(mutex_);
+  return unique_id(stem);
+}
+
 void SceneCatalog::add(std::shared_ptr<const CatalogScene> scene) {
   const std::lock_guard lock(mutex_);
   // make() chose a free id, but another make() may have chosen the same one before either add().
-  if (find_locked(scene->id)) throw InputError("scene id '" + scene->id + "' is already taken");
+  if (find_locked(scene->id) || series_locked(scene->id)) throw InputError("scene id '" + scene->id + "' is already taken");
   scenes_.push_back(std::move(scene));
+}
+
+void SceneCatalog::add_series(std::shared_ptr<StepCache> series) {
+  const std::lock_guard lock(mutex_);
+  if (find_locked(series->id()) || series_locked(series->id()))
+    throw InputError("scene id '" + series->id() + "' is already taken");
+  series_.push_back(std::move(series));
+}
+
+std::shared_ptr<StepCache> SceneCatalog::series_locked(const std::string& id) const {
+  for (const auto& s : series_)
+    if (s->id() == id) return s;
+  return nullptr;
+}
+
+std::shared_ptr<StepCache> SceneCatalog::series(const std::string& id) const {
+  const std::lock_guard lock(mutex_);
+  return series_locked(id);
+}
+
+std::vector<std::shared_ptr<StepCache>> SceneCatalog::series_list() const {
+  const std::lock_guard lock(mutex_);
+  return series_;
+}
+
+std::shared_ptr<StepCache> SceneCatalog::series_of(const CatalogScene& scene) const {
+  return scene.step ? series(scene.step->series_id) : nullptr;
 }
 
 std::shared_ptr<const CatalogScene> SceneCatalog::find_locked(const std::string& id) const {
@@ -71,8 +105,20 @@ std::shared_ptr<const CatalogScene> SceneCatalog::find_locked(const std::string&
 }
 
 std::shared_ptr<const CatalogScene> SceneCatalog::find(const std::string& id) const {
-  const std::lock_guard lock(mutex_);
-  return find_locked(id);
+  std::shared_ptr<StepCache> series;
+  std::size_t step = 0;
+  {
+    const std::lock_guard lock(mutex_);
+    if (auto scene = find_locked(id)) return scene;
+    if ((series = series_locked(id))) {
+      step = series->initial_step();
+    } else if (const auto parsed = StepCache::parse_step_id(id)) {
+      series = series_locked(parsed->first);
+      step = parsed->second;
+    }
+  }
+  if (!series || step >= series->size()) return nullptr;
+  return series->get(step);  // loads outside the catalog's lock
 }
 
 std::vector<std::shared_ptr<const CatalogScene>> SceneCatalog::list() const {
@@ -82,7 +128,7 @@ std::vector<std::shared_ptr<const CatalogScene>> SceneCatalog::list() const {
 
 std::size_t SceneCatalog::size() const {
   const std::lock_guard lock(mutex_);
-  return scenes_.size();
+  return scenes_.size() + series_.size();
 }
 
 namespace {
@@ -235,9 +281,15 @@ std::uint64_t SceneCatalog::geometry_hash(const std::string& scene) {
 std::shared_ptr<const SphereBvh> SceneCatalog::bvh(const std::string& scene, const Crop& crop) {
   const auto s = find(scene);
   if (!s) throw InputError(InputLocation{scene, std::nullopt, std::nullopt, "scene"}, "no such scene on this server");
-  // The BVH keeps nothing of the CatalogScene alive, but the runner holds it only while the bake
-  // runs and scenes are never removed from the catalog.
-  return s->bvhs.get(crop, describe(crop));
+  // The BVH refers to the scene's particles but keeps nothing of it alive, and a series' step
+  // may leave the step cache while its bake runs: the pointer the runner holds keeps both.
+  struct Holder {
+    std::shared_ptr<const CatalogScene> scene;
+    std::shared_ptr<const SphereBvh> bvh;
+  };
+  auto holder = std::make_shared<const Holder>(Holder{s, s->bvhs.get(crop, describe(crop))});
+  const SphereBvh* bvh = holder->bvh.get();
+  return std::shared_ptr<const SphereBvh>(std::move(holder), bvh);
 }
 
 }  // namespace vicinity

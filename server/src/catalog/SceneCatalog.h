@@ -24,9 +24,19 @@
 #include "scene/LoadOptions.h"
 #include "scene/Scene.h"
 #include "scene/SceneStats.h"
+#include "scene/SeriesIndex.h"
 #include "trace/EmbreeDevice.h"
 
 namespace vicinity {
+
+class StepCache;
+
+// Where a CatalogScene that is one step of a served series (catalog/StepCache.h) comes from.
+struct SeriesStep {
+  std::string series_id;
+  std::size_t index = 0;
+  StepInfo info;
+};
 
 struct CatalogScene {
   CatalogScene(std::string scene_id, std::filesystem::path source_path, Scene loaded, Crop initial, EmbreeDevice& device);
@@ -42,6 +52,7 @@ struct CatalogScene {
   const Bounds3d initial_bounds;         // of the initial crop's spheres: what the default camera frames
   std::shared_ptr<const SceneTextures> textures;  // the scene's own (serve --textures); set before add()
   LoadOptions load_options;  // what it was loaded with (a bake launcher's command line repeats them); set before add()
+  std::optional<SeriesStep> step;  // set (before it is shared) when it is one step of a served series
   mutable BvhCache bvhs;
 };
 
@@ -62,9 +73,22 @@ class SceneCatalog final : public SceneRegistry {
   std::shared_ptr<CatalogScene> make(const std::filesystem::path& source, Scene scene, Crop initial_crop);
   void add(std::shared_ptr<const CatalogScene> scene);
 
+  // A scene by id; a series' step by "<series>@<k>" and a series' id give its step (its initial
+  // step for the bare id), loaded on the calling thread when no one holds it: throws InputError
+  // (file, line) when that step does not load. nullptr when there is no such scene or step.
   std::shared_ptr<const CatalogScene> find(const std::string& id) const;
   std::vector<std::shared_ptr<const CatalogScene>> list() const;  // in the order they were added
-  std::size_t size() const;
+  std::size_t size() const;  // scenes and series
+
+  // A series of timesteps served as its steps (serve --scene with a multi-step source). Its id
+  // must be free, as a scene's.
+  void add_series(std::shared_ptr<StepCache> series);
+  std::shared_ptr<StepCache> series(const std::string& id) const;
+  std::vector<std::shared_ptr<StepCache>> series_list() const;
+  // The series `scene` is a step of (nullptr for a single scene).
+  std::shared_ptr<StepCache> series_of(const CatalogScene& scene) const;
+  // A free id made of `stem` (as make() chooses them).
+  std::string free_id(const std::string& stem) const;
 
   struct Loaded {
     std::shared_ptr<const CatalogScene> scene;
@@ -104,11 +128,13 @@ class SceneCatalog final : public SceneRegistry {
   // mutex_ held:
   std::string unique_id(const std::string& stem) const;
   std::shared_ptr<const CatalogScene> find_locked(const std::string& id) const;
+  std::shared_ptr<StepCache> series_locked(const std::string& id) const;
 
   EmbreeDevice& device_;
   std::filesystem::path data_dir_;  // canonical, or empty
   mutable std::mutex mutex_;
   std::vector<std::shared_ptr<const CatalogScene>> scenes_;
+  std::vector<std::shared_ptr<StepCache>> series_;
   std::map<std::string, std::weak_ptr<const SceneTextures>> bake_textures_;
   std::mutex persist_mutex_;  // one writer of persist_file_ at a time, in load order
   std::filesystem::path persist_file_;

@@ -272,6 +272,20 @@ std::optional<Job> JobStore::find_done(const std::string& key) {
   return select_one("key = ?1 AND state = 'done'", key);
 }
 
+std::optional<Job> JobStore::find_done_for(std::uint64_t scene_hash, const std::string& crop) {
+  // Keys start "hash|crop|": a range over the key index, whatever the params.
+  std::string lo = job_key(scene_hash, crop, "");
+  std::string hi = lo;
+  hi.back() = static_cast<char>(hi.back() + 1);
+  std::lock_guard lock(mutex_);
+  sqlite::Statement st(*db_, (std::string("SELECT ") + kColumns +
+                              " FROM jobs WHERE key >= ?1 AND key < ?2 AND state = 'done' ORDER BY finished_ms DESC LIMIT 1")
+                                 .c_str());
+  st.bind(1, lo).bind(2, hi);
+  if (!st.step()) return std::nullopt;
+  return read_job(st);
+}
+
 std::vector<Job> JobStore::list(std::optional<JobState> state) {
   std::lock_guard lock(mutex_);
   std::string sql = std::string("SELECT ") + kColumns + " FROM jobs" + (state ? " WHERE state = ?1" : "") + " ORDER BY rowid";

@@ -119,6 +119,8 @@ class JobStore {
   std::optional<Job> get(const std::string& id);
   std::vector<Job> list(std::optional<JobState> state = std::nullopt);  // oldest first
   std::optional<Job> find_done(const std::string& key);
+  // The most recently finished done job of this geometry and crop, with any params.
+  std::optional<Job> find_done_for(std::uint64_t scene_hash, const std::string& crop);
   // Jobs that became done, failed or cancelled at or after `since_ms` (Unix ms), oldest first.
   std::vector<Job> finished_since(std::int64_t since_ms);
 

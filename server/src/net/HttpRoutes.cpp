@@ -6,6 +6,7 @@
 #include <cstring>
 #include <vector>
 
+#include "catalog/StepCache.h"
 #include "session/ProcessMetrics.h"
 #include "net/Server.h"
 #include "session/SessionFrames.h"
@@ -28,6 +29,30 @@ std::string live_metrics_text(const LiveBakeService::Stats& s) {
   metric("vicinity_live_steps_total", "counter", "Batches of particles baked live.", s.steps);
   metric("vicinity_live_estimates_total", "counter", "Particles given a first estimate live.", s.estimates);
   metric("vicinity_live_textures_total", "counter", "Particles given their full texture live.", s.full_textures);
+  return out;
+}
+// The step caches of the series served (catalog/StepCache.h), one labelled sample per series.
+std::string step_cache_metrics_text(const std::vector<std::shared_ptr<StepCache>>& series) {
+  if (series.empty()) return {};
+  std::vector<std::pair<std::string, StepCache::Stats>> stats;
+  for (const auto& s : series) stats.emplace_back(s->id(), s->stats());
+  std::string out;
+  const auto metric = [&](const char* name, const char* type, const char* help, auto value_of) {
+    out += std::string("# HELP ") + name + " " + help + "\n# TYPE " + name + " " + type + "\n";
+    for (const auto& [id, st] : stats) out += std::string(name) + "{series=\"" + id + "\"} " + std::to_string(value_of(st)) + "\n";
+  };
+  using S = StepCache::Stats;
+  metric("vicinity_step_cache_steps", "gauge", "Steps of the series the step cache keeps loaded.", [](const S& s) { return s.cached; });
+  metric("vicinity_step_cache_bytes", "gauge", "Bytes those steps are charged (particles and warmed BVHs).",
+         [](const S& s) { return s.cached_bytes; });
+  metric("vicinity_step_cache_limit_bytes", "gauge", "The step cache's bound (serve --step-cache).", [](const S& s) { return s.limit; });
+  metric("vicinity_step_loads_total", "counter", "Steps parsed.", [](const S& s) { return s.loads; });
+  metric("vicinity_step_hits_total", "counter", "Steps asked for that were in memory.", [](const S& s) { return s.hits; });
+  metric("vicinity_step_prefetch_hits_total", "counter", "Of those, loaded by a prefetch before anyone asked.",
+         [](const S& s) { return s.prefetch_hits; });
+  metric("vicinity_step_misses_total", "counter", "Steps asked for that had to be loaded first.", [](const S& s) { return s.misses; });
+  metric("vicinity_step_evictions_total", "counter", "Steps the cache let go for its bound.", [](const S& s) { return s.evictions; });
+  metric("vicinity_step_failures_total", "counter", "Steps that did not load.", [](const S& s) { return s.failures; });
   return out;
 }
 }  // namespace
@@ -150,6 +175,7 @@ std::string Server::metrics_text() {
     sessions.push_back({c.session->frames_sent(), std::chrono::duration<double>(now - c.session->opened()).count()});
   out += session::session_frames_text(sessions);
   if (live_) out += live_metrics_text(live_->stats());
+  out += step_cache_metrics_text(scenes_.series_list());
   out += session::process_metrics_text(session::read_process_sample());
   return out;
 }

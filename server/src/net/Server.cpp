@@ -3,7 +3,9 @@
 #include <cstring>
 
 #include "base/InputError.h"
+#include "catalog/StepCache.h"
 #include "session/BakeProgressFeed.h"
+#include "session/WelcomeMessage.h"
 #include "net/TokenCheck.h"
 
 namespace vicinity::net {
@@ -63,6 +65,7 @@ Server::Server(SceneCatalog& scenes, std::shared_ptr<const CatalogScene> initial
     live_ = std::make_unique<LiveBakeService>(config_.session.live, &jobs_, [waker = live_waker_] { waker->wake(); });
     session_context_.live = live_.get();
   }
+  for (const auto& series : scenes_.series_list()) series->set_on_ready([waker = live_waker_] { waker->wake(); });
   progress_thread_ = std::thread([this] { watch_progress(); });
 }
 
@@ -101,6 +104,18 @@ void Server::watch_progress() {
       }
     } catch (const std::exception& e) {
       lwsl_err("vicinity serve: reading bake progress: %s\n", e.what());  // e.g. SQLite busy; next poll
+    }
+    for (const auto& series : scenes_.series_list()) {
+      if (!series->config().follow) continue;
+      try {
+        if (const auto m = session::follow_series(*series)) {
+          if (!m->series_steps().message().empty())
+            lwsl_warn("vicinity serve: %s\n", m->series_steps().message().c_str());
+          messages.push_back(m->SerializeAsString());
+        }
+      } catch (const std::exception& e) {
+        lwsl_err("vicinity serve: following %s: %s\n", series->id().c_str(), e.what());  // next poll tries again
+      }
     }
     if (!messages.empty()) {
       {
@@ -188,6 +203,7 @@ int Server::on_event(lws* wsi, lws_callback_reasons reason, void* in, std::size_
       deliver_results();
       for (auto& [w, c] : connections_) {
         c.session->on_live_progress(session::Clock::now());
+        c.session->on_step_ready(session::Clock::now());
         pump(w, c);
       }
       return 0;

@@ -126,9 +126,10 @@ class Server {
   // Handed from other threads to the service thread.
   std::mutex results_mutex_;
   std::vector<RestResult> rest_results_;
-  std::vector<std::string> progress_messages_;  // serialized ServerMessage{bake_progress}
+  std::vector<std::string> progress_messages_;  // serialized ServerMessage{bake_progress, series_steps}
 
-  // The progress thread: polls the job store twice a second.
+  // The progress thread: polls the job store twice a second, and the series served with
+  // --follow for appended steps (SeriesSteps to every session).
   std::mutex progress_mutex_;
   std::condition_variable progress_stop_;
   bool progress_stopping_ = false;

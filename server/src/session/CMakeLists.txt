@@ -11,6 +11,8 @@ add_library(vicinity_session STATIC
   Session.cpp
   SessionFrames.cpp
   SessionLiveAo.cpp
+  SessionRender.cpp
+  SessionSteps.cpp
   SessionState.cpp
   WelcomeMessage.cpp)
 target_link_libraries(vicinity_session PUBLIC vicinity_api vicinity_catalog vicinity_live vicinity_render vicinity_codec vicinity_proto TBB::tbb)

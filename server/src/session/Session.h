@@ -1,5 +1,5 @@
-// Session: one WebSocket client's view of one of the server's scenes: the scene and the textures
-// it shades with (switched by SelectScene and UseTextures), its viewport, camera, crop, edges,
+// Session: one WebSocket client's view of one of the server's scenes: the scene (a series' step,
+// switched by SelectStep) and the textures it shades with (switched by SelectScene and UseTextures), its viewport, camera, crop, edges,
 // shading, quality and codec choice, its own Renderer (which caches the depth buffer, so a threshold-only
 // change re-runs only the edge filter) and encoders, and the SessionState that schedules it.
 //
@@ -26,6 +26,7 @@
 #include "codec/JpegCodec.h"
 #include "codec/ZstdCodec.h"
 #include "catalog/SceneCatalog.h"
+#include "catalog/StepCache.h"
 #include "jobs/JobStore.h"
 #include "live/LiveBakeService.h"
 #include "live/ViewCoverage.h"
@@ -92,6 +93,9 @@ class Session {
   // The live bakes made progress (or anything else woke the loop): re-render this view if its
   // crop's live textures improved where the last frame was still waiting for them.
   void on_live_progress(Clock::time_point now);
+  // A step load finished (or anything else woke the loop): shows the step SelectStep asked for
+  // once it is in memory, or reports why it did not load.
+  void on_step_ready(Clock::time_point now);
 
   // A message for every session (BakeProgress), queued once this one has had its Welcome.
   void push(const std::string& serialized);
@@ -135,6 +139,11 @@ class Session {
   void on_hello(const v1::Hello& hello);
   void on_select_scene(const v1::SelectScene& select);
   void on_use_textures(const v1::UseTextures& use);
+  v1::ServerMessage welcome() const;
+  // Series (SessionSteps.cpp).
+  void on_select_step(const v1::SelectStep& select, Clock::time_point now);
+  void show_step(std::shared_ptr<const CatalogScene> step, double waited_ms, bool prefetched);
+  std::shared_ptr<const SceneTextures> step_textures() const;
   bool textures_apply() const;
   void report_ao();
   void update_live_view();  // attach to the crop's live bake when AO needs it, drop it when not
@@ -157,6 +166,9 @@ class Session {
   bool close_after_flush_ = false;
   std::shared_ptr<const CatalogScene> scene_;
   std::shared_ptr<const SceneTextures> textures_;  // the scene's own, or a bake's (UseTextures)
+  std::shared_ptr<StepCache> series_;              // the series scene_ is a step of; null: a single scene
+  std::optional<std::size_t> pending_step_;        // asked for by SelectStep, not in memory yet
+  Clock::time_point pending_since_{};
   HelloChoice hello_choice_;
   std::optional<CameraParams> camera_;
   std::uint64_t camera_seq_ = 0;

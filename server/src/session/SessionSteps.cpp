@@ -1,0 +1,103 @@
+// Session's side of a served series (catalog/StepCache.h, docs/SERVER.md "Series"): SelectStep
+// waits for the step on the step cache's loaders (the service thread never parses), shows it
+// keeping the camera, crop, edges and shading, picks the step's baked textures, prefetches the
+// next steps in the direction of travel, and says what it showed (StepShown).
+#include "base/InputError.h"
+#include "jobs/JobParams.h"
+#include "session/Session.h"
+#include "session/WelcomeMessage.h"
+
+namespace vicinity::session {
+
+v1::ServerMessage Session::welcome() const {
+  return welcome_message(*scene_, textures_.get(), config_, hello_choice_.viewport, series_.get());
+}
+
+void Session::on_select_step(const v1::SelectStep& select, Clock::time_point now) {
+  if (!series_ || !scene_->step)
+    field_error("select_step.index", "scene '" + scene_->id + "' is not a series of timesteps");
+  const std::size_t k = select.index(), n = series_->size();
+  if (k >= n)
+    field_error("select_step.index", "no step " + std::to_string(k) + ": the series has " + std::to_string(n) + " steps (0.." +
+                                         std::to_string(n - 1) + ")");
+  pending_step_ = k;  // replaces one not shown yet: only the newest is shown
+  pending_since_ = now;
+  on_step_ready(now);
+}
+
+void Session::on_step_ready(Clock::time_point now) {
+  if (!pending_step_ || !series_) return;
+  const std::size_t k = *pending_step_;
+  if (k >= series_->size()) {  // the series was listed again meanwhile (serve --follow) and is shorter
+    pending_step_.reset();
+    return send_error(v1::UNAVAILABLE, "select_step.index", "step " + std::to_string(k) + " is gone: the series has " +
+                                                                std::to_string(series_->size()) + " steps now");
+  }
+  if (scene_->step && scene_->step->index == k) {
+    pending_step_.reset();
+    return show_step(scene_, 0, true);
+  }
+  if (const auto failure = series_->failure(k)) {
+    pending_step_.reset();
+    return send_error(v1::UNAVAILABLE, "select_step.index", "step " + std::to_string(k) + " does not load: " + *failure);
+  }
+  std::shared_ptr<const CatalogScene> step = series_->try_get(k);  // queues its load when it is not in memory
+  if (!step) return;
+  const bool prefetched = now == pending_since_;
+  const double waited_ms = prefetched ? 0.0 : std::chrono::duration<double, std::milli>(Clock::now() - pending_since_).count();
+  pending_step_.reset();
+  show_step(std::move(step), waited_ms, prefetched);
+}
+
+std::shared_ptr<const SceneTextures> Session::step_textures() const {
+  if (!context_.jobs) return nullptr;
+  // The step's bake with the params of the textures shown before (a user stepping through a
+  // range baked with some settings keeps them), else the live bake's, else the newest of any.
+  std::vector<std::optional<Job>> candidates;
+  if (textures_ && !textures_->bake_id().empty())
+    if (const std::optional<Job> job = context_.jobs->get(textures_->bake_id()))
+      candidates.push_back(context_.jobs->find_done(job_key(scene_->hash, crop_key_, job->params)));
+  if (context_.live)
+    candidates.push_back(context_.jobs->find_done(job_key(scene_->hash, crop_key_, canonical_params(config_.live.settings))));
+  candidates.push_back(context_.jobs->find_done_for(scene_->hash, crop_key_));
+  for (const std::optional<Job>& done : candidates) {
+    if (!done) continue;
+    try {
+      return context_.scenes.bake_textures(*done);  // loaded at its first frame, on the render worker
+    } catch (const InputError&) {
+      // Its file went: as if there were none (a new bake can be asked for).
+    }
+  }
+  return nullptr;
+}
+
+void Session::show_step(std::shared_ptr<const CatalogScene> step, double waited_ms, bool prefetched) {
+  const std::size_t previous = scene_->step ? scene_->step->index : 0;
+  const bool changed = step.get() != scene_.get();
+  if (changed) {
+    supersede_render();
+    scene_ = std::move(step);
+    // The crop and the shading's attribute carry over: a series' steps have the same columns
+    // (scene/Series.h leaves out steps that do not). A shading range left automatic follows
+    // each step's own range (the renderer's auto range); an explicit one stays fixed.
+    textures_ = step_textures();
+  }
+  const std::size_t index = scene_->step->index;
+  series_->prefetch(series_->prefetch_after(index, previous), crop_);
+  v1::ServerMessage m;
+  v1::StepShown* shown = m.mutable_step_shown();
+  set_step_summary(index, scene_->step->info, *shown->mutable_step());
+  shown->mutable_step()->set_count(scene_->scene.size());
+  shown->set_scene_id(scene_->id);
+  set_scene_summary(*scene_, *shown->mutable_bounds(), *shown->mutable_attributes());
+  set_texture_summary(textures_apply() ? textures_.get() : nullptr, *shown->mutable_textures());
+  shown->set_load_ms(waited_ms);
+  shown->set_prefetched(prefetched);
+  send(m);
+  if (!changed) return;
+  report_ao();
+  update_live_view();
+  if (camera_) request(Work::frame);
+}
+
+}  // namespace vicinity::session
