@@ -57,6 +57,9 @@ echo "## series: the issue's 224k-particle, 50-step series (gen cylinder -n 2240
 cat "$data/series-224k-50.lammpstrj" >/dev/null
 "$bin/bench_series" "$data/series-224k-50.lammpstrj" --repeat 3
 
+echo "## series in the viewer: stepping and playing the 224k, 50-step series over loopback at 1280x720, prefetch on and off"
+/usr/bin/python3 "$(dirname "$0")/bench_serve_series.py" "$bin/vicinity" "$data"
+
 echo "## render: 1280x720 frames, 1 and 2 threads, with the raw Embree rate for the same rays (best of 3)"
 "$bin/bench_render" --repeat 3
 

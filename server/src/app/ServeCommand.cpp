@@ -47,7 +47,8 @@ std::vector<OptionSpec> serve_options() {
                       "or a directory is served as a series of timesteps (--step / --timestep: the first shown)"},
       {"follow", false, "a series: pick up the steps a running simulation appends (polled twice a second)"},
       {"step-cache", true, "a series: MiB of loaded steps kept for prefetch and sharing beyond those shown (default 1024)"},
-      {"prefetch", true, "a series: steps loaded ahead of the one shown, in the direction of travel (default 2; 0 off)"},
+      {"prefetch", true, "a series: steps loaded ahead of the one shown, in the direction of travel (default: the loader "
+                         "threads, at least 2; 0 off)"},
       {"textures", true, "baked vicinity shading (.exr) for the crop given by --crop-box/--crop-attribute"},
       {"listen", true, "HOST:PORT (default 127.0.0.1:8080; port 0 picks a free one)"},
       {"web", true, "static client directory (default: the repository's web/dist, else web/)"},
@@ -220,6 +221,7 @@ std::shared_ptr<StepCache> open_series(const std::string& source, const Args& ar
   for (const std::string& problem : series->problems()) std::fprintf(stderr, "vicinity serve: %s\n", problem.c_str());
   if (series->size() < 2 && !numbered && !args.flag("follow") && !args.integer("step")) return nullptr;
   StepCacheConfig config;
+  config.prefetch = std::max(2, config.loader_threads);  // keeps every loader busy while playing
   config.memory_limit = static_cast<std::size_t>(positive(args, "step-cache", 1024, std::int64_t{1} << 30)) << 20;
   if (const auto prefetch = args.integer("prefetch")) {
     if (*prefetch < 0 || *prefetch > 64) throw UsageError("--prefetch must be 0..64");

@@ -1,5 +1,9 @@
 #include "catalog/StepCache.h"
 
+#include <sys/resource.h>
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <charconv>
 
@@ -7,6 +11,10 @@
 #include "scene/SceneHash.h"
 
 namespace vicinity {
+
+int StepCacheConfig::default_loader_threads() {
+  return std::clamp(static_cast<int>(std::thread::hardware_concurrency()) / 4, 2, 16);
+}
 
 std::string StepCache::step_id(const std::string& series_id, std::size_t step) {
   return series_id + "@" + std::to_string(step);
@@ -192,6 +200,13 @@ bool StepCache::resident(std::size_t k) const {
 }
 
 void StepCache::loader() {
+  // Loads run beside the renders of the steps shown (a prefetch while the current step renders):
+  // at a lower OS priority, and in an arena of this thread alone (an Embree build would otherwise
+  // spread over the render workers' TBB threads), they take the cores the renders leave idle. A
+  // demanded load has the machine to itself anyway: its session waits for it. (Raising a thread's
+  // nice value needs no privilege.)
+  setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
+  tbb::task_arena arena(1);
   std::unique_lock lock(mutex_);
   while (true) {
     work_.wait(lock, [&] { return stopping_ || !demanded_.empty() || !prefetches_.empty(); });
@@ -209,7 +224,7 @@ void StepCache::loader() {
     std::optional<Loaded> loaded;
     std::string error;
     try {
-      loaded = load(k, crop);
+      arena.execute([&] { loaded = load(k, crop); });
     } catch (const std::exception& e) {  // InputError (file, line), or out of memory: this step only
       error = e.what();
     }

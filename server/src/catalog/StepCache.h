@@ -10,7 +10,8 @@
 // weak reference; so resident steps cost at most memory_limit plus the steps being shown and
 // baked, one per session and job at most, plus the loads in flight (one per loader thread).
 //
-// Threads: every member may be called from any thread. Loads run on `loader_threads` threads;
+// Threads: every member may be called from any thread. Loads run on `loader_threads` threads
+// (nice 10, each building its BVHs alone: they use what the renders leave idle);
 // the on_ready callback is called from a loader thread after every load, successful or not; the
 // Server makes it wake its loop.
 #pragma once
@@ -36,7 +37,11 @@ namespace vicinity {
 struct StepCacheConfig {
   std::size_t memory_limit = std::size_t{1} << 30;  // bytes of steps kept beyond those in use
   int prefetch = 2;        // steps ahead of a shown one, in the direction of travel
-  int loader_threads = 2;  // at least 1
+  int loader_threads = default_loader_threads();  // at least 1
+
+  // A step parses on one thread (and builds its BVH there): loads scale by loading several
+  // steps at once, a quarter of the cores, at least 2 and at most 16.
+  static int default_loader_threads();
   bool follow = false;     // refresh() is polled by the server (serve --follow)
   std::size_t initial_step = 0;  // what the series' bare id stands for (serve --step / --timestep)
 };
