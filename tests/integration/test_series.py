@@ -89,6 +89,24 @@ def test_bake_step_k_bakes_that_step(run, tmp_path, series):
     assert wrong.returncode == 1 and "baked for another scene" in wrong.stderr
 
 
+def test_bake_a_range_of_steps_writes_each_steps_own_bake(run, tmp_path, series):
+    dump, _ = series
+    bake = ("--samples", "4", "--resolution", "4", "--quiet")
+    result = run("bake", dump, "--steps", "1:2", "-o", tmp_path / "ao_%03d.exr", *bake)
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in tmp_path.glob("ao_*.exr")) == ["ao_001.exr", "ao_002.exr"]
+    for k in (1, 2):
+        one = tmp_path / f"one{k}.exr"
+        assert run("bake", dump, "--step", k, "-o", one, *bake).returncode == 0
+        assert (tmp_path / f"ao_{k:03d}.exr").read_bytes() == one.read_bytes(), f"step {k}: the range's file is that step's bake"
+    for args, message in ((["--steps", "1:2", "-o", tmp_path / "ao.exr"], "-o needs %d (e.g. ao_%03d.exr) or '*'"),
+                          (["--steps", "2:9", "-o", tmp_path / "ao_*.exr"], "the series has 4 steps (0..3)"),
+                          (["--steps", "2:1", "-o", tmp_path / "ao_*.exr"], "--steps needs A:B with 0 <= A <= B"),
+                          (["--steps", "0:1", "--step", "1", "-o", tmp_path / "ao_*.exr"], "give one")):
+        result = run("bake", dump, *args, *bake)
+        assert result.returncode == 2 and message in result.stderr, (args, result.stderr)
+
+
 @pytest.mark.parametrize("args,message", [
     (["--step", "4"], "no step 4; the series has 4 (0 to 3)"),
     (["--step", "1", "--timestep", "100"], "--step K and --timestep T both choose a step"),

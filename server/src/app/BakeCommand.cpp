@@ -18,6 +18,7 @@
 #include "app/LoadArgs.h"
 #include "bake/BakeToFile.h"
 #include "base/InputError.h"
+#include "scene/Fields.h"
 #include "scene/Loader.h"
 #ifdef VICINITY_HAVE_MPI
 #include "distributed/Collective.h"
@@ -33,7 +34,9 @@ std::vector<OptionSpec> bake_options() {
   specs.push_back(step_option_spec());
   specs.insert(specs.end(), crop_option_specs().begin(), crop_option_specs().end());
   const std::vector<OptionSpec> own = {
-      {"o", true, "output textures, .exr (required)"},
+      {"o", true, "output textures, .exr (required); with --steps a name with %d (or %05d, ...) or '*', which becomes "
+                 "the step's index"},
+      {"steps", true, "A:B: bake steps A..B (inclusive) of a series, one file each (-o 'ao_%03d.exr')"},
       {"resolution", true, "texels per side of each particle's texture (default 16)"},
       {"samples", true, "rays per texel (default 49: a 7x7 jittered pattern)"},
       {"seed", true, "random seed (default 0); a particle's rays depend only on (seed, its id)"},
@@ -170,6 +173,7 @@ BakeCommandLine parse_bake(int argc, char** argv) {
   if (threads != tbb::task_arena::automatic && (threads < 1 || threads > 4096)) throw UsageError("--threads must be 1..4096");
   const bool show_progress = !args.flag("quiet") && ::isatty(STDERR_FILENO);
   const bool progress_lines = args.flag("progress-lines");
+  if (args.value("steps") && args.flag("mpi")) throw UsageError("--steps with --mpi: run one mpirun per step (--step K)");
   return {std::move(args), *out, std::move(settings), std::move(crop), threads, show_progress, progress_lines};
 }
 
@@ -209,6 +213,84 @@ int run_bake_mpi(const MpiSession& session, const BakeCommandLine& line) {
 #endif
 
 
+// One scene baked to `out` on `line.threads` threads, with the progress bar and the summary.
+void bake_scene(const BakeCommandLine& line, const Scene& scene, const std::string& out, EmbreeDevice& device) {
+  const BakeSettings& settings = line.settings;
+  const Crop& crop = line.crop;
+  tbb::task_arena arena(line.threads);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  BakeProgress progress;
+  BakeResult result;
+  std::size_t particles = 0;
+  std::exception_ptr failure;
+  std::atomic<bool> finished{false};
+
+  std::thread worker([&] {
+    try {
+      arena.execute([&] {
+        const SphereBvh bvh(device, scene, select(scene, crop));
+        particles = bvh.size();
+        result = bake_to_file(bvh, crop, settings, progress, out);
+      });
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    finished = true;
+  });
+  while (!finished) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    if (line.show_progress && particles > 0) draw_progress(progress, particles, elapsed());
+    if (line.progress_lines && particles > 0) print_progress_line(progress.particles_done.load(), particles);
+  }
+  worker.join();
+  if (line.show_progress) std::fputc('\n', stderr);
+  if (failure) std::rethrow_exception(failure);
+  print_summary(particles, settings, elapsed(), result, out);
+}
+
+// The file for step k: -o's '*' or printf-style %d / %0Nd replaced by k; nullopt when -o has
+// no such placeholder.
+std::optional<std::string> step_output(const std::string& pattern, std::size_t k) {
+  if (const std::size_t star = pattern.find('*'); star != std::string::npos)
+    return pattern.substr(0, star) + std::to_string(k) + pattern.substr(star + 1);
+  const std::size_t percent = pattern.find('%');
+  if (percent == std::string::npos) return std::nullopt;
+  std::size_t end = percent + 1;
+  while (end < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[end]))) ++end;
+  if (end >= pattern.size() || pattern[end] != 'd' || end - percent > 4) return std::nullopt;
+  const std::string width = pattern.substr(percent + 1, end - percent - 1);
+  std::string number = std::to_string(k);
+  if (!width.empty() && width[0] == '0' && number.size() < std::stoul(width)) number.insert(0, std::stoul(width) - number.size(), '0');
+  return pattern.substr(0, percent) + number + pattern.substr(end + 1);
+}
+
+// --steps A:B: one bake per step, each its own file (a step that does not load stops the run
+// with its file and line; the files of the steps before it are complete).
+int bake_steps(const BakeCommandLine& line, const std::string& range, EmbreeDevice& device) {
+  const Args& args = line.args;
+  if (args.integer("step") || args.integer("timestep")) throw UsageError("--steps A:B and --step/--timestep both choose steps: give one");
+  const std::size_t colon = range.find(':');
+  std::int64_t first = -1, last = -1;
+  if (colon == std::string::npos || !parse_integer(range.substr(0, colon), first) || !parse_integer(range.substr(colon + 1), last) ||
+      first < 0 || last < first)
+    throw UsageError("--steps needs A:B with 0 <= A <= B, got '" + range + "'");
+  if (!step_output(line.out, 0) && first != last)
+    throw UsageError("--steps " + range + " writes one file per step: -o needs %d (e.g. ao_%03d.exr) or '*'");
+  SeriesOptions options;
+  options.load = load_options_from(args);
+  const SceneSeries series(args.positionals()[0], options);
+  if (static_cast<std::size_t>(last) >= series.size())
+    throw UsageError("--steps " + range + ": the series has " + std::to_string(series.size()) + " steps (0.." +
+                     std::to_string(series.size() - 1) + ")");
+  for (auto k = static_cast<std::size_t>(first); k <= static_cast<std::size_t>(last); ++k) {
+    const std::string out = step_output(line.out, k).value_or(line.out);
+    std::printf("step %zu of %s -> %s\n", k, series.source().c_str(), out.c_str());
+    bake_scene(line, series.load_step(k).scene, out, device);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int run_bake(int argc, char** argv) {
@@ -246,11 +328,6 @@ int run_bake(int argc, char** argv) {
 #endif
   const BakeCommandLine line = parse_bake(argc, argv);
   const Args& args = line.args;
-  const std::string* const out = &line.out;
-  const BakeSettings& settings = line.settings;
-  const Crop& crop = line.crop;
-  const int threads = line.threads;
-  const bool show_progress = line.show_progress;
   if (args.flag("mpi")) {
 #ifdef VICINITY_HAVE_MPI
     throw UsageError("--mpi needs to be started by mpirun: mpirun -np N vicinity bake --mpi SCENE -o FILE.exr [options]");
@@ -259,38 +336,10 @@ int run_bake(int argc, char** argv) {
 #endif
   }
 
-  const Scene scene = load_input_scene(args.positionals()[0], args);
   EmbreeDevice device;
-  tbb::task_arena arena(threads);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  BakeProgress progress;
-  BakeResult result;
-  std::size_t particles = 0;
-  std::exception_ptr failure;
-  std::atomic<bool> finished{false};
-
-  std::thread worker([&] {
-    try {
-      arena.execute([&] {
-        const SphereBvh bvh(device, scene, select(scene, crop));
-        particles = bvh.size();
-        result = bake_to_file(bvh, crop, settings, progress, *out);
-      });
-    } catch (...) {
-      failure = std::current_exception();
-    }
-    finished = true;
-  });
-  while (!finished) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(250));
-    if (show_progress && particles > 0) draw_progress(progress, particles, elapsed());
-    if (line.progress_lines && particles > 0) print_progress_line(progress.particles_done.load(), particles);
-  }
-  worker.join();
-  if (show_progress) std::fputc('\n', stderr);
-  if (failure) std::rethrow_exception(failure);
-  print_summary(particles, settings, elapsed(), result, *out);
+  if (const auto steps = args.value("steps")) return bake_steps(line, *steps, device);
+  const Scene scene = load_input_scene(args.positionals()[0], args);
+  bake_scene(line, scene, line.out, device);
   return 0;
 }
 
