@@ -150,7 +150,7 @@ test-web: $(WEB_MODULES)
 
 # The viewer in headless Chromium (Debian's) against the real server: tests/e2e/, screenshots in
 # $(BUILD)/e2e-artifacts/.
-E2E_SPECS := tests/e2e/viewer.test.mjs tests/e2e/rest.test.mjs tests/e2e/live.test.mjs
+E2E_SPECS := tests/e2e/viewer.test.mjs tests/e2e/rest.test.mjs tests/e2e/live.test.mjs tests/e2e/series.test.mjs
 test-e2e: build
 	@$(call timed,e2e) env VICINITY_BIN=$(abspath $(VICINITY)) node --test $(E2E_SPECS)
 

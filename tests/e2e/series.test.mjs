@@ -61,6 +61,12 @@ describe('the timeline of a series', () => {
     assert.equal(await timeline.locator('.follow-newest').isHidden(), true, 'follow newest is for serve --follow only');
     assert.equal(await timeline.locator('.step-note').textContent(), 'no baked AO for step 0');
     assert.ok(nonBackground(await viewPixels(page)) > 0.05, 'the first step is drawn');
+    // The scene picker lists the series as one scene (REST's entry for it), the current one.
+    await waitFor(page, () => document.querySelector('.scenes li.current .detail')?.textContent.includes('steps'), undefined,
+      { what: 'the series in the scene picker' });
+    assert.equal(await page.locator('.scenes li.current button').textContent(), 'run');
+    assert.equal(await page.locator('.scenes li.current .detail').textContent(), `${s.series.steps > 0 ? '3,072' : ''} particles, ${STEPS} steps`);
+    assert.equal(await page.locator('.scenes li button', { hasText: /^run@/ }).count(), 0, 'its steps are the timeline\'s, not rows');
     await screenshot(page, 'series-1-loaded');
     assert.deepEqual(problems, []);
   });

@@ -6,6 +6,8 @@ export interface SceneInfo {
   source: string;
   count: number;
   textures: { available: boolean; crop: string; resolution: number };
+  /** A series of timesteps (its own entry, id = series id) or one of its steps (id `<series>@<k>`). */
+  series?: { id: string; step: number; steps: number; follow: boolean } | null;
 }
 
 export interface DataFile {

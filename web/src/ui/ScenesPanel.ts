@@ -60,12 +60,18 @@ export class ScenesPanel {
   }
 
   private render(): void {
-    const item = (label: string, detail: string, id: string | null, action: () => void) =>
-      el('li', { class: id !== null && id === this.current ? 'current' : '' },
-        el('button', { type: 'button', disabled: id !== null && id === this.current, onclick: action, 'data-scene': id ?? '' }, label),
+    const item = (label: string, detail: string, id: string | null, action: () => void, current = id !== null && id === this.current) =>
+      el('li', { class: current ? 'current' : '' },
+        el('button', { type: 'button', disabled: current, onclick: action, 'data-scene': id ?? '' }, label),
         el('span', { class: 'detail' }, detail));
-    const loaded = this.scenes.map((s) =>
-      item(s.id, `${s.count.toLocaleString()} particles`, s.id, () => this.select(s.id)));
+    // A series is one row (its steps are the timeline's), current while the session shows any of its steps.
+    const series = new Set(this.scenes.filter((s) => s.series?.id === s.id).map((s) => s.id));
+    const stepOfListed = (s: SceneInfo) => s.series != null && s.series.id !== s.id && series.has(s.series.id);
+    const loaded = this.scenes.filter((s) => !stepOfListed(s)).map((s) => {
+      const current = s.id === this.current || (s.series?.id === s.id && this.current?.startsWith(`${s.id}@`) === true);
+      const detail = `${s.count.toLocaleString()} particles${s.series ? `, ${s.series.steps} steps` : ''}`;
+      return item(s.id, detail, s.id, () => this.select(s.id), current);
+    });
     const unloaded = this.files
       .filter((f) => f.scene === null)
       .map((f) => item(f.path, `${(f.bytes / 1e6).toFixed(1)} MB, not loaded`, null, () => void this.open(f)));
