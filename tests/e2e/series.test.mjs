@@ -14,6 +14,7 @@ import {
 } from './support.mjs';
 
 const STEPS = 6;
+const COUNT = 3072; // gen cylinder -n 3000 fills whole rings
 
 /** A temporary folder with `run.lammpstrj`, a generated series of `steps` steps of about n particles. */
 function makeSeries(steps, n = 3000) {
@@ -65,7 +66,7 @@ describe('the timeline of a series', () => {
     await waitFor(page, () => document.querySelector('.scenes li.current .detail')?.textContent.includes('steps'), undefined,
       { what: 'the series in the scene picker' });
     assert.equal(await page.locator('.scenes li.current button').textContent(), 'run');
-    assert.equal(await page.locator('.scenes li.current .detail').textContent(), `${s.series.steps > 0 ? '3,072' : ''} particles, ${STEPS} steps`);
+    assert.equal(await page.locator('.scenes li.current .detail').textContent(), `${COUNT.toLocaleString('en')} particles, ${STEPS} steps`);
     assert.equal(await page.locator('.scenes li button', { hasText: /^run@/ }).count(), 0, 'its steps are the timeline\'s, not rows');
     await screenshot(page, 'series-1-loaded');
     assert.deepEqual(problems, []);

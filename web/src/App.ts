@@ -1,7 +1,7 @@
 // The viewer: one session over the WebSocket, wired to the view, the input, the panels and the
 // decode worker. It owns the session state the server should have (camera, crop, edges,
-// shading) and sends what changed at most once per animation frame; after a reconnect it sends
-// all of it again, so a restarted server shows the same view.
+// shading, a series' step) and sends what changed at most once per animation frame; after a
+// reconnect it sends all of it again, so a restarted server shows the same view.
 import { type Bounds, type CameraState, OrbitCamera } from './camera';
 import { ALL, type CropState, cropToJson, describeCrop, parseCrop, shortCrop } from './crop';
 import {
@@ -27,47 +27,15 @@ import { BakesPanel } from './ui/BakesPanel';
 import { Controls } from './ui/Controls';
 import { el } from './ui/dom';
 import { ScenesPanel } from './ui/ScenesPanel';
-import { type SeriesStats, Timeline } from './ui/Timeline';
+import { Timeline } from './ui/Timeline';
 import { CameraInput, SHORTCUTS, type ShortcutAction } from './view/CameraInput';
 import { Hud } from './view/Hud';
-import { type DrawStats, FramePresenter } from './view/FramePresenter';
-import { type AoState, aoOfFrame } from './view/aoState';
+import { FramePresenter } from './view/FramePresenter';
+import { aoOfFrame } from './view/aoState';
 import { type UpAxis, axisView, saveUpAxis, savedUpAxis, withUp } from './view/viewPresets';
 import { download, snapshotPng } from './view/snapshot';
 import { View } from './view/View';
-
-/** Counters the end-to-end tests read (window.__vicinity); the viewer itself never reads them. */
-export interface ViewerStats extends DrawStats {
-  status: 'connecting' | 'live' | 'gone';
-  framesReceived: number;
-  overlaysReceived: number;
-  sceneId: string;
-  /** The Welcome's radius warning ('' when the radius looks plausible). */
-  radiusWarning: string;
-  textures: { available: boolean; crop: string; bakeId: string } | null;
-  /** The last frame's AO: baked, or the live bake's progress for the view. */
-  ao: AoState;
-  /** The last camera sent and the scene's bounds: tests predict which side of the view a crop empties. */
-  camera: CameraState | null;
-  bounds: Bounds | null;
-  errors: string[];
-  /** SnapshotFiles received (and offered as downloads). */
-  snapshots: { filename: string; bytes: number }[];
-  /** A series: the timeline's state (refreshed every animation frame); null for a single scene. */
-  series: SeriesStats | null;
-  selectStepsSent: number;
-  /** The steps StepShown named, oldest first (the last 200). */
-  stepsShown: number[];
-}
-
-/** Steps kept in ViewerStats.stepsShown. */
-const STEPS_SHOWN_KEPT = 200;
-
-declare global {
-  interface Window {
-    __vicinity?: ViewerStats;
-  }
-}
+import { newViewerStats, recordStepShown, type ViewerStats } from './viewerStats';
 
 type Dirty = { camera: boolean; crop: boolean; edges: boolean; shading: boolean; quality: boolean; step: boolean };
 const CLEAN: Dirty = { camera: false, crop: false, edges: false, shading: false, quality: false, step: false };
@@ -107,27 +75,7 @@ export class App {
   private rafId = 0;
   /** The codec asked for drafts while the camera moves: ?codec=jpeg for slow links, else lossless. */
   private readonly draftCodec: Codec;
-  private readonly stats: ViewerStats = {
-    status: 'connecting',
-    framesReceived: 0,
-    framesDrawn: 0,
-    overlaysReceived: 0,
-    overlaysDrawn: 0,
-    latencyMs: null,
-    lastFrame: null,
-    codecs: { zstd: 0, jpeg: 0 },
-    sceneId: '',
-    radiusWarning: '',
-    textures: null,
-    ao: { kind: 'off' },
-    camera: null,
-    bounds: null,
-    snapshots: [],
-    errors: [],
-    series: null,
-    selectStepsSent: 0,
-    stepsShown: [],
-  };
+  private readonly stats: ViewerStats = newViewerStats();
 
   constructor(root: HTMLElement, location: Location) {
     const params = new URLSearchParams(location.search);
@@ -399,8 +347,7 @@ export class App {
   /** The session shows another step: its ranges, bounds and textures; the camera and crop stay. */
   private stepShown(s: StepShownInfo): void {
     if (!this.series) return;
-    this.stats.stepsShown.push(s.step.index);
-    if (this.stats.stepsShown.length > STEPS_SHOWN_KEPT) this.stats.stepsShown.shift();
+    recordStepShown(this.stats, s.step.index);
     this.timeline.stepShown(s.step, s.loadMs, s.prefetched);
     this.stepSceneId = s.sceneId || `${this.series.seriesId}@${s.step.index}`;
     if (s.bounds) {
