@@ -191,6 +191,30 @@ describe('the timeline of a series', () => {
     await screenshot(page, 'series-3-colour-range');
     assert.deepEqual(problems, []);
   });
+
+  test('a restarted server shows the step that was on screen: the viewer asks for it again', async () => {
+    await page.evaluate(() => document.activeElement?.blur());
+    await page.keyboard.press('Home');
+    await waitForStepFrame(page, 0);
+    await page.keyboard.press('ArrowRight');
+    await page.keyboard.press('ArrowRight');
+    await waitForStepFrame(page, 2);
+    const { camera, selectStepsSent } = await settle(page);
+    const port = server.port;
+    assert.equal(await server.stop(), 0);
+    server = null;
+    await waitFor(page, () => window.__vicinity.status === 'gone', undefined, { what: 'server gone', timeoutMs: 10000 });
+    server = await startServer(['--scene', series.file, '--live-ao', 'off', '--state-dir', join(series.dir, 'state')], { port });
+    await waitFor(page, () => window.__vicinity.status === 'live', undefined, { what: 'live again', timeoutMs: 15000 });
+    // The new session starts on the series' first step; the viewer selects step 2 again.
+    await waitForStepFrame(page, 2, 'step 2 again after the restart');
+    const s = await settle(page);
+    assert.equal(s.series.requested, 2);
+    assert.equal(s.selectStepsSent, selectStepsSent + 1, 'one SelectStep, for step 2, to the new session');
+    assert.equal(s.stepsShown.at(-1), 2);
+    assert.deepEqual(s.camera, camera, 'the same view');
+    assert.deepEqual(problems.filter((p) => !/WebSocket connection to .* failed/.test(p)), []);
+  });
 });
 
 describe('follow newest (serve --follow)', () => {
