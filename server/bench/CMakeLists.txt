@@ -23,6 +23,10 @@ add_executable(bench_codec bench_codec.cpp)
 target_link_libraries(bench_codec PRIVATE vicinity_codec vicinity_render PNG::PNG vicinity_flags)
 set_target_properties(bench_codec PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+add_executable(bench_step_reuse bench_step_reuse.cpp)
+target_link_libraries(bench_step_reuse PRIVATE vicinity_live vicinity_flags)
+set_target_properties(bench_step_reuse PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 add_executable(bench_reuse bench_reuse.cpp)
 target_link_libraries(bench_reuse PRIVATE vicinity_bake vicinity_flags)
 set_target_properties(bench_reuse PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -57,6 +57,21 @@ echo "## series: the issue's 224k-particle, 50-step series (gen cylinder -n 2240
 cat "$data/series-224k-50.lammpstrj" >/dev/null
 "$bin/bench_series" "$data/series-224k-50.lammpstrj" --repeat 3
 
+echo "## series: live AO a step change keeps (step_reuse): the MPM-like swirl, real MD water (shared data, when present) and a series where one region moves"
+[ -f "$data/swirl-20k-6.lammpstrj" ] || "$bin/vicinity" gen cylinder -n 20000 --seed 1 --steps 6 -o "$data/swirl-20k-6.lammpstrj" >/dev/null
+"$bin/bench_step_reuse" "$data/swirl-20k-6.lammpstrj"
+water="$(dirname "$0")/../../../shared/data/spce_all_coords.lammpstrj"
+[ -f "$water" ] && "$bin/bench_step_reuse" "$water"
+if [ ! -f "$data/region-20k-4.lammpstrj" ]; then
+  # A fireball whose particles within 0.25 of the centre move by 0.01 along x per step, the rest
+  # still (its bounds stay): an MD run where one region moves.
+  "$bin/vicinity" gen fireball -n 20000 --seed 1 --steps 1 -o "$data/fireball-20k-1.lammpstrj" >/dev/null
+  awk '{lines[NR] = $0} END {for (b = 0; b < 4; b++) for (i = 1; i <= NR; i++) { l = lines[i]; if (i == 2) { print b * 100; continue }
+       if (i > 9) { split(l, f, " "); if (f[2] * f[2] + f[3] * f[3] + f[4] * f[4] < 0.0625) { f[2] += 0.01 * b; l = f[1]; for (j = 2; j <= length(f); j++) l = l " " f[j] } }
+       print l }}' "$data/fireball-20k-1.lammpstrj" > "$data/region-20k-4.lammpstrj.tmp" && mv "$data/region-20k-4.lammpstrj.tmp" "$data/region-20k-4.lammpstrj"
+fi
+"$bin/bench_step_reuse" "$data/region-20k-4.lammpstrj"
+
 echo "## series in the viewer: stepping and playing the 224k, 50-step series over loopback at 1280x720, prefetch on and off"
 /usr/bin/python3 "$(dirname "$0")/bench_serve_series.py" "$bin/vicinity" "$data"
 

@@ -273,20 +273,39 @@ void LiveBakeService::build(const std::shared_ptr<Entry>& entry) {
 
 void LiveBakeService::reuse(const Entry& entry, LiveBake& bake, const std::vector<std::uint32_t>& selection) {
   if (!config_.settings.max_distance) return;  // unbounded rays: nothing is provably unchanged
+  // The donor: the most recently viewed bake of another crop of this scene, else of this crop in
+  // another step of the same series (a step change: what did not move keeps its texture).
+  const auto same_series = [&](const Entry& e) {
+    const auto& a = e.scene->step;
+    const auto& b = entry.scene->step;
+    return a && b && a->series_id == b->series_id && e.crop_key == entry.crop_key;
+  };
   std::shared_ptr<const RowSpill> rows;
   std::shared_ptr<const std::vector<std::uint32_t>> donor;
+  std::shared_ptr<const CatalogScene> donor_scene;
   {
     std::lock_guard lock(mutex_);
     std::uint64_t newest = 0;
-    for (const auto& [key, e] : entries_)
-      if (e.get() != &entry && e->scene == entry.scene && e->rows && e->selection && e->last_active >= newest) {
+    bool same_scene = false;
+    for (const auto& [key, e] : entries_) {
+      if (e.get() == &entry || !e->rows || !e->selection) continue;
+      const bool scene_match = e->scene == entry.scene;
+      if (!scene_match && !same_series(*e)) continue;
+      // A crop of the same scene first (exact_reuse keeps more: nothing moved), then the newest.
+      if ((scene_match && !same_scene) || (scene_match == same_scene && e->last_active >= newest)) {
         newest = e->last_active;
+        same_scene = scene_match;
         rows = e->rows;
         donor = e->selection;
+        donor_scene = e->scene;
       }
+    }
   }
   if (!rows) return;
-  bake.take_rows(*rows, exact_reuse(entry.scene->scene, *donor, selection, config_.settings));
+  if (donor_scene == entry.scene)
+    bake.take_rows(*rows, exact_reuse(entry.scene->scene, *donor, selection, config_.settings));
+  else
+    bake.take_rows(*rows, step_reuse(donor_scene->scene, *donor, entry.scene->scene, selection, config_.settings));
 }
 
 bool LiveBakeService::adopt_done(const std::shared_ptr<Entry>& entry, std::size_t particles) {

@@ -70,7 +70,7 @@ struct LiveStatus {
   std::string message;  // unavailable: why
   std::uint64_t particles = 0, estimated = 0, full = 0, rays = 0;
   std::uint64_t milestones = 0;  // LiveBake::milestones(): the visible particles' estimates or textures completed
-  std::uint64_t reused = 0;  // full textures taken from another crop's bake (exact: bounded rays only)
+  std::uint64_t reused = 0;  // full textures taken from another crop's bake, or another step's (exact: bounded rays only)
   double seconds = 0;   // since the bake started (to convergence once converged)
   std::string bake_id;  // converged: the bake job it is recorded as
   bool saving = false;  // converged, its file still being written (the job is running until then)

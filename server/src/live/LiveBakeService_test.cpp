@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "base/TestFiles.h"
+#include "catalog/StepCache.h"
 #include "live/LiveTesting.h"
 #include "textures/LoadTextures.h"
 
@@ -164,6 +165,34 @@ TEST_F(LiveBakeServiceTest, ACropChangeKeepsTheTexturesItCannotHaveChanged) {
     const auto bvh = scene_->bvhs.get(second, describe(second));
     BakeProgress progress;
     bake_to_file(*bvh, second, config_.settings, progress, cli);
+  });
+  EXPECT_EQ(testing::file_bytes(jobs_.get(status.bake_id)->result_path), testing::file_bytes(cli));
+}
+
+TEST_F(LiveBakeServiceTest, AStepChangeKeepsTheTexturesOfWhatDidNotMove) {
+  const std::string path = (dir_.path() / "run.lammpstrj").string();
+  testing::write_all(path, testing::two_step_dump(testing::live_fireball(3000)));
+  SeriesOptions options;
+  options.keep_index = false;
+  StepCache steps("run", std::make_shared<SceneSeries>(path, options), Crop{}, LoadOptions{}, device_, {});
+  config_.settings.max_distance = 1.5f;
+  LiveBakeService service(config_, &jobs_, count_notifications());
+  const Vec3d eye{0, -3, 0};
+  const auto first = service.attach(steps.get(0), Crop{}, describe(Crop{}), eye);
+  ASSERT_TRUE(service.wait_idle(120s));
+  ASSERT_EQ(first->status().state, LiveStatus::State::converged);
+  const auto second = service.attach(steps.get(1), Crop{}, describe(Crop{}), eye);
+  ASSERT_TRUE(service.wait_idle(120s));
+  const LiveStatus status = second->status();
+  ASSERT_EQ(status.state, LiveStatus::State::converged) << status.message;
+  EXPECT_GT(status.reused, status.particles / 2) << "the particles far from the moved region keep their textures";
+  EXPECT_LT(status.reused, status.particles);
+  // The converged step is the file a fresh bake of that step writes.
+  const std::string cli = (dir_.path() / "cli-step1.exr").string();
+  tbb::task_arena(2).execute([&] {
+    const auto step = steps.get(1);
+    BakeProgress progress;
+    bake_to_file(*step->bvhs.get(Crop{}, describe(Crop{})), Crop{}, config_.settings, progress, cli);
   });
   EXPECT_EQ(testing::file_bytes(jobs_.get(status.bake_id)->result_path), testing::file_bytes(cli));
 }

@@ -9,6 +9,7 @@
 #include "base/TestFiles.h"
 #include "bake/BakeTesting.h"
 #include "live/LiveTesting.h"
+#include "scene/Series.h"
 #include "textures/LoadTextures.h"
 
 namespace vicinity {
@@ -288,6 +289,43 @@ TEST(LiveBake, UnboundedRaysReuseNothing) {
   BakeSettings bounded = f.settings;
   bounded.max_distance = 4.f;
   EXPECT_EQ(exact_reuse(f.scene, particles_of(*f.bvh), particles_of(*f.bvh), bounded).size(), f.bvh->size());
+}
+
+TEST(LiveBake, StepReuseKeepsTheTexturesOfWhatDidNotMoveExactly) {
+  testing::TempDir dir("live-step-reuse");
+  const std::string path = (dir.path() / "run.lammpstrj").string();
+  testing::write_all(path, testing::two_step_dump(testing::live_fireball(3000)));
+  SeriesOptions options;
+  options.keep_index = false;
+  const SceneSeries series(path, options);
+  ASSERT_EQ(series.size(), 2u);
+  const Scene before = series.load_step(0).scene, after = series.load_step(1).scene;
+  ASSERT_EQ(before.origin(), after.origin());
+  BakeSettings settings = testing::small_live_settings();
+  settings.max_distance = 1.5f;
+  const auto from = std::make_shared<SphereBvh>(bake_device(), before, select(before, Crop{}));
+  const auto to = std::make_shared<SphereBvh>(bake_device(), after, select(after, Crop{}));
+  tbb::task_arena arena(2);
+  arena.execute([&] {
+    LiveBake donor(from, Crop{}, settings, {});
+    run_to_convergence(donor);
+    const std::vector<ReusePair> pairs = step_reuse(before, particles_of(*from), after, particles_of(*to), settings);
+    EXPECT_GT(pairs.size(), to->size() / 2) << "the outer particles are far from the ones that moved";
+    EXPECT_LT(pairs.size(), to->size() * 9 / 10);
+    LiveBake reused(to, Crop{}, settings, {});
+    EXPECT_EQ(reused.take_rows(*donor.rows(), pairs), pairs.size());
+    run_to_convergence(reused);
+    const std::string cli = (dir.path() / "cli.exr").string(), live = (dir.path() / "live.exr").string();
+    BakeProgress progress;
+    bake_to_file(*to, Crop{}, settings, progress, cli);
+    reused.write_file(live);
+    EXPECT_EQ(testing::file_bytes(live), testing::file_bytes(cli)) << "a reused texture is the one a fresh bake gives";
+  });
+  // Unbounded rays, or a flow in which everything moves (the generator's swirl): nothing to reuse.
+  EXPECT_TRUE(step_reuse(before, particles_of(*from), after, particles_of(*to), testing::small_live_settings()).empty());
+  const Scene swirled = flow_step(before, 1);
+  const SphereBvh all(bake_device(), swirled, select(swirled, Crop{}));
+  EXPECT_TRUE(step_reuse(before, particles_of(*from), swirled, particles_of(all), settings).empty());
 }
 
 TEST(LiveBake, RefusesBakedLight) {

@@ -1,10 +1,11 @@
 // Helpers for the live-bake tests: a small fireball, a cut-away crop of it, a camera that looks
-// at the cut face, and a file bake of the same crop to compare with.
+// at the cut face, a file bake of the same crop to compare with, and two steps of a series.
 #pragma once
 
 #include <tbb/task_arena.h>
 
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "render/Renderer.h"
 #include "scene/Generators.h"
 #include "scene/SceneHash.h"
+#include "scene/SeriesGenerator.h"
 
 namespace vicinity::testing {
 
@@ -46,6 +48,36 @@ inline BakeSettings small_live_settings() {
   s.hidden_probe = 2;
   s.seed = 7;
   return s;
+}
+
+// Two steps of a dump: step 1 is step 0 with the particles within 0.25 of the centre moved by
+// 0.01 along x (the bounds, and so the origin, stay), as in an MD run where one region moves.
+inline std::string two_step_dump(const Scene& scene) {
+  std::string text;
+  append_dump_block(scene, 0, text);
+  std::string moved;
+  append_dump_block(scene, 100, moved);
+  std::string out;
+  std::size_t at = 0, line = 0;
+  while (at < moved.size()) {
+    const std::size_t end = moved.find('\n', at);
+    std::string l = moved.substr(at, end - at);
+    if (++line > 9) {  // atom lines: id x y z ...
+      std::istringstream in(l);
+      std::string id;
+      double x = 0, y = 0, z = 0;
+      in >> id >> x >> y >> z;
+      if (x * x + y * y + z * z < 0.25 * 0.25) {
+        std::ostringstream shifted;
+        shifted.precision(9);
+        shifted << id << ' ' << x + 0.01 << ' ' << y << ' ' << z;
+        l = shifted.str() + l.substr(l.find(' ', l.find(' ', l.find(' ', l.find(' ') + 1) + 1) + 1));
+      }
+    }
+    out += l + '\n';
+    at = end + 1;
+  }
+  return text + out;
 }
 
 inline std::string file_bytes(const std::filesystem::path& path) { return read_all(path.string()); }

@@ -10,6 +10,7 @@
 // included), with a relative margin of 1e-4 against rounding. Unbounded rays can meet any
 // sphere: nothing is provably unchanged, and the list is empty (docs/LIVE_AO.md measures how
 // much changes with distance instead). live/LiveBake_test.cpp checks the claim against a fresh bake.
+// step_reuse applies the same rule across two steps of a series.
 #pragma once
 
 #include <cstdint>
@@ -29,5 +30,13 @@ struct ReusePair {
 // CropSelection keeps them).
 std::vector<ReusePair> exact_reuse(const Scene& scene, std::span<const std::uint32_t> donor, std::span<const std::uint32_t> target,
                                    const BakeSettings& settings);
+
+// The same across two steps of a series (a step change with the same crop): particles are matched
+// by source id (the file's id column), and one is taken when it has the same position and radius
+// in both steps and no particle that moved, appeared or went (in either step's place) comes within
+// its ball. Positions are compared as the floats the bakes traced, so only steps re-based on the
+// same origin (the same bounds) reuse anything; otherwise the list is empty, as for unbounded rays.
+std::vector<ReusePair> step_reuse(const Scene& donor_scene, std::span<const std::uint32_t> donor, const Scene& target_scene,
+                                  std::span<const std::uint32_t> target, const BakeSettings& settings);
 
 }  // namespace vicinity

@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "math/Vec3.h"
+
 namespace vicinity {
 
 enum class Format { Auto, Csv, Ply, Lammps, LammpsData, Xyz, Gro, Pdb, Mmcif };
@@ -33,6 +35,10 @@ struct LoadOptions {
   bool drop_invalid = false;              // drop (and count) records with NaN/Inf/<=0 instead of failing
   bool keep_duplicates = false;           // trace and bake exact duplicates too (scene/Duplicates.h)
   std::uint64_t max_particles = kMaxParticleLimit;
+  // The frame positions are stored in (Scene::origin()), instead of the bounds' centre: two
+  // steps loaded in one frame keep bit for bit the same floats for a particle that did not move
+  // (each position is rounded once, from the file's value minus this origin).
+  std::optional<Vec3d> origin;
   std::optional<StepStart> step_start;    // LAMMPS dump / XYZ: parse the one step that begins there
 };
 

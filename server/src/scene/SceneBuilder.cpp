@@ -96,7 +96,7 @@ bool SceneBuilder::add(const double position[3], double radius, const float* att
                                           " particles");
 
   const Vec3d p{position[0], position[1], position[2]};
-  if (x_.size() == 0) provisional_origin_ = p;
+  if (x_.size() == 0) provisional_origin_ = options_.origin.value_or(p);
   const Vec3d local = p - provisional_origin_;
   x_.push_back(static_cast<float>(local.x));
   y_.push_back(static_cast<float>(local.y));
@@ -171,7 +171,7 @@ Scene SceneBuilder::finish() && {
     bounds = Bounds3d(centre_bounds_.lo - Vec3d(r, r, r), centre_bounds_.hi + Vec3d(r, r, r));
   }
 
-  data.origin = bounds.centre();
+  data.origin = options_.origin.value_or(bounds.centre());
   // Re-base in double: value + (provisional origin - final origin), rounded to float once more.
   const Vec3d shift = provisional_origin_ - data.origin;
   for (int axis = 0; axis < 3; ++axis) {

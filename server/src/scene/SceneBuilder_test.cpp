@@ -39,6 +39,28 @@ TEST(SceneBuilder, OriginIsBoundsCentreAndPositionsAreRelative) {
 // A scene at 1e6 keeps the relative precision of the same scene at 0: float32 absolute
 // coordinates there would be quantised to 0.0625; here the error stays within a float32 ulp of
 // the scene's extent (0.1 -> 7.5e-9), as for the scene at the origin.
+TEST(SceneBuilder, AGivenOriginIsTheFrameAndKeepsUnmovedParticlesBitForBit) {
+  // Two steps: the second particle moves far, so the bounds (and their centre) differ; in one
+  // given frame the first particle's floats are the same in both, and not in their own frames.
+  LoadOptions frame;
+  frame.origin = Vec3d{1000.1, -3.7, 2.2};
+  const auto step = [&](double x, const LoadOptions& options) {
+    SceneBuilder builder("t", "test", options, layout_with(true));
+    add(builder, 1000.123456789, -3.3, 2.9, 0.5);
+    add(builder, x, 0, 0, 0.5);
+    return std::move(builder).finish();
+  };
+  const Scene a = step(1001, frame), b = step(1234.5, frame);
+  EXPECT_EQ(a.origin(), *frame.origin);
+  EXPECT_EQ(b.origin(), *frame.origin);
+  EXPECT_EQ(a.local_position(0), b.local_position(0));
+  EXPECT_EQ(a.local_position(0).x, static_cast<float>(1000.123456789 - 1000.1));
+  EXPECT_NEAR(b.position(1).x, 1234.5, 1e-4);
+  const Scene own_a = step(1001, {}), own_b = step(1234.5, {});
+  EXPECT_NE(own_a.origin(), own_b.origin());
+  EXPECT_NE(own_a.local_position(0), own_b.local_position(0));
+}
+
 TEST(SceneBuilder, FarFromOriginKeepsRelativePrecision) {
   const double offset = 1e6, ulp_of_extent = 0.1 * 0x1p-23;
   SceneBuilder near("near", "test", {}, layout_with(true)), far("far", "test", {}, layout_with(true));
