@@ -20,6 +20,6 @@ target_link_libraries(vicinity_session PUBLIC vicinity_api vicinity_catalog vici
 if(VICINITY_TESTS)
   vicinity_add_test(session_tests
     SOURCES BakeProgressFeed_test.cpp SessionState_test.cpp Session_test.cpp MessageValidation_test.cpp Metrics_test.cpp
-            ProcessMetrics_test.cpp SessionFrames_test.cpp RenderScheduler_test.cpp
+            ProcessMetrics_test.cpp SessionFrames_test.cpp SessionSteps_test.cpp RenderScheduler_test.cpp
     LIBS vicinity_session vicinity_imageio)
 endif()
