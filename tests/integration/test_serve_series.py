@@ -238,6 +238,23 @@ def test_follow_picks_up_an_appended_step(vicinity_bin, series, tmp_path):
         assert [st.timestep for st in update.steps] == [0, 100, 200, 300]
         assert shown.step.timestep == 300 and frame.step == 3
         assert len(w2.series.steps) == 4
+
+        # The simulation restarts: the file is replaced by a shorter one. The sessions are told
+        # why the list changed, and keep being served.
+        async def replaced():
+            c, _ = await session(s)
+            shorter = tmp_path / "shorter.lammpstrj"
+            shorter.write_text("ITEM: TIMESTEP\n" + "ITEM: TIMESTEP\n".join(blocks[:2]))
+            shorter.replace(growing)
+            update = await c.recv_kind("series_steps", timeout=20)
+            shown, frame = await show(c, 1, 7)
+            await c.close()
+            return update, shown, frame
+
+        update, shown, frame = asyncio.run(replaced())
+        assert [st.timestep for st in update.steps] == [0, 100]
+        assert "growing.lammpstrj" in update.message and "replaced" in update.message, update.message
+        assert shown.step.timestep == 100 and frame.step == 1
     finally:
         assert s.stop() == 0
 
