@@ -58,23 +58,25 @@ StepCache::Loaded StepCache::load(std::size_t k, const Crop& crop) const {
   scene->load_options = load_options_;
   scene->step = SeriesStep{id_, k, step.info};
   Loaded loaded;
-  // The crop the viewers look at now: their first frame of this step needs no BVH build.
-  loaded.warm = scene->bvhs.get(crop, describe(crop));
+  // The crop the viewers look at now: their first frame of this step needs no BVH build. A crop
+  // this step refuses (a label it does not have) is the session's to report, not a failed load.
+  try {
+    loaded.warm = scene->bvhs.get(crop, describe(crop));
+  } catch (const InputError&) {
+  }
   loaded.scene = std::move(scene);
   return loaded;
 }
 
-std::shared_ptr<const CatalogScene> StepCache::find_locked(std::size_t k, bool count) {
+std::shared_ptr<const CatalogScene> StepCache::find_locked(std::size_t k) {
   const auto it = entries_.find(k);
   if (it == entries_.end()) return nullptr;
   std::shared_ptr<const CatalogScene> scene = it->second.scene.lock();
   if (!scene) return nullptr;
-  if (count) {
-    ++stats_.hits;
-    if (it->second.prefetched) ++stats_.prefetch_hits;
-    it->second.prefetched = false;
-    if (it->second.kept) touch_locked(it->second, k);
-  }
+  ++stats_.hits;
+  if (it->second.prefetched) ++stats_.prefetch_hits;
+  it->second.prefetched = false;
+  if (it->second.kept) touch_locked(it->second, k);
   return scene;
 }
 
@@ -123,7 +125,7 @@ void StepCache::evict_locked() {
 
 std::shared_ptr<const CatalogScene> StepCache::try_get(std::size_t k) {
   std::unique_lock lock(mutex_);
-  if (auto scene = find_locked(k, true)) return scene;
+  if (auto scene = find_locked(k)) return scene;
   if (failures_.count(k) || k >= series_->size()) return nullptr;
   const auto loading = loading_.find(k);
   if (loading != loading_.end()) {
@@ -142,7 +144,7 @@ std::shared_ptr<const CatalogScene> StepCache::try_get(std::size_t k) {
 std::shared_ptr<const CatalogScene> StepCache::get(std::size_t k) {
   {
     const std::lock_guard lock(mutex_);
-    if (auto scene = find_locked(k, true)) return scene;
+    if (auto scene = find_locked(k)) return scene;
     ++stats_.misses;
   }
   if (k >= series_->size())

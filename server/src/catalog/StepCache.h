@@ -124,7 +124,7 @@ class StepCache {
   Loaded load(std::size_t k, const Crop& crop) const;  // no lock held
   void loader();                                         // a loader thread
   // mutex_ held:
-  std::shared_ptr<const CatalogScene> find_locked(std::size_t k, bool count);
+  std::shared_ptr<const CatalogScene> find_locked(std::size_t k);  // counts a hit
   void keep_locked(std::size_t k, Loaded loaded, bool prefetched);
   void touch_locked(Entry& entry, std::size_t k);
   void evict_locked();
