@@ -53,28 +53,33 @@ def test_bake_then_render_and_mismatches_are_refused(run, tmp_path, pair):
     assert wrong.returncode == 1 and "baked for another scene" in wrong.stderr
 
 
-def test_render_keeps_the_loaded_textures_beside_the_file_and_reads_them_back(run, tmp_path):
-    """The second render reads the 8-bit set from its cache (textures/TextureCache.h) and draws the
-    same pixels; a rebake replaces what it reads; --texture-cache off touches no cache."""
+def test_bake_keeps_the_render_ready_textures_beside_the_file_and_render_reads_them(run, tmp_path):
+    """The bake decodes its file once and keeps the 8-bit set beside it (textures/TextureCache.h);
+    a render reads that and draws the pixels a render decoding the file draws; a rebake replaces
+    it; --texture-cache off (bake or render) touches no cache."""
     scene = tmp_path / "fireball.ply"
     assert run("gen", "fireball", "-n", "3000", "-o", scene).returncode == 0
     out = tmp_path / "ao.exr"
-    assert run("bake", scene, "-o", out, "--samples", "9", "--resolution", "16", "--seed", "3").returncode == 0
+    baked = run("bake", scene, "-o", out, "--samples", "9", "--resolution", "16", "--seed", "3")
+    assert baked.returncode == 0 and "texture cache written in" in baked.stdout, baked.stdout
     cache = tmp_path / ".ao.exr.t1.vicinity-texset"
-    render = ["render", scene, "--textures", out, "--size", "96x64", "--ambient", "1"]
-    assert run(*render, "-o", tmp_path / "first.png").returncode == 0
     assert cache.exists()
     written = cache.stat().st_mtime_ns
-    assert run(*render, "-o", tmp_path / "second.png").returncode == 0
+    render = ["render", scene, "--textures", out, "--size", "96x64", "--ambient", "1"]
+    assert run(*render, "-o", tmp_path / "first.png").returncode == 0
     assert cache.stat().st_mtime_ns == written  # read, not rewritten
-    assert (tmp_path / "first.png").read_bytes() == (tmp_path / "second.png").read_bytes()
+    assert run(*render, "--texture-cache", "off", "-o", tmp_path / "decoded.png").returncode == 0
+    assert (tmp_path / "first.png").read_bytes() == (tmp_path / "decoded.png").read_bytes()
 
     assert run("bake", scene, "-o", out, "--samples", "9", "--resolution", "16", "--seed", "4").returncode == 0
-    assert run(*render, "-o", tmp_path / "rebaked.png").returncode == 0
     assert cache.stat().st_mtime_ns != written
+    assert run(*render, "-o", tmp_path / "rebaked.png").returncode == 0
     assert (tmp_path / "rebaked.png").read_bytes() != (tmp_path / "first.png").read_bytes()
     assert run(*render, "--texture-tolerance", "-1", "--texture-cache", "off", "-o", tmp_path / "off.png").returncode == 0
     assert not (tmp_path / ".ao.exr.t-1.vicinity-texset").exists()
+    plain = tmp_path / "plain.exr"
+    assert run("bake", scene, "-o", plain, "--samples", "4", "--texture-cache", "off").returncode == 0
+    assert not (tmp_path / ".plain.exr.t1.vicinity-texset").exists()
     bad = run(*render, "--texture-cache", "maybe", "-o", tmp_path / "bad.png")
     assert bad.returncode != 0 and "--texture-cache must be on or off" in bad.stderr
 

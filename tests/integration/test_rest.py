@@ -685,8 +685,9 @@ def test_kill_9_during_a_bake_then_restart_recovers(vicinity_bin, files, tmp_pat
     finally:
         db.close()
     assert rows == {early["id"]: "done", victim["id"]: "done", queued["id"]: "done"}
+    # Every job's file and the texture cache its bake keeps beside it; no temporary is left.
     left = sorted(p.name for p in (state / "results").iterdir())
-    assert left == sorted(f"{i}.exr" for i in rows), left
+    assert left == sorted([f"{i}.exr" for i in rows] + [f".{i}.exr.t1.vicinity-texset" for i in rows]), left
 
 
 # ---- WebSocket ----

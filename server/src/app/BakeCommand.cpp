@@ -20,6 +20,7 @@
 #include "base/InputError.h"
 #include "scene/Fields.h"
 #include "scene/Loader.h"
+#include "textures/LoadTextures.h"
 #ifdef VICINITY_HAVE_MPI
 #include "distributed/Collective.h"
 #include "distributed/DistributedBake.h"
@@ -37,6 +38,8 @@ std::vector<OptionSpec> bake_options() {
       {"o", true, "output textures, .exr (required); with --steps a name with %d (or %05d, ...) or '*', which becomes "
                  "the step's index"},
       {"steps", true, "A:B: bake steps A..B (inclusive) of a series, one file each (-o 'ao_%03d.exr')"},
+      {"texture-cache", true, "on (default) | off: decode the written file once and keep its render-ready cache beside it "
+                              "(.NAME.t1.vicinity-texset), so the first `render --textures` reads that"},
       {"resolution", true, "texels per side of each particle's texture (default 16)"},
       {"samples", true, "rays per texel (default 49: a 7x7 jittered pattern)"},
       {"seed", true, "random seed (default 0); a particle's rays depend only on (seed, its id)"},
@@ -174,6 +177,8 @@ BakeCommandLine parse_bake(int argc, char** argv) {
   const bool show_progress = !args.flag("quiet") && ::isatty(STDERR_FILENO);
   const bool progress_lines = args.flag("progress-lines");
   if (args.value("steps") && args.flag("mpi")) throw UsageError("--steps with --mpi: run one mpirun per step (--step K)");
+  if (const auto cache = args.value("texture-cache"); cache && *cache != "on" && *cache != "off")
+    throw UsageError("--texture-cache must be on or off, got '" + *cache + "'");
   return {std::move(args), *out, std::move(settings), std::move(crop), threads, show_progress, progress_lines};
 }
 
@@ -247,6 +252,12 @@ void bake_scene(const BakeCommandLine& line, const Scene& scene, const std::stri
   if (line.show_progress) std::fputc('\n', stderr);
   if (failure) std::rethrow_exception(failure);
   print_summary(particles, settings, elapsed(), result, out);
+  if (result.cancelled || line.args.value("texture-cache").value_or("on") == "off") return;
+  const auto c0 = std::chrono::steady_clock::now();
+  bool cached = false;
+  arena.execute([&] { cached = write_texture_cache_for(out, scene, crop, particles); });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+  if (cached) std::printf("texture cache written in %.2f s: the first render --textures reads it\n", seconds);
 }
 
 // The file for step k: -o's '*' or printf-style %d / %0Nd replaced by k; nullopt when -o has

@@ -9,6 +9,7 @@
 
 #include "bake/BakeToFile.h"
 #include "jobs/JobParams.h"
+#include "textures/LoadTextures.h"
 
 namespace vicinity {
 
@@ -26,7 +27,16 @@ BakeFunction registry_bake_function(SceneRegistry& scenes) {
     const Crop crop = parse_crop(job.crop);
     check_geometry(job, scenes.geometry_hash(job.scene));
     const std::shared_ptr<const SphereBvh> bvh = scenes.bvh(job.scene, crop);
-    return bake_to_file(*bvh, crop, settings, progress, output_path);
+    const BakeResult result = bake_to_file(*bvh, crop, settings, progress, output_path);
+    if (result.cancelled) return result;  // no file
+    // The first session to use the result reads its cache instead of decoding the file. The
+    // cache only saves time: a failure to write it is not the job's.
+    try {
+      write_texture_cache_for(output_path, bvh->scene(), crop, bvh->size());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "vicinity: %s: its texture cache was not written: %s\n", output_path.c_str(), e.what());
+    }
+    return result;
   };
 }
 

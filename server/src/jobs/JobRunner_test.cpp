@@ -132,7 +132,8 @@ TEST(JobRunner, ABakeRunsToDoneAndItsFileEqualsTheCliPathByteForByte) {
   EXPECT_EQ(info.crop, describe(crop));
   EXPECT_EQ(info.scene_hash, geometry_hash(scenes.scene("ball")));
   EXPECT_EQ(info.seed, 5u);
-  EXPECT_EQ(files_in(dir.path() / "state" / "results"), std::vector<std::string>{job.id + ".exr"});
+  // The file, and the render-ready cache of it the runner keeps beside it (textures/TextureCache.h).
+  EXPECT_EQ(files_in(dir.path() / "state" / "results"), (std::vector<std::string>{"." + job.id + ".exr.t1.vicinity-texset", job.id + ".exr"}));
   // Resubmitting returns the finished job and its file.
   const auto again = store.submit(request_for(scenes, "ball", settings, crop));
   EXPECT_TRUE(again.existing);
@@ -256,7 +257,7 @@ TEST(JobRunner, RunsQueuedJobsInOrderUpToTheConcurrencyLimit) {
     for (const std::string& id : ids) EXPECT_EQ(wait_for(store, id, finished, std::chrono::seconds(30)).state, JobState::done);
   }
   EXPECT_EQ(most.load(), 2);  // three workers, but the store's max_running is 2
-  EXPECT_EQ(files_in(dir.path() / "results").size(), 4u);
+  EXPECT_EQ(files_in(dir.path() / "results").size(), 8u);  // each job's file and its texture cache
 }
 
 }  // namespace

@@ -42,4 +42,10 @@ TextureSet load_textures_for(const std::string& path, const Scene& scene, const 
   return set;
 }
 
+bool write_texture_cache_for(const std::string& path, const Scene& scene, const Crop& crop, std::size_t particles) {
+  TextureLoadReport report;
+  load_textures_for(path, scene, crop, particles, kDefaultTextureTolerance, TextureCaching::kOn, &report);
+  return report.cache_written || report.from_cache;
+}
+
 }  // namespace vicinity
