@@ -18,7 +18,7 @@ it (docs/BENCHMARKS.md, "Series in the viewer"). The issue's series: `vicinity g
 Each is run with the server's prefetch on (the default, 2 steps ahead) and off (--prefetch 0,
 every step parsed and its BVH built after it is asked for), in the same run.
 
-Usage: bench_serve_series.py VICINITY_BIN DATA_DIR [--steps N] [--pause MS]
+Usage: bench_serve_series.py VICINITY_BIN DATA_DIR [--steps N] [--pause MS] [--particles N]
 """
 import argparse
 import asyncio
@@ -135,13 +135,15 @@ def main():
     parser.add_argument("--steps", type=int, default=50)
     parser.add_argument("--pause", type=float, default=150.0, help="ms between a frame and the next step key press")
     parser.add_argument("--frames", type=int, default=20)
+    parser.add_argument("--particles", type=int, default=224000, help="gen cylinder -n (the issue's series: 224000)")
     args = parser.parse_args()
     data = pathlib.Path(args.data)
     data.mkdir(parents=True, exist_ok=True)
-    series = data / "series-224k-50.lammpstrj"
+    name = "series-224k-50" if args.particles == 224000 else f"series-{args.particles}-50"
+    series = data / f"{name}.lammpstrj"
     if not series.exists():
-        subprocess.run([args.binary, "gen", "cylinder", "-n", "224000", "--seed", "1", "--steps", "50", "-o", str(series)],
-                       check=True, stdout=subprocess.DEVNULL)
+        subprocess.run([args.binary, "gen", "cylinder", "-n", str(args.particles), "--seed", "1", "--steps", "50", "-o",
+                        str(series)], check=True, stdout=subprocess.DEVNULL)
     subprocess.run(["cat", str(series)], check=True, stdout=subprocess.DEVNULL)  # page cache warm: parsing, not the disk
     steps = args.steps
     print("| prefetch | re-render fps (same step) | re-render p50 / its render | step p50 | step p95 | step p50 - render "

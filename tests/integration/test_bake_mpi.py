@@ -64,7 +64,8 @@ def test_mpi_bake_is_byte_identical_to_a_single_process_bake(run, vicinity_bin, 
     result = run_mpi(mpirun, vicinity_bin, ranks, "bake", "--mpi", fireball, *BAKE, "-o", out)
     assert result.returncode == 0, result.stdout + result.stderr
     assert filecmp.cmp(single, out, shallow=False), "the distributed bake differs from the single-process one"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["mpi.exr", "single.exr"]  # no temporaries left
+    # No temporaries left: the two files, and the texture cache the single-process bake keeps.
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".single.exr.t1.vicinity-texset", "mpi.exr", "single.exr"]
     # Rank 0 alone reports: one summary, and every rank baked a share.
     summaries = [l for l in result.stdout.splitlines() if l.startswith("baked ") and " particles (" in l]
     assert len(summaries) == 1, result.stdout
