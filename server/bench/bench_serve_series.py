@@ -13,7 +13,9 @@ it (docs/BENCHMARKS.md, "Series in the viewer"). The issue's series: `vicinity g
              the server loads, prefetch included, the other bound on play.
   play       flow-controlled play as the viewer does it: the next SelectStep as soon as the
              previous step's frame arrived (no timer): steps per second (target: at least 10
-             where the re-render rate allows it), and how many steps were prefetched.
+             where the re-render rate allows it), and how many steps were prefetched; STILL
+             (every step's final frame) and INTERACTIVE (the viewer's default: steps faster than
+             the refine delay are drafts at half resolution, the last one refined when play stops).
 
 Each is run with the server's prefetch on (the default, 2 steps ahead) and off (--prefetch 0,
 every step parsed and its BVH built after it is asked for), in the same run.
@@ -46,11 +48,11 @@ def percentile(values, p):
     return v[min(len(v) - 1, int(round((len(v) - 1) * p / 100)))]
 
 
-async def start(server):
+async def start(server, still=True):
     c = await ss.Client.connect(server.ws)
     await c.send(ss.hello(W, H))
     welcome = await c.recv_kind("welcome")
-    await c.send(ss.quality(True))
+    await c.send(ss.quality(still))
     await c.send(ss.shading("radial", "viridis"))
     cam = welcome.default_camera
     eye = (cam.eye.x, cam.eye.y, cam.eye.z)
@@ -110,22 +112,30 @@ async def load_only(server, steps):
     return rate
 
 
-async def play(server, steps):
-    c, _, eye, target = await start(server)
+async def play(server, steps, still=True):
+    """Two passes through the series: the first loads every step (prefetch racing the renders),
+    the second plays them from the step cache (a looping play; the series fits its bound)."""
+    c, _, eye, target = await start(server, still)
     dctx = zstandard.ZstdDecompressor()
     await c.send(ss.camera(1, eye, target))
     await c.recv_kind("frame", predicate=lambda f: f.final)
     prefetched = 0
-    t0 = time.perf_counter()
-    for k in range(1, steps):
-        await c.send(select_step(k))
-        shown = await c.recv_kind("step_shown", predicate=lambda s, k=k: s.step.index == k)
-        f = await c.recv_kind("frame", predicate=lambda f, k=k: f.step == k and f.final)
-        dctx.decompress(f.payload)
-        prefetched += shown.prefetched
-    rate = (steps - 1) / (time.perf_counter() - t0)
+    rates = []
+    for order in (range(1, steps), range(0, steps)):
+        t0 = time.perf_counter()
+        for k in order:
+            await c.send(select_step(k))
+            shown = await c.recv_kind("step_shown", predicate=lambda s, k=k: s.step.index == k)
+            # STILL: the step's final frame. INTERACTIVE (the viewer's default): any frame of the
+            # step, a half-resolution draft while the steps come faster than the refine delay.
+            f = await c.recv_kind("frame", predicate=lambda f, k=k: f.step == k and (f.final or not still))
+            if f.codec == ss.pb().ZSTD_RGB:
+                dctx.decompress(f.payload)
+            if not rates:
+                prefetched += shown.prefetched
+        rates.append(len(order) / (time.perf_counter() - t0))
     await c.close()
-    return rate, prefetched
+    return rates[0], prefetched, rates[1]
 
 
 def main():
@@ -148,13 +158,14 @@ def main():
     steps = args.steps
     print("| prefetch | re-render fps (same step) | re-render p50 / its render | step p50 | step p95 | step p50 - render "
           "| step p95 - render | prefetched steps | load steps/s (no render) | play steps/s | play / min(re-render, load) "
-          "| play prefetched |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| play prefetched | second pass (from memory) | INTERACTIVE play | INTERACTIVE second pass |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for prefetch in ("2", "0"):
         # A fresh server for each phase: no step of the series is in memory when it starts.
         results = []
         for phase in (lambda srv: rerender(srv, args.frames), lambda srv: stepping(srv, steps, args.pause),
-                      lambda srv: load_only(srv, steps), lambda srv: play(srv, steps)):
+                      lambda srv: load_only(srv, steps), lambda srv: play(srv, steps),
+                      lambda srv: play(srv, steps, still=False)):
             server = ss.ServeProcess(args.binary, "--scene", series, "--listen", "127.0.0.1:0", "--live-ao", "off",
                                      "--prefetch", prefetch)
             try:
@@ -164,14 +175,14 @@ def main():
             if rc != 0:
                 print(f"server exited with {rc}", file=sys.stderr)
                 return 1
-        (fps, rr), rows, load_rate, (rate, prefetched) = results
+        (fps, rr), rows, load_rate, (rate, prefetched, rate2), (draft_rate, _, draft_rate2) = results
         latency = [r[0] for r in rows]
         over = [r[0] - r[1] for r in rows]
         print(f"| {prefetch} | {fps:.1f} | {statistics.median(r[0] for r in rr):.1f} / {statistics.median(r[1] for r in rr):.1f} ms "
               f"| {percentile(latency, 50):.1f} ms | {percentile(latency, 95):.1f} ms | {percentile(over, 50):+.1f} ms "
               f"| {percentile(over, 95):+.1f} ms | {sum(r[3] for r in rows)} of {len(rows)} | {load_rate:.1f} | {rate:.1f} "
               f"| {rate / min(fps, load_rate):.2f} "
-              f"| {prefetched} of {steps - 1} |", flush=True)
+              f"| {prefetched} of {steps - 1} | {rate2:.1f} | {draft_rate:.1f} | {draft_rate2:.1f} |", flush=True)
     return 0
 
 

@@ -165,7 +165,7 @@ void Session::handle(const v1::ClientMessage& message, Clock::time_point now) {
     case K::kCamera: {
       camera_ = validate_camera(message.camera());
       camera_seq_ = message.camera().seq();
-      last_camera_ = now;
+      last_camera_ = last_motion_ = now;
       ++cameras_received_;
       work = Work::frame;
       break;
@@ -278,9 +278,10 @@ std::optional<RenderJob> Session::take_job(Clock::time_point now) {
     job.live = live_view_;
   }
   if (work == Work::frame) {
-    // A draft while the camera moves (INTERACTIVE, a camera message within the refine delay).
-    const double since_camera_ms = std::chrono::duration<double, std::milli>(now - last_camera_).count();
-    const bool moving = quality_ == v1::INTERACTIVE && since_camera_ms < config_.refine_delay_ms && !snapshot_requested_;
+    // A draft while the view moves (INTERACTIVE, a camera message or a step of a play within the
+    // refine delay).
+    const double since_motion_ms = std::chrono::duration<double, std::milli>(now - last_motion_).count();
+    const bool moving = quality_ == v1::INTERACTIVE && since_motion_ms < config_.refine_delay_ms && !snapshot_requested_;
     job.final = !moving;
     job.settings.reduce = moving && job.settings.width >= 2 && job.settings.height >= 2 ? 2 : 1;
     job.codec = moving ? hello_choice_.codec : v1::ZSTD_RGB;
@@ -299,15 +300,15 @@ std::optional<RenderJob> Session::take_job(Clock::time_point now) {
 
 std::optional<std::chrono::microseconds> Session::refine_due(Clock::time_point now) const {
   if (!draft_shown_) return std::nullopt;
-  const auto due = last_camera_ + std::chrono::microseconds(static_cast<std::int64_t>(config_.refine_delay_ms * 1000));
+  const auto due = last_motion_ + std::chrono::microseconds(static_cast<std::int64_t>(config_.refine_delay_ms * 1000));
   return std::max(std::chrono::microseconds(1000), std::chrono::duration_cast<std::chrono::microseconds>(due - now));
 }
 
 void Session::on_timer(Clock::time_point now) {
-  const double since_camera_ms = std::chrono::duration<double, std::milli>(now - last_camera_).count();
-  if (!draft_shown_ || since_camera_ms < config_.refine_delay_ms) return;
+  const double since_motion_ms = std::chrono::duration<double, std::milli>(now - last_motion_).count();
+  if (!draft_shown_ || since_motion_ms < config_.refine_delay_ms) return;
   request(Work::frame);
-  draft_shown_ = false;  // the request above renders final (the camera rests); re-set if it moves again
+  draft_shown_ = false;  // the request above renders final (the view rests); re-set if it moves again
 }
 
 std::optional<Session::Write> Session::next_write() {

@@ -177,7 +177,11 @@ class Session {
   EdgeSettings edges_;
   ShadingChoice shading_;
   v1::Quality quality_ = v1::INTERACTIVE;
-  Clock::time_point last_camera_{};
+  Clock::time_point last_camera_{};  // when the newest Camera arrived (motion-to-photon)
+  // When the view last moved: a Camera, or a step asked for within the refine delay of the one
+  // before (a play or a scrub). INTERACTIVE frames are drafts until it rests refine_delay_ms.
+  Clock::time_point last_motion_{};
+  std::optional<Clock::time_point> last_step_request_;
   bool draft_shown_ = false;  // the last frame started was reduced or lossy
   bool rendered_ = false;     // a frame was started: the Renderer will have a depth buffer
   bool snapshot_requested_ = false;  // the next frame also goes out as an OpenEXR file

@@ -22,6 +22,11 @@ void Session::on_select_step(const v1::SelectStep& select, Clock::time_point now
                                          std::to_string(n - 1) + ")");
   pending_step_ = k;  // replaces one not shown yet: only the newest is shown
   pending_since_ = now;
+  // Steps in quick succession (play, scrubbing the slider) move the view as a camera does: their
+  // INTERACTIVE frames are drafts, refined once the steps rest. A single step is shown final.
+  const auto refine = std::chrono::microseconds(static_cast<std::int64_t>(config_.refine_delay_ms * 1000));
+  if (last_step_request_ && now - *last_step_request_ < refine) last_motion_ = now;
+  last_step_request_ = now;
   on_step_ready(now);
 }
 

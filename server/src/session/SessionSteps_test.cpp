@@ -35,14 +35,14 @@ class SessionStepsTest : public ::testing::Test {
   }
 
   void send(const v1::ClientMessage& m) { session_->on_message(m.SerializeAsString(), Clock::now()); }
-  void start() {
+  void start(bool still = true) {
     v1::ClientMessage m;
     m.mutable_hello()->set_protocol_version(kProtocolVersion);
     m.mutable_hello()->set_viewport_width(48);
     m.mutable_hello()->set_viewport_height(32);
     send(m);
     v1::ClientMessage q;
-    q.mutable_quality()->set_quality(v1::STILL);
+    q.mutable_quality()->set_quality(still ? v1::STILL : v1::INTERACTIVE);
     send(q);
     v1::ClientMessage c;
     c.mutable_camera()->set_seq(1);
@@ -58,13 +58,13 @@ class SessionStepsTest : public ::testing::Test {
     send(m);
   }
   // What the session sends once the loaders are done (on_step_ready as the Server's wake-ups call it).
-  std::vector<v1::ServerMessage> settle() {
+  std::vector<v1::ServerMessage> settle(Clock::time_point now = Clock::now()) {
     for (int i = 0; i < 300 && session_->has_output() == false; ++i) {
       session_->on_step_ready(Clock::now());
       if (session_->has_output()) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    if (const auto job = session_->take_job(Clock::now())) session_->run(*job);
+    if (const auto job = session_->take_job(std::max(now, Clock::now()))) session_->run(*job);
     std::vector<v1::ServerMessage> out;
     std::string message;
     while (const auto w = session_->next_write()) {
@@ -130,6 +130,29 @@ TEST_F(SessionStepsTest, ANewerSelectionReplacesOneStillLoading) {
       EXPECT_EQ(m.step_shown().step().index(), 3u);
     }
   EXPECT_EQ(shown, 1);
+}
+
+TEST_F(SessionStepsTest, StepsInQuickSuccessionAreDraftsRefinedOnceTheyRest) {
+  config_.refine_delay_ms = 5000;  // every step below comes well within it
+  start(false);
+  settle();
+  select(1);
+  select(2);  // a play: the second step within the refine delay of the first
+  const auto out = settle();
+  const v1::ServerMessage* frame = first_of(out, v1::ServerMessage::kFrame);
+  ASSERT_TRUE(frame);
+  EXPECT_EQ(frame->frame().step(), 2u);
+  EXPECT_FALSE(frame->frame().final());
+  EXPECT_EQ(frame->frame().reduce(), 2u);
+  // Once the steps rest for the refine delay, the same step is refined to a final frame.
+  const Clock::time_point later = Clock::now() + std::chrono::seconds(6);
+  session_->on_timer(later);
+  const auto refined = settle(later);
+  const v1::ServerMessage* final_frame = first_of(refined, v1::ServerMessage::kFrame);
+  ASSERT_TRUE(final_frame);
+  EXPECT_EQ(final_frame->frame().step(), 2u);
+  EXPECT_TRUE(final_frame->frame().final());
+  EXPECT_EQ(final_frame->frame().reduce(), 1u);
 }
 
 TEST_F(SessionStepsTest, AnIndexPastTheEndIsRefusedAndASingleSceneHasNoSteps) {
