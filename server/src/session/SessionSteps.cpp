@@ -1,4 +1,4 @@
-// Session's side of a served series (catalog/StepCache.h, docs/SERVER.md "Series"): SelectStep
+// Session's side of a served series (catalog/StepCache.h, docs/SERVER.md "Series of timesteps"): SelectStep
 // waits for the step on the step cache's loaders (the service thread never parses), shows it
 // keeping the camera, crop, edges and shading, picks the step's baked textures, prefetches the
 // next steps in the direction of travel, and says what it showed (StepShown).
