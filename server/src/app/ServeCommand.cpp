@@ -1,6 +1,7 @@
 // vicinity serve --scene FILE [options]: the render server (net/Server.h, docs/SERVER.md).
-// Loads the scene (and baked textures for one crop, checked as `vicinity render` checks them)
-// into the scene catalog, opens the bake job queue in --state-dir (recovering what a crash left)
+// Loads the scene (and baked textures for one crop, checked as `vicinity render` checks them),
+// or opens a series of timesteps as a StepCache (its initial step loaded and held), into the
+// scene catalog, opens the bake job queue in --state-dir (recovering what a crash left)
 // and starts its runner, prints exactly one line "vicinity serve: listening on http://HOST:PORT/"
 // to stdout, then serves until SIGINT or SIGTERM. Signals are blocked in every thread and taken by sigwait() on a small
 // thread of their own, which calls Server::stop(): no signal handler, no global flag.
