@@ -43,6 +43,34 @@ def test_a_launched_job_equals_the_cli_bake_and_reports_progress(vicinity_bin, l
     assert got == want, "the launched bake's file differs from the CLI's"
 
 
+def test_a_launched_bake_of_a_series_step_bakes_that_step(vicinity_bin, tmp_path, monkeypatch):
+    mpirun = shutil.which("mpirun")
+    if mpirun is None:
+        pytest.fail("mpirun (Debian package openmpi-bin) is missing: make deps installs it")
+    for key, value in MPI_ENV.items():
+        monkeypatch.setenv(key, value)
+    series = tmp_path / "run.lammpstrj"
+    r = rs.subprocess.run([vicinity_bin, "gen", "cylinder", "-n", "1500", "--steps", "3", "-o", str(series)],
+                          capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    server = rs.RestServer(vicinity_bin, series, tmp_path / "state", "--threads", "1", "--timestep", "100",
+                           "--bake-launcher", f"{mpirun} --oversubscribe --allow-run-as-root -np 2 --bind-to none")
+    try:
+        params = {"resolution": 4, "samples": 4, "seed": 2}
+        r = server.post("bakes", {"scene": "run@2", "params": params})
+        assert r.status == 202, r
+        job = server.wait_bake(r.json()["id"], {"done", "failed"}, timeout=120)
+        assert job["state"] == "done", (job, server.log())
+        got = server.get(f"bakes/{job['id']}/result").body
+    finally:
+        assert server.stop() == 0, server.log()
+    cli = tmp_path / "cli.exr"
+    r = rs.subprocess.run([vicinity_bin, "bake", str(series), "--step", "2", "--resolution", "4", "--samples", "4",
+                           "--seed", "2", "-o", str(cli), "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert got == cli.read_bytes(), "the launched bake of run@2 is step 2's bake (not the first step's, nor --timestep's)"
+
+
 def test_a_launched_job_is_cancelled_on_every_rank(vicinity_bin, launcher_server):
     server, _ = launcher_server
     r = server.post("bakes", {"scene": "ball", "params": {"resolution": 32, "samples": 400}})

@@ -327,8 +327,14 @@ int run_serve(int argc, char** argv) {
     launch.scene_source = [&catalog](const std::string& id) {
       const auto s = catalog.find(id);
       if (!s) throw InputError(InputLocation{id, std::nullopt, std::nullopt, "scene"}, "no such scene on this server");
-      // The path as the scene was loaded (what the texture file records), not the absolute one.
-      return SceneSource{s->scene.source(), s->load_options};
+      // The path as the scene was loaded (what the texture file records), not the absolute one;
+      // a series' step as the series and its index.
+      if (const auto series = catalog.series_of(*s)) {
+        LoadOptions options = s->load_options;
+        options.timestep.reset();  // serve's --timestep chose the first step shown, not this one
+        return SceneSource{series->series().source(), options, s->step->index};
+      }
+      return SceneSource{s->scene.source(), s->load_options, std::nullopt};
     };
     launch.geometry_hash = [&catalog](const std::string& id) { return catalog.geometry_hash(id); };
     bake = launcher_bake_function(std::move(launch));

@@ -125,6 +125,7 @@ BakeFunction launcher_bake_function(LauncherConfig config) {
     argv.insert(argv.end(), {config.vicinity, "bake"});
     if (!config.launcher.empty()) argv.push_back("--mpi");
     argv.push_back(scene.path);
+    if (scene.step) argv.insert(argv.end(), {"--step", std::to_string(*scene.step)});
     const std::vector<std::string> options = bake_arguments(parse_params(job.params), parse_crop(job.crop), scene.options);
     argv.insert(argv.end(), options.begin(), options.end());
     argv.insert(argv.end(), {"-o", output_path, "--quiet", "--progress-lines"});

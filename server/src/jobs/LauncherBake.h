@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,7 @@ namespace vicinity {
 struct SceneSource {
   std::string path;
   LoadOptions options;
+  std::optional<std::size_t> step;  // a series' step: `path` is the series (passed on as --step K)
 };
 
 struct LauncherConfig {
