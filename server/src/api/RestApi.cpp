@@ -267,8 +267,7 @@ HttpResponse RestApi::bake_steps(const BakeRequestBody& body) const {
   }
   const auto [first, last] = *body.steps;
   if (last >= series->size())
-    return problem(400, "the series has " + std::to_string(series->size()) + " steps (0.." + std::to_string(series->size() - 1) + ")",
-                   "steps.last");
+    return problem(400, steps_of(series->series()), "steps.last");
   if (last - first + 1 > jobs_.limits().max_queued)
     return problem(400, "at most " + std::to_string(jobs_.limits().max_queued) + " steps at once (the queue's limit)", "steps");
   // Every step is checked before any job is queued, so a bad crop queues nothing. Each step is

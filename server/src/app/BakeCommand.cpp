@@ -292,8 +292,7 @@ int bake_steps(const BakeCommandLine& line, const std::string& range, EmbreeDevi
   options.load = load_options_from(args);
   const SceneSeries series(args.positionals()[0], options);
   if (static_cast<std::size_t>(last) >= series.size())
-    throw UsageError("--steps " + range + ": the series has " + std::to_string(series.size()) + " steps (0.." +
-                     std::to_string(series.size() - 1) + ")");
+    throw UsageError("--steps " + range + ": " + steps_of(series));
   for (auto k = static_cast<std::size_t>(first); k <= static_cast<std::size_t>(last); ++k) {
     const std::string out = step_output(line.out, k).value_or(line.out);
     std::printf("step %zu of %s -> %s\n", k, series.source().c_str(), out.c_str());

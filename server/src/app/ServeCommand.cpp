@@ -231,8 +231,7 @@ std::shared_ptr<StepCache> open_series(const std::string& source, const Args& ar
   config.follow = args.flag("follow");
   config.initial_step = chosen_step(*series, args);
   if (config.initial_step >= series->size())
-    throw UsageError("--step " + std::to_string(config.initial_step) + ": the series has " + std::to_string(series->size()) +
-                     " steps (0.." + std::to_string(series->size() - 1) + ")");
+    throw UsageError("--step " + std::to_string(config.initial_step) + ": " + steps_of(*series));
   const SeriesOpenReport& report = series->open_report();
   std::fprintf(stderr, "vicinity serve: series %s: %zu steps, %s in %.3f s\n", source.c_str(), series->size(),
                report.from_index ? "listed from its index" : "indexed", report.seconds);

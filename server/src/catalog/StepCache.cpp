@@ -149,8 +149,7 @@ std::shared_ptr<const CatalogScene> StepCache::get(std::size_t k) {
   }
   if (k >= series_->size())
     throw InputError(InputLocation{series_->source(), std::nullopt, std::nullopt, "step"},
-                     "no step " + std::to_string(k) + ": the series has " + std::to_string(series_->size()) +
-                         " steps (0.." + std::to_string(series_->size() - 1) + ")");
+                     "no step " + std::to_string(k) + ": " + steps_of(*series_));
   std::uint64_t generation = 0;
   {
     const std::lock_guard lock(mutex_);

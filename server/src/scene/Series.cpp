@@ -308,4 +308,9 @@ RefreshResult SceneSeries::refresh() {
   return result;
 }
 
+std::string steps_of(const SceneSeries& series) {
+  const std::size_t n = series.size();
+  return "the series has " + std::to_string(n) + " steps (0.." + std::to_string(n - 1) + ")";
+}
+
 }  // namespace vicinity

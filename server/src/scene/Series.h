@@ -111,6 +111,9 @@ class SceneSeries {
   SeriesIndex index_;
 };
 
+// "the series has N steps (0..N-1)": what every refusal of a step index past the end says.
+std::string steps_of(const SceneSeries& series);
+
 // Throws InputError naming the step and the id when two particles of `scene` share an id.
 std::vector<std::int64_t> step_ids(const Scene& scene, const std::string& where);
 

@@ -16,10 +16,8 @@ v1::ServerMessage Session::welcome() const {
 void Session::on_select_step(const v1::SelectStep& select, Clock::time_point now) {
   if (!series_ || !scene_->step)
     field_error("select_step.index", "scene '" + scene_->id + "' is not a series of timesteps");
-  const std::size_t k = select.index(), n = series_->size();
-  if (k >= n)
-    field_error("select_step.index", "no step " + std::to_string(k) + ": the series has " + std::to_string(n) + " steps (0.." +
-                                         std::to_string(n - 1) + ")");
+  const std::size_t k = select.index();
+  if (k >= series_->size()) field_error("select_step.index", "no step " + std::to_string(k) + ": " + steps_of(series_->series()));
   pending_step_ = k;  // replaces one not shown yet: only the newest is shown
   pending_since_ = now;
   // Steps in quick succession (play, scrubbing the slider) move the view as a camera does: their
@@ -58,22 +56,21 @@ std::shared_ptr<const SceneTextures> Session::step_textures() const {
   if (!context_.jobs) return nullptr;
   // The step's bake with the params of the textures shown before (a user stepping through a
   // range baked with some settings keeps them), else the live bake's, else the newest of any.
-  std::vector<std::optional<Job>> candidates;
-  if (textures_ && !textures_->bake_id().empty())
-    if (const std::optional<Job> job = context_.jobs->get(textures_->bake_id()))
-      candidates.push_back(context_.jobs->find_done(job_key(scene_->hash, crop_key_, job->params)));
-  if (context_.live)
-    candidates.push_back(context_.jobs->find_done(job_key(scene_->hash, crop_key_, canonical_params(config_.live.settings))));
-  candidates.push_back(context_.jobs->find_done_for(scene_->hash, crop_key_));
-  for (const std::optional<Job>& done : candidates) {
-    if (!done) continue;
+  const auto textures_of = [&](const std::optional<Job>& done) -> std::shared_ptr<const SceneTextures> {
+    if (!done) return nullptr;
     try {
       return context_.scenes.bake_textures(*done);  // loaded at its first frame, on the render worker
     } catch (const InputError&) {
-      // Its file went: as if there were none (a new bake can be asked for).
+      return nullptr;  // its file went: as if there were none (a new bake can be asked for)
     }
-  }
-  return nullptr;
+  };
+  if (textures_ && !textures_->bake_id().empty())
+    if (const std::optional<Job> job = context_.jobs->get(textures_->bake_id()))
+      if (auto t = textures_of(context_.jobs->find_done(job_key(scene_->hash, crop_key_, job->params)))) return t;
+  if (context_.live)
+    if (auto t = textures_of(context_.jobs->find_done(job_key(scene_->hash, crop_key_, canonical_params(config_.live.settings)))))
+      return t;
+  return textures_of(context_.jobs->find_done_for(scene_->hash, crop_key_));
 }
 
 void Session::show_step(std::shared_ptr<const CatalogScene> step, double waited_ms, bool prefetched) {
