@@ -18,6 +18,8 @@ struct CameraParams {
   double fov_deg = 40.0;                // vertical, for the pinhole camera
   std::optional<double> ortho_height;   // set: orthographic, with this view height in scene units
 
+  bool operator==(const CameraParams&) const = default;
+
   // A view of the whole of `bounds`, from the front-right-above as OVITO's default perspective
   // view, filling about 90% of the smaller image dimension. `up` is a signed axis (the scene's
   // up: +z by default, +y for data with gravity along -y); the view is the +z one rotated so

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "base/Check.h"
 #include "base/InputError.h"
 #include "render/PrimaryRays.h"
 #include "render/Srgb8.h"
@@ -67,6 +68,7 @@ Vec3d light_direction(const ShadingSettings& shading, const Camera& camera) {
 void Renderer::throw_if_stopped(const RenderStop& stop) {
   if (!stop.requested()) return;
   sample_depth_.clear();  // half a frame's depth: no overlay may be computed from it
+  traced_key_ = {};       // nor a frame shaded from it
   if (stop.cancel && stop.cancel->load(std::memory_order_relaxed))
     throw RenderStopped(RenderStopped::Reason::cancelled, "render: cancelled");
   char limit[32];
@@ -76,6 +78,17 @@ void Renderer::throw_if_stopped(const RenderStop& stop) {
 
 Frame Renderer::render(const SphereBvh& bvh, const CameraParams& camera_params, const RenderSettings& settings,
                        const RenderStop& stop) {
+  return render_frame(bvh, camera_params, settings, stop, nullptr);
+}
+
+Frame Renderer::render(const std::shared_ptr<const SphereBvh>& bvh, const CameraParams& camera_params, const RenderSettings& settings,
+                       const RenderStop& stop) {
+  VICINITY_CHECK(bvh != nullptr);
+  return render_frame(*bvh, camera_params, settings, stop, &bvh);
+}
+
+Frame Renderer::render_frame(const SphereBvh& bvh, const CameraParams& camera_params, const RenderSettings& settings,
+                             const RenderStop& stop, const std::shared_ptr<const SphereBvh>* shared) {
   validate(settings);
   const auto t_start = Clock::now();
   pixel_width_ = std::max(1, settings.width / settings.reduce);
@@ -87,18 +100,36 @@ Frame Renderer::render(const SphereBvh& bvh, const CameraParams& camera_params, 
   mean_radius_ = bvh.mean_radius() > 0 ? bvh.mean_radius() : 1.0;
   const Camera camera(camera_params, pixel_width_, pixel_height_);
   const std::size_t samples = static_cast<std::size_t>(sample_width_) * sample_height_;
-  gbuffer_.resize(samples);
-  sample_depth_.resize(samples);
+
+  // The G-buffer holds this frame's trace when the last trace ran to its end from the same BVH
+  // object, camera, grid and seed. The same object: the same address under the same owner, still
+  // alive (an expired weak_ptr's owner is never a new BVH's; the address tells aliasing pointers
+  // of one owner apart, as the catalog's step BVHs are).
+  const auto same_bvh = [&] {
+    if (!shared) return false;
+    const std::shared_ptr<const SphereBvh> last = traced_key_.bvh.lock();
+    return last && last.get() == shared->get() && !last.owner_before(*shared) && !shared->owner_before(last);
+  };
+  const bool reuse = traced_key_.complete && same_bvh() && traced_key_.camera == camera_params &&
+                     traced_key_.sample_width == sample_width_ && traced_key_.sample_height == sample_height_ &&
+                     traced_key_.factor == factor_ && traced_key_.seed == seed_ && gbuffer_.size() == samples &&
+                     sample_depth_.size() == samples;
 
   Frame frame;
   frame.width = pixel_width_;
   frame.height = pixel_height_;
-  frame.primary_rays = samples;
 
   auto t0 = Clock::now();
-  trace(bvh, camera, stop);
-  throw_if_stopped(stop);
-  frame.timings.trace_ms = ms_since(t0);
+  if (!reuse) {
+    traced_key_ = {};  // a stopped trace leaves no key
+    gbuffer_.resize(samples);
+    sample_depth_.resize(samples);
+    frame.primary_rays = samples;
+    trace(bvh, camera, stop);
+    throw_if_stopped(stop);
+    frame.timings.trace_ms = ms_since(t0);
+    if (shared) traced_key_ = {*shared, camera_params, sample_width_, sample_height_, factor_, seed_, true};
+  }
 
   t0 = Clock::now();
   shade(bvh, camera, settings, stop, frame);

@@ -16,12 +16,15 @@
 //
 // Every random number derives from (settings.seed, sample index) and every pixel is computed
 // independently, so the image is the same bit for bit for any number of threads. The Renderer
-// keeps its G-buffer between frames (no allocation per frame at a steady size).
+// keeps its G-buffer between frames (no allocation per frame at a steady size), and a frame that
+// only shades differently (textures that improved, a colour map, the light) reuses it instead of
+// tracing again: the render() that takes the BVH's shared_ptr.
 #pragma once
 
 #include <tbb/enumerable_thread_specific.h>
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "render/Camera.h"
@@ -43,6 +46,13 @@ class Renderer {
   // a stopped frame is dropped, so edges() then marks nothing).
   Frame render(const SphereBvh& bvh, const CameraParams& camera, const RenderSettings& settings, const RenderStop& stop = {});
 
+  // The same frame, bit for bit, but when the last frame traced this same BVH (the same object,
+  // still alive) from the same camera, sample grid and seed to the end, its G-buffer is shaded
+  // again and no primary ray is traced (Frame::primary_rays 0, timings.trace_ms 0). A session's
+  // frames after its live AO improved, or after a shading change, cost only their shading.
+  Frame render(const std::shared_ptr<const SphereBvh>& bvh, const CameraParams& camera, const RenderSettings& settings,
+               const RenderStop& stop = {});
+
   // The edge overlay for a new threshold from the last frame's cached depth: traces no ray.
   std::vector<std::uint8_t> edges(const EdgeSettings& edges) const;
 
@@ -54,6 +64,17 @@ class Renderer {
     bool inside;       // the camera is inside this sphere: no shadow ray
   };
 
+  // What a G-buffer was traced from: a frame with the same key needs no trace.
+  struct TraceKey {
+    std::weak_ptr<const SphereBvh> bvh;  // identity without ownership: a new BVH never matches an expired one
+    CameraParams camera;
+    int sample_width = 0, sample_height = 0, factor = 0;
+    std::uint64_t seed = 0;
+    bool complete = false;  // the trace ran to its end (a stopped one leaves the G-buffer half done)
+  };
+
+  Frame render_frame(const SphereBvh& bvh, const CameraParams& camera, const RenderSettings& settings, const RenderStop& stop,
+                     const std::shared_ptr<const SphereBvh>* shared);
   void trace(const SphereBvh& bvh, const Camera& camera, const RenderStop& stop);
   void shade(const SphereBvh& bvh, const Camera& camera, const RenderSettings& settings, const RenderStop& stop, Frame& frame);
   void throw_if_stopped(const RenderStop& stop);
@@ -61,6 +82,7 @@ class Renderer {
   int sample_width_ = 0, sample_height_ = 0, factor_ = 1, pixel_width_ = 0, pixel_height_ = 0;
   std::uint64_t seed_ = 0;
   double mean_radius_ = 1;
+  TraceKey traced_key_;
   TracedScene traced_{};  // this frame's: the BVH's surface scene where rays start outside every sphere
   std::vector<Sample> gbuffer_;
   std::vector<float> sample_depth_;

@@ -222,6 +222,81 @@ TEST(Renderer, StoppedRendersThrowAndLeaveTheRendererUsable) {
   });
 }
 
+// A frame whose shading alone changed reuses the G-buffer of the last one (no primary ray) and
+// is the frame a fresh renderer gives, bit for bit; a new camera, grid, seed or BVH object, or a
+// stopped trace, traces again.
+TEST(Renderer, AShadingChangeReusesTheTraceAndRendersTheSameFrame) {
+  std::vector<Ball> balls;
+  Rng rng(5, 0);
+  for (int i = 0; i < 400; ++i)
+    balls.push_back({rng.uniform_double(), rng.uniform_double(), rng.uniform_double(), 0.02 + 0.05 * rng.uniform_double(), rng.uniform_float()});
+  const Scene scene = scene_of(balls);
+  tbb::task_arena arena(2);
+  arena.execute([&] {
+    auto bvh = std::make_shared<const SphereBvh>(testing::device(), scene, select(scene, {}));
+    const CameraParams camera = CameraParams::framing(scene.bounds(), 1.0);
+    RenderSettings s = small_settings(96, 96);
+    s.edges.enabled = true;
+    s.keep_primitives = true;
+    const auto same_as_fresh = [&](const Frame& f, const CameraParams& c, const RenderSettings& settings) {
+      Renderer fresh;
+      const Frame expected = fresh.render(*bvh, c, settings);
+      EXPECT_EQ(f.rgb, expected.rgb);
+      EXPECT_EQ(f.edges, expected.edges);
+      EXPECT_EQ(f.particles, expected.particles);
+      EXPECT_EQ(f.primitives, expected.primitives);
+      EXPECT_EQ(std::memcmp(f.depth.data(), expected.depth.data(), f.depth.size() * sizeof(float)), 0);
+    };
+    Renderer renderer;
+    const Frame first = renderer.render(bvh, camera, s);
+    EXPECT_EQ(first.primary_rays, 96u * 96);
+    s.shading.attribute = "value";
+    s.shading.shadows = true;
+    s.shading.ambient = 0.6f;
+    const Frame reshaded = renderer.render(bvh, camera, s);
+    EXPECT_EQ(reshaded.primary_rays, 0u);
+    EXPECT_EQ(reshaded.timings.trace_ms, 0.0);
+    EXPECT_NE(reshaded.rgb, first.rgb);
+    EXPECT_GT(testing::hits(reshaded), 2000u);
+    same_as_fresh(reshaded, camera, s);
+
+    CameraParams moved = camera;
+    moved.eye.x += 0.1;
+    const Frame from_moved = renderer.render(bvh, moved, s);
+    EXPECT_EQ(from_moved.primary_rays, 96u * 96);
+    same_as_fresh(from_moved, moved, s);
+    RenderSettings seeded = s;
+    seeded.seed = 7;
+    EXPECT_GT(renderer.render(bvh, moved, seeded).primary_rays, 0u);
+    RenderSettings finer = seeded;
+    finer.supersample = 2;
+    EXPECT_GT(renderer.render(bvh, moved, finer).primary_rays, 0u);
+    EXPECT_EQ(renderer.render(bvh, moved, finer).primary_rays, 0u);
+    // The reference overload never reuses, and does not trust a trace it made.
+    EXPECT_GT(renderer.render(*bvh, moved, finer).primary_rays, 0u);
+    EXPECT_GT(renderer.render(bvh, moved, finer).primary_rays, 0u);
+
+    // Another BVH object, even an equal one at a recycled address, is traced.
+    const Scene fewer = scene_of({balls.begin(), balls.begin() + 100});
+    bvh = std::make_shared<const SphereBvh>(testing::device(), fewer, select(fewer, {}));
+    const Frame other = renderer.render(bvh, moved, finer);
+    EXPECT_GT(other.primary_rays, 0u);
+    same_as_fresh(other, moved, finer);
+
+    // A stopped trace leaves nothing to reuse.
+    std::atomic<bool> cancel{true};
+    RenderStop stop;
+    stop.cancel = &cancel;
+    CameraParams third = moved;
+    third.eye.y += 0.1;
+    EXPECT_THROW(renderer.render(bvh, third, finer, stop), RenderStopped);
+    cancel = false;
+    const Frame after_stop = renderer.render(bvh, third, finer, stop);
+    EXPECT_GT(after_stop.primary_rays, 0u);
+    same_as_fresh(after_stop, third, finer);
+  });
+}
+
 TEST(Renderer, OneAndTwoThreadsGiveTheSameImageBitForBit) {
   std::vector<Ball> balls;
   Rng rng(11, 0);

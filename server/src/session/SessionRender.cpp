@@ -64,7 +64,7 @@ Outgoing Session::render_frame(const RenderJob& job) {
     stop.deadline = started + std::chrono::microseconds(static_cast<std::int64_t>(config_.frame_deadline_ms * 1000));
     stop.deadline_ms = config_.frame_deadline_ms;
   }
-  const Frame frame = renderer_.render(*bvh_, job.camera, settings, stop);
+  const Frame frame = renderer_.render(bvh_, job.camera, settings, stop);  // shading alone changed: no trace
   metrics_.render_ms.observe_ms(frame.timings.total_ms);
   last_render_ms_ = frame.timings.total_ms;
   last_frame_id_ = job.frame_id;
