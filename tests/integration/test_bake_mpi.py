@@ -64,8 +64,20 @@ def test_mpi_bake_is_byte_identical_to_a_single_process_bake(run, vicinity_bin, 
     result = run_mpi(mpirun, vicinity_bin, ranks, "bake", "--mpi", fireball, *BAKE, "-o", out)
     assert result.returncode == 0, result.stdout + result.stderr
     assert filecmp.cmp(single, out, shallow=False), "the distributed bake differs from the single-process one"
-    # No temporaries left: the two files, and the texture cache the single-process bake keeps.
-    assert sorted(p.name for p in tmp_path.iterdir()) == [".single.exr.t1.vicinity-texset", "mpi.exr", "single.exr"]
+    # No temporaries left: the two files, and the texture cache each bake keeps beside its file.
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".mpi.exr.t1.vicinity-texset", ".single.exr.t1.vicinity-texset",
+                                                          "mpi.exr", "single.exr"]
+    assert "texture cache written in" in result.stdout, result.stdout
+    # The cache is the file's: a render reads it (and leaves it alone) and draws what decoding draws.
+    cache = tmp_path / ".mpi.exr.t1.vicinity-texset"
+    written = cache.stat().st_mtime_ns
+    render = ["render", fireball, "--crop-box", BAKE[1], "--textures", out, "--size", "64x48", "--ambient", "1"]
+    assert run(*render, "-o", tmp_path / "cached.png").returncode == 0
+    assert cache.stat().st_mtime_ns == written
+    assert run(*render, "--texture-cache", "off", "-o", tmp_path / "decoded.png").returncode == 0
+    assert (tmp_path / "cached.png").read_bytes() == (tmp_path / "decoded.png").read_bytes()
+    for png in ("cached.png", "decoded.png"):
+        (tmp_path / png).unlink()
     # Rank 0 alone reports: one summary, and every rank baked a share.
     summaries = [l for l in result.stdout.splitlines() if l.startswith("baked ") and " particles (" in l]
     assert len(summaries) == 1, result.stdout

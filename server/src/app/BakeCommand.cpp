@@ -182,6 +182,17 @@ BakeCommandLine parse_bake(int argc, char** argv) {
   return {std::move(args), *out, std::move(settings), std::move(crop), threads, show_progress, progress_lines};
 }
 
+// After a bake wrote `out`: its render-ready cache beside it (textures/LoadTextures.h), unless
+// --texture-cache off.
+void write_cache_after_bake(const BakeCommandLine& line, tbb::task_arena& arena, const std::string& out, std::size_t particles) {
+  if (line.args.value("texture-cache").value_or("on") == "off") return;
+  const auto c0 = std::chrono::steady_clock::now();
+  bool cached = false;
+  arena.execute([&] { cached = write_texture_cache_for(out, particles); });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+  if (cached) std::printf("texture cache written in %.2f s: the first render --textures reads it\n", seconds);
+}
+
 #ifdef VICINITY_HAVE_MPI
 // Every rank runs this with the same arguments; rank 0 alone shows progress and the summary.
 int run_bake_mpi(const MpiSession& session, const BakeCommandLine& line) {
@@ -213,6 +224,8 @@ int run_bake_mpi(const MpiSession& session, const BakeCommandLine& line) {
   for (const std::uint64_t p : report.particles_per_rank) per_rank += (per_rank.empty() ? "" : " ") + std::to_string(p);
   std::printf("mpi: %d ranks, chunks of %zu particles (%zu per take, at most %zu buffered); particles baked per rank: %s\n",
               session.size(), report.chunk_particles, report.chunks_per_take, report.window_chunks, per_rank.c_str());
+  tbb::task_arena arena(line.threads);  // rank 0 alone: the other ranks are done
+  write_cache_after_bake(line, arena, out, report.particles);
   return 0;
 }
 #endif
@@ -252,12 +265,7 @@ void bake_scene(const BakeCommandLine& line, const Scene& scene, const std::stri
   if (line.show_progress) std::fputc('\n', stderr);
   if (failure) std::rethrow_exception(failure);
   print_summary(particles, settings, elapsed(), result, out);
-  if (result.cancelled || line.args.value("texture-cache").value_or("on") == "off") return;
-  const auto c0 = std::chrono::steady_clock::now();
-  bool cached = false;
-  arena.execute([&] { cached = write_texture_cache_for(out, scene, crop, particles); });
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
-  if (cached) std::printf("texture cache written in %.2f s: the first render --textures reads it\n", seconds);
+  if (!result.cancelled) write_cache_after_bake(line, arena, out, particles);
 }
 
 // The file for step k: -o's '*' or printf-style %d / %0Nd replaced by k; nullopt when -o has

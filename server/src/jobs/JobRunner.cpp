@@ -32,7 +32,7 @@ BakeFunction registry_bake_function(SceneRegistry& scenes) {
     // The first session to use the result reads its cache instead of decoding the file. The
     // cache only saves time: a failure to write it is not the job's.
     try {
-      write_texture_cache_for(output_path, bvh->scene(), crop, bvh->size());
+      write_texture_cache_for(output_path, bvh->size());
     } catch (const std::exception& e) {
       std::fprintf(stderr, "vicinity: %s: its texture cache was not written: %s\n", output_path.c_str(), e.what());
     }

@@ -409,6 +409,19 @@ void LiveBakeService::save_loop() {
   }
 }
 
+// As a bake job does (jobs/JobRunner.cpp): the saved file's render-ready cache beside it, so
+// that a session after a restart, or once this bake was dropped for memory, reads the cache
+// instead of decoding the file. It only saves time: a failure is logged, the job stays done.
+void LiveBakeService::keep_texture_cache(const std::string& job_id, std::size_t particles) {
+  const std::optional<Job> job = jobs_->get(job_id);
+  if (!job) return;
+  try {
+    write_texture_cache_for(job->result_path, particles);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vicinity: %s: its texture cache was not written: %s\n", job->result_path.c_str(), e.what());
+  }
+}
+
 void LiveBakeService::save(const PendingSave& pending) {
   std::string problem;
   // A name recover() removes if the server dies before complete_adoption() renames it.
@@ -416,6 +429,7 @@ void LiveBakeService::save(const PendingSave& pending) {
   try {
     LiveBake::write_file(*pending.rows, *pending.bvh, pending.entry->crop, config_.settings, path.string());
     if (!jobs_->complete_adoption(pending.job_id, path)) problem = "not saved: bake job " + pending.job_id + " was cancelled";
+    else keep_texture_cache(pending.job_id, pending.bvh->size());
   } catch (const std::exception& e) {
     problem = std::string("not saved: ") + e.what();
     std::error_code ec;

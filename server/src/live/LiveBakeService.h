@@ -155,6 +155,7 @@ class LiveBakeService {
   };
   void save_loop();
   void save(const PendingSave& pending);
+  void keep_texture_cache(const std::string& job_id, std::size_t particles);
   // Before a new bake's first step: the rows it provably shares with the newest other bake of the scene.
   void reuse(const Entry& entry, LiveBake& bake, const std::vector<std::uint32_t>& selection);
   void detach(Entry& entry, std::uint64_t view);
