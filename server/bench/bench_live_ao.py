@@ -25,11 +25,17 @@ times of a second session orbiting while the live bake runs against the same orb
 issue's target: within 1.2x).
 
 Usage: bench_live_ao.py VICINITY_BIN DATA_DIR [--scene KIND:N ...] [--orbit N] [--repeat K] [--plot PNG] [--json J]
+       bench_live_ao.py VICINITY_BIN DATA_DIR --side-by-side K [--scene KIND:N ...]
+
+--side-by-side runs the live bake and `vicinity bake` of the crop at the same time (both nice 19), K
+times, and reports the ratio of their CPU seconds: a measure of work that a drifting machine speed
+affects alike.
 """
 import argparse
 import asyncio
 import json
 import math
+import os
 import resource
 import pathlib
 import re
@@ -93,8 +99,10 @@ async def crop_with_ao(server):
     return c, welcome, crop, cpu0, t0
 
 
-async def live_session(server, timeout):
+async def live_session(server, timeout, on_start=None):
     c, welcome, crop, cpu0, t0 = await crop_with_ao(server)
+    if on_start:
+        on_start(crop)
     frames, peak_bytes, cpu_visible = [], 0, None
     while True:
         m = await c.recv(timeout)
@@ -201,11 +209,9 @@ def bench_scene(binary, data, kind, n, orbit_frames):
         finally:
             server.stop()
         # The baseline after the live run, on the same quiet machine: the CLI's bake of the crop.
-        box = ",".join(repr(float(v)) for v in (*crop[0], *crop[1]))
         t = time.perf_counter()
         children = resource.getrusage(resource.RUSAGE_CHILDREN)
-        out = subprocess.run([binary, "bake", str(scene), "--crop-box", box, "--hidden-probe", "4", "-o", str(tmp / "cli.exr"),
-                              "--threads", "2", "--quiet"], check=True, capture_output=True, text=True).stdout
+        out = subprocess.run(cli_bake_args(binary, scene, crop, tmp / "cli.exr"), check=True, capture_output=True, text=True).stdout
         full = time.perf_counter() - t
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         full_cpu = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime)
@@ -252,6 +258,58 @@ def bench_scene(binary, data, kind, n, orbit_frames):
         "full_cpu_s": full_cpu, "visible_cpu_s": cpu[0], "crop_cpu_s": cpu[1], "rebake_s": rebake, "rebake_cpu_s": rebake_cpu,
         "idle_ms": statistics.median(idle) if idle else None, "baking_ms": statistics.median(baking) if baking else None,
     }
+
+
+def cli_bake_args(binary, scene, crop, out):
+    box = ",".join(repr(float(v)) for v in (*crop[0], *crop[1]))
+    return [binary, "bake", str(scene), "--crop-box", box, "--hidden-probe", "4", "-o", str(out), "--threads", "2", "--quiet"]
+
+
+def side_by_side(binary, data, kind, n, runs):
+    """The live bake and `vicinity bake` of the same crop at the same time, both at nice 19 with 2
+    threads: they share whatever speed the machine has at that moment, so the ratio of their CPU
+    seconds is the ratio of their work even where the machine's speed drifts by tens of percent
+    over minutes (a 2-vCPU VM without hardware counters). Returns one dict per run."""
+    scene = data / f"live-{kind}-{n}.ply"
+    if not scene.exists():
+        subprocess.run([binary, "gen", kind, "-n", str(n), "-o", str(scene)], check=True, capture_output=True)
+    out = []
+    for _ in range(runs):
+        with tempfile.TemporaryDirectory(prefix="bench-live-") as tmp:
+            tmp = pathlib.Path(tmp)
+            server = rs.RestServer(binary, scene, tmp / "state", "--threads", "2")
+            cli = {}
+
+            def start(crop):
+                cli["t0"] = time.perf_counter()
+                cli["proc"] = subprocess.Popen(["nice", "-n", "19", *cli_bake_args(binary, scene, crop, tmp / "cli.exr")],
+                                               stdout=subprocess.PIPE, text=True)
+            try:
+                _, _, frames, _, cpu, _ = asyncio.run(live_session(server, timeout=7200, on_start=start))
+                live_s = frames[-1][0]
+            finally:
+                server.stop()
+            proc = cli["proc"]
+            _, status, usage = os.wait4(proc.pid, 0)
+            cli_s = time.perf_counter() - cli["t0"]
+            assert os.waitstatus_to_exitcode(status) == 0, "the CLI bake failed"
+            stdout = proc.stdout.read()
+            out.append({"live_cpu_s": cpu[1], "cli_cpu_s": usage.ru_utime + usage.ru_stime, "live_s": live_s, "cli_s": cli_s,
+                        "particles": int(re.search(r"baked (\d+) particles", stdout).group(1))})
+    return out
+
+
+def print_side_by_side(scene, runs):
+    print(f"{scene}: the live bake and `vicinity bake` of the crop side by side (both nice 19, 2 threads each)")
+    print()
+    print("| run | live: whole crop converged (CPU s) | `vicinity bake` (CPU s) | CPU ratio | wall, live / CLI (s) |")
+    print("|---|---|---|---|---|")
+    for k, r in enumerate(runs):
+        print(f"| {k + 1} | {r['live_cpu_s']:.1f} | {r['cli_cpu_s']:.1f} | {r['live_cpu_s'] / r['cli_cpu_s']:.3f}x | "
+              f"{r['live_s']:.1f} / {r['cli_s']:.1f} |")
+    ratios = [r["live_cpu_s"] / r["cli_cpu_s"] for r in runs]
+    print(f"| median | | | **{statistics.median(ratios):.3f}x** | |")
+    print()
 
 
 def print_results(results):
@@ -349,9 +407,16 @@ def main():
     parser.add_argument("--repeat", type=int, default=1,
                         help="live run and baseline K times per scene: the ratio of each pair, and their median "
                              "(a shared VM's speed drifts by tens of percent over minutes)")
+    parser.add_argument("--side-by-side", type=int, default=0, metavar="K",
+                        help="instead: K runs of the live bake and `vicinity bake` at the same time (their CPU ratio)")
     args = parser.parse_args()
     args.data.mkdir(parents=True, exist_ok=True)
     scenes = args.scene or ["fireball:200000", "cylinder:100000", "random:50000"]
+    if args.side_by_side:
+        for spec in scenes:
+            kind, n = spec.split(":")
+            print_side_by_side(f"{kind} {n}", side_by_side(args.binary, args.data, kind, int(n), args.side_by_side))
+        return
     results = []
     for i, spec in enumerate(scenes):
         kind, n = spec.split(":")
