@@ -103,7 +103,7 @@ void run(const char* kind_name, GeneratorKind kind, std::uint64_t n, int threads
     }
     const double converged_wall = live_clock.wall(), converged_cpu = live_clock.cpu_used();
     // As the service: the TextureSet the sessions switch to, then the file (the saver thread's).
-    const TextureSet set = live.build_texture_set(kDefaultTextureTolerance);
+    const TextureSet set = live.build_texture_set(kDefaultTextureTolerance, kDefaultTextureStorage);
     const double set_wall = live_clock.wall(), set_cpu = live_clock.cpu_used();
     live.write_file(live_file);
     const double written_wall = live_clock.wall(), written_cpu = live_clock.cpu_used();

@@ -19,7 +19,9 @@
 // estimate), a second table judges candidate encodings of FILE's visible textures against REF's
 // instead: FILE's own 16x16 texels, their 8x8 and 4x4 box filters (64 and 16 bytes), and a 3x3
 // tent filter of them at 16x16 (what smoothing alone does), each looked up bilinearly at the
-// 16x16 texel centres like the renderer does.
+// 16x16 texel centres like the renderer does. A third table loads FILE both ways the renderer can
+// (TextureStorage full and compact, tolerance 1) and compares the ambient term of a frame with
+// the converged bake's frame, and the frame times.
 //
 // Usage: bench_texture_levels FILE SCENE [--threads N] [--versus OTHER] [--converged REF]
 #include <tbb/task_arena.h>
@@ -44,8 +46,8 @@
 namespace vicinity {
 namespace {
 
-TextureSet build(const std::string& path, const TextureFileInfo& info, int tolerance) {
-  TextureSet::Builder builder(info.resolution, info.particles, info.gamma, info.ao_max, tolerance);
+TextureSet build(const std::string& path, const TextureFileInfo& info, int tolerance, TextureStorage storage = TextureStorage::kFull) {
+  TextureSet::Builder builder(info.resolution, info.particles, info.gamma, info.ao_max, tolerance, storage);
   read_texture_half_chunks(path, 4096, [&](const TextureHalfRows& rows) { builder.add_half_rows(rows.ao); });
   return std::move(builder).finish();
 }
@@ -158,6 +160,56 @@ void against_converged(const std::string& path, const TextureFileInfo& info, con
   std::printf("\n");
 }
 
+// The two storages as loaded (TextureStorage, at the default tolerance 1): bytes per visible
+// particle, the ambient term of a 1280x720 frame against the converged bake's frame (PSNR, and
+// RMSE in 8-bit steps over the pixels that show particles) and the frame's render time (median of
+// 7, the same view, tracing included: what a session pays per frame with AO).
+void storage_against_converged(const SphereBvh& bvh, const CameraParams& camera, const std::string& path, const TextureFileInfo& info,
+                               const std::string& converged_path, int threads) {
+  const TextureSet converged = build(converged_path, read_texture_info(converged_path), 1, TextureStorage::kFull);
+  const std::vector<std::uint8_t> reference = render_ambient(bvh, camera, converged, threads);
+  std::printf("the storages as loaded (tolerance 1) against the converged bake's frame:\n\n");
+  std::printf("| storage | bytes / visible particle | visible at 1 / 4x4 / 8x8 / 16x16 | frame PSNR (dB) | frame RMSE (steps) | "
+              "frame time (ms, median of 7) |\n|---|---|---|---|---|---|\n");
+  double full_ms = 0;
+  for (const TextureStorage storage : {TextureStorage::kFull, TextureStorage::kCompact}) {
+    const TextureSet set = build(path, info, 1, storage);
+    std::size_t bytes = 0, visible = 0, at[4] = {0, 0, 0, 0};
+    for (std::size_t k = 0; k < set.size(); ++k) {
+      const std::uint8_t* t = converged.texels(k);
+      const int rc = converged.resolution_of(k);
+      if (std::all_of(t, t + rc * rc, [](std::uint8_t v) { return v == 0; })) continue;  // buried
+      const int r = set.resolution_of(k);
+      bytes += static_cast<std::size_t>(r * r) + 3;
+      ++visible;
+      ++at[r == 1 ? 0 : r == set.reduced_resolution() ? 1 : r == set.compact_resolution() ? 2 : 3];
+    }
+    const std::vector<std::uint8_t> frame = render_ambient(bvh, camera, set, threads);
+    double sq = 0;
+    std::size_t shown = 0;
+    for (std::size_t p = 0; p + 2 < frame.size(); p += 3) {
+      if (reference[p] == reference[0] && reference[p + 1] == reference[1] && reference[p + 2] == reference[2]) continue;  // background
+      for (int c = 0; c < 3; ++c) sq += (double(frame[p + c]) - reference[p + c]) * (double(frame[p + c]) - reference[p + c]);
+      shown += 3;
+    }
+    std::vector<double> ms;
+    RenderSettings settings;
+    settings.shading.textures = &set;
+    settings.shading.ambient = 1.f;
+    settings.shading.diffuse = 0.f;
+    tbb::task_arena(threads).execute([&] {
+      Renderer renderer;
+      for (int k = 0; k < 7; ++k) ms.push_back(renderer.render(bvh, camera, settings).timings.total_ms);
+    });
+    std::sort(ms.begin(), ms.end());
+    if (storage == TextureStorage::kFull) full_ms = ms[3];
+    std::printf("| %s | %.1f | %zu / %zu / %zu / %zu | %.2f | %.2f | %.1f (%.3fx) |\n", to_string(storage),
+                static_cast<double>(bytes) / static_cast<double>(std::max<std::size_t>(visible, 1)), at[0], at[1], at[2], at[3],
+                psnr(frame, reference), std::sqrt(sq / static_cast<double>(std::max<std::size_t>(shown, 1))), ms[3], ms[3] / full_ms);
+  }
+  std::printf("\n");
+}
+
 int run(const std::string& path, const std::string& scene_path, int threads, const std::string& versus, const std::string& converged) {
   const TextureFileInfo info = read_texture_info(path);
   const Scene scene = load_scene(scene_path);
@@ -212,7 +264,10 @@ int run(const std::string& path, const std::string& scene_path, int threads, con
     row("-1, another seed", other, render_ambient(*bvh, camera, other, threads));
   }
   std::printf("\n");
-  if (!converged.empty()) against_converged(path, info, converged);
+  if (!converged.empty()) {
+    against_converged(path, info, converged);
+    storage_against_converged(*bvh, camera, path, info, converged, threads);
+  }
   return 0;
 }
 

@@ -188,9 +188,9 @@ int load(const std::string& path, const std::string& scene_path, int tolerance, 
   const std::size_t rss_before = current_rss_bytes();
   const auto t0 = Clock::now();
   TextureLoadReport report;
-  const TextureSet set = load_textures_for(path, scene, crop, particles, tolerance, caching, &report);
+  const TextureSet set = load_textures_for(path, scene, crop, particles, tolerance, kDefaultTextureStorage, caching, &report);
   const double s = since(t0);
-  const std::filesystem::path cache = texture_cache_path(path, tolerance);
+  const std::filesystem::path cache = texture_cache_path(path, tolerance, kDefaultTextureStorage);
   const double cache_mb = std::filesystem::exists(cache) ? static_cast<double>(std::filesystem::file_size(cache)) / 1e6 : 0.0;
   const std::size_t peak = peak_rss_bytes();
   const double mb = static_cast<double>(std::filesystem::file_size(path)) / 1e6;

@@ -500,6 +500,37 @@ def test_textures_apply_only_to_their_crop(serve_bin, run, tmp_path):
     assert ss.decode_frame(plain) == render_cli(run, scene, tmp_path, name="plain.png")
 
 
+def test_compact_texture_storage_draws_what_the_cli_draws(serve_bin, run, tmp_path):
+    """serve --texture-storage compact keeps the scene's textures at 8x8 (textures/TextureSet.h):
+    its frame is `render --texture-storage compact`'s byte for byte, and not the full storage's."""
+    scene = tmp_path / "fireball.ply"
+    textures = tmp_path / "ao.exr"
+    assert run("gen", "fireball", "-n", "3000", "-o", scene).returncode == 0
+    r = run("bake", scene, "-o", textures, "--samples", "9", "--texture-cache", "off")
+    assert r.returncode == 0, r.stderr
+    s = ss.ServeProcess(serve_bin, "--scene", scene, "--textures", textures, "--texture-storage", "compact",
+                        "--listen", "127.0.0.1:0", "--live-ao", "off")
+    try:
+        async def go():
+            c, _ = await session(s)
+            await c.send(ss.shading(ao=True))
+            await c.send(ss.camera(1, EYE, TARGET, UP, FOV))
+            frame = await c.recv_kind("frame", predicate=lambda f: f.camera_seq == 1)
+            await c.close()
+            return frame
+
+        frame = asyncio.run(go())
+    finally:
+        assert s.stop() == 0
+    compact = render_cli(run, scene, tmp_path, "--textures", textures, "--texture-storage", "compact", name="compact.png")
+    full = render_cli(run, scene, tmp_path, "--textures", textures, name="full.png")
+    assert ss.decode_frame(frame) == compact
+    assert compact != full
+    assert (tmp_path / ".ao.exr.t1.c.vicinity-texset").exists() and (tmp_path / ".ao.exr.t1.vicinity-texset").exists()
+    bad = run("render", scene, "--textures", textures, "--texture-storage", "8x8", "-o", tmp_path / "x.png")
+    assert bad.returncode == 2 and "--texture-storage must be full or compact, got '8x8'" in bad.stderr
+
+
 def test_session_limit(serve_bin, scene):
     s = ss.ServeProcess(serve_bin, "--scene", scene, "--listen", "127.0.0.1:0", "--max-sessions", "1")
     try:

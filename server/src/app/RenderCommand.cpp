@@ -32,7 +32,8 @@ std::vector<OptionSpec> render_options() {
   const std::vector<OptionSpec> own = {
       {"textures", true, "baked vicinity shading (.exr from vicinity bake) for the ambient term"},
       {"texture-tolerance", true, "STEPS: keep a texture at 1x1 or 4x4 when its lookups stay within this many 8-bit steps (default 1; 0 exact, -1 off)"},
-      {"texture-cache", true, "on|off: keep the loaded 8-bit textures beside the file (.NAME.tT.vicinity-texset) and read them from there next time (default on)"},
+      {"texture-storage", true, "full|compact: keep a full-resolution texture as baked (default), or at half resolution, its 2x2 box filter (8x8 for 16x16: a quarter of the memory; smooths the bake's noise, blurs sharp contacts)"},
+      {"texture-cache", true, "on|off: keep the loaded 8-bit textures beside the file (.NAME.tT[.c].vicinity-texset) and read them from there next time (default on)"},
       {"o", true, "output image, .png or .exr (required)"},
       {"size", true, "WxH in pixels (default 1280x720)"},
       {"eye", true, "camera position X,Y,Z (default: a view of the crop, see --frame)"},
@@ -184,6 +185,9 @@ int run_render(int argc, char** argv) {
   if (texture_tolerance < -1 || texture_tolerance > 255) throw UsageError("--texture-tolerance must be -1..255 (8-bit steps)");
   const std::string texture_cache = args.value("texture-cache").value_or("on");
   if (texture_cache != "on" && texture_cache != "off") throw UsageError("--texture-cache must be on or off, got '" + texture_cache + "'");
+  const std::string storage_name = args.value("texture-storage").value_or(to_string(kDefaultTextureStorage));
+  const std::optional<TextureStorage> texture_storage = texture_storage_from_name(storage_name);
+  if (!texture_storage) throw UsageError("--texture-storage must be full or compact, got '" + storage_name + "'");
 
   const auto t0 = std::chrono::steady_clock::now();
   const Scene scene = load_input_scene(args.positionals()[0], args);
@@ -203,7 +207,7 @@ int run_render(int argc, char** argv) {
     selected = bvh.size();
     hidden = bvh.stats().hidden;
     if (const auto path = args.value("textures")) {
-      textures = load_textures_for(*path, scene, crop, bvh.size(), static_cast<int>(texture_tolerance),
+      textures = load_textures_for(*path, scene, crop, bvh.size(), static_cast<int>(texture_tolerance), *texture_storage,
                                    texture_cache == "on" ? TextureCaching::kOn : TextureCaching::kOff);
       settings.shading.textures = &textures;
       if (settings.shading.baked_light && !textures.has_light())

@@ -51,6 +51,8 @@ std::vector<OptionSpec> serve_options() {
       {"prefetch", true, "a series: steps loaded ahead of the one shown, in the direction of travel (default: the loader "
                          "threads, at least 2; 0 off)"},
       {"textures", true, "baked vicinity shading (.exr) for the crop given by --crop-box/--crop-attribute"},
+      {"texture-storage", true, "full | compact: textures in memory as baked (default), or their full-resolution ones at half "
+                                "resolution (a quarter of the memory; render --texture-storage): --textures, bake results, live AO"},
       {"listen", true, "HOST:PORT (default 127.0.0.1:8080; port 0 picks a free one)"},
       {"web", true, "static client directory (default: the repository's web/dist, else web/)"},
       {"data", true, "directory whose particle files POST /api/v1/scenes may load (default: none)"},
@@ -98,6 +100,13 @@ void parse_listen(const std::string& text, net::ServerConfig& config) {
   if (config.host.size() > 2 && config.host.front() == '[' && config.host.back() == ']')
     config.host = config.host.substr(1, config.host.size() - 2);  // [::1]
   config.port = static_cast<int>(port);
+}
+
+TextureStorage texture_storage_from(const Args& args) {
+  const std::string name = args.value("texture-storage").value_or(to_string(kDefaultTextureStorage));
+  const std::optional<TextureStorage> storage = texture_storage_from_name(name);
+  if (!storage) throw UsageError("--texture-storage must be full or compact, got '" + name + "'");
+  return *storage;
 }
 
 std::int64_t positive(const Args& args, const char* name, std::int64_t fallback, std::int64_t max) {
@@ -149,6 +158,7 @@ session::SessionConfig session_config_from(const Args& args) {
   }
   c.live.threads = static_cast<int>(positive(args, "bake-threads", tbb::task_arena::automatic, 4096));  // as the job runner's
   c.live.notify_interval = std::chrono::milliseconds(positive(args, "live-ao-refresh-ms", c.live.notify_interval.count(), 60000));
+  c.live.texture_storage = texture_storage_from(args);
   if (const auto name = args.value("up-axis")) {
     const auto axis = up_axis_from_name(*name);
     if (!axis) throw UsageError("--up-axis must be x, y, z, -x, -y or -z, got '" + *name + "'");
@@ -276,7 +286,9 @@ int run_serve(int argc, char** argv) {
   }
 
   EmbreeDevice device;
-  SceneCatalog catalog(device, config.data_dir);
+  // One texture storage for everything the server holds (its --textures, bake results, live AO's
+  // converged sets): the live config carries it, as it must match a loaded file's set.
+  SceneCatalog catalog(device, config.data_dir, config.session.live.texture_storage);
   const std::string scene_path = *args.value("scene");
   const LoadOptions load_options = load_options_from(args);
   std::shared_ptr<const CatalogScene> initial;
@@ -294,7 +306,8 @@ int run_serve(int argc, char** argv) {
     scene->load_options = load_options;
     warm = scene->bvhs.get(crop, describe(crop));
     if (const auto path = args.value("textures"))
-      scene->textures = std::make_shared<const SceneTextures>(load_textures_for(*path, scene->scene, crop, warm->size()), crop);
+      scene->textures = std::make_shared<const SceneTextures>(
+          load_textures_for(*path, scene->scene, crop, warm->size(), kDefaultTextureTolerance, config.session.live.texture_storage), crop);
     catalog.add(scene);
     initial = scene;
   }

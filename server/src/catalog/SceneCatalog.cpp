@@ -26,7 +26,7 @@ bool loadable_extension(const fs::path& path) {
   return ext == "txt" || format_from_name(ext).has_value() || name.rfind("dump.", 0) == 0 || name.rfind("data.", 0) == 0;
 }
 
-SceneCatalog::SceneCatalog(EmbreeDevice& device, fs::path data_dir) : device_(device) {
+SceneCatalog::SceneCatalog(EmbreeDevice& device, fs::path data_dir, TextureStorage storage) : device_(device), texture_storage_(storage) {
   if (data_dir.empty()) return;
   std::error_code ec;
   data_dir_ = fs::canonical(data_dir, ec);
@@ -260,13 +260,13 @@ std::shared_ptr<const SceneTextures> SceneCatalog::bake_textures(const Job& job)
   if (auto existing = bake_textures_[job.id].lock()) return existing;
   // The textures refer to the scene's particles: the holder keeps the scene alive with them.
   struct Holder {
-    Holder(std::shared_ptr<const CatalogScene> s, const Job& j)
+    Holder(std::shared_ptr<const CatalogScene> s, const Job& j, TextureStorage storage)
         : scene(std::move(s)),
-          textures(j.result_path, scene->scene, parse_crop(j.crop), parse_params(j.params).resolution, j.id) {}
+          textures(j.result_path, scene->scene, parse_crop(j.crop), parse_params(j.params).resolution, j.id, storage) {}
     std::shared_ptr<const CatalogScene> scene;
     SceneTextures textures;
   };
-  const auto holder = std::make_shared<const Holder>(scene, job);
+  const auto holder = std::make_shared<const Holder>(scene, job, texture_storage_);
   std::shared_ptr<const SceneTextures> textures(holder, &holder->textures);
   bake_textures_[job.id] = textures;
   return textures;

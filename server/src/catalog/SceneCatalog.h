@@ -65,8 +65,9 @@ struct DataFile {
 
 class SceneCatalog final : public SceneRegistry {
  public:
-  // `data_dir` empty: no directory, load_data_file() refuses. Otherwise it must exist.
-  SceneCatalog(EmbreeDevice& device, std::filesystem::path data_dir);
+  // `data_dir` empty: no directory, load_data_file() refuses. Otherwise it must exist. Bake
+  // results are loaded at `storage` (serve --texture-storage).
+  SceneCatalog(EmbreeDevice& device, std::filesystem::path data_dir, TextureStorage storage = kDefaultTextureStorage);
 
   // Makes a CatalogScene (id from the file name's stem, made unique) for the caller to finish
   // (textures) and add(). Add nothing else to it once added.
@@ -132,6 +133,7 @@ class SceneCatalog final : public SceneRegistry {
 
   EmbreeDevice& device_;
   std::filesystem::path data_dir_;  // canonical, or empty
+  TextureStorage texture_storage_;
   mutable std::mutex mutex_;
   std::vector<std::shared_ptr<const CatalogScene>> scenes_;
   std::vector<std::shared_ptr<StepCache>> series_;

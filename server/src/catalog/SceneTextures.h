@@ -12,6 +12,7 @@
 
 #include "scene/Crop.h"
 #include "scene/Scene.h"
+#include "textures/LoadTextures.h"
 #include "textures/TextureSet.h"
 
 namespace vicinity {
@@ -23,8 +24,9 @@ class SceneTextures {
   SceneTextures(TextureSet set, Crop crop, std::string bake_id = {});
   // The result file of bake job `bake_id` of `scene`, loaded (and checked against the scene's
   // geometry hash, the crop and the particle count) by the first set() call. `scene` must
-  // outlive this object (the catalog keeps both).
-  SceneTextures(std::string path, const Scene& scene, Crop crop, int resolution, std::string bake_id);
+  // outlive this object (the catalog keeps both). Loaded at the default tolerance and `storage`.
+  SceneTextures(std::string path, const Scene& scene, Crop crop, int resolution, std::string bake_id,
+                TextureStorage storage = kDefaultTextureStorage);
 
   // The textures for the `particles` selected by the crop; loads them the first time. Throws
   // InputError naming the file when it cannot be loaded or does not match (the same error again
@@ -43,6 +45,7 @@ class SceneTextures {
   std::string bake_id_;
   std::string path_;
   const Scene* scene_ = nullptr;
+  TextureStorage storage_ = kDefaultTextureStorage;
   mutable std::mutex mutex_;
   mutable std::optional<TextureSet> set_;
   mutable std::string error_;

@@ -376,7 +376,7 @@ TEST(JobStore, RecoveryAfterACrash) {
     testing::write_all(store.get(cancelling)->result_path + ".tmp-XyZ789", "half");
     testing::write_all((dir.path() / "results" / "0000000000000000.exr.tmp-old").string(), "stray");
     // A cache of a load of the running job's earlier result (textures/TextureCache.h): stale once it is redone.
-    testing::write_all(texture_cache_path(store.get(running)->result_path, 1).string(), "stale");
+    testing::write_all(texture_cache_path(store.get(running)->result_path, 1, TextureStorage::kFull).string(), "stale");
     // The store is destroyed with jobs `running`: as after kill -9, nothing else happens.
   }
   JobStore store(dir.path(), {.max_queued = 10, .max_running = 10});
@@ -385,7 +385,7 @@ TEST(JobStore, RecoveryAfterACrash) {
   EXPECT_EQ(r.cancelled, 1u);
   EXPECT_EQ(r.failed, 1u);
   EXPECT_EQ(r.temporaries_removed, 4u);
-  EXPECT_FALSE(fs::exists(texture_cache_path(store.get(running)->result_path, 1)));
+  EXPECT_FALSE(fs::exists(texture_cache_path(store.get(running)->result_path, 1, TextureStorage::kFull)));
   EXPECT_TRUE(fs::exists(store.get(done_kept)->result_path));
   EXPECT_EQ(store.list().size(), 5u);  // nothing vanishes
   EXPECT_EQ(store.get(running)->state, JobState::queued);

@@ -339,10 +339,10 @@ void LiveBake::write_file(const RowSpill& rows, const SphereBvh& bvh, const Crop
   writer.commit();
 }
 
-TextureSet LiveBake::build_texture_set(int tolerance) const {
+TextureSet LiveBake::build_texture_set(int tolerance, TextureStorage storage) const {
   VICINITY_CHECK(converged());
   const float ao_max = std::bit_cast<float>(ao_max_bits_.load());
-  TextureSet::Builder builder(settings_.resolution, bvh_->size(), settings_.gamma, ao_max, tolerance);
+  TextureSet::Builder builder(settings_.resolution, bvh_->size(), settings_.gamma, ao_max, tolerance, storage);
   rows_->read_all([&](std::span<const float> ao, std::span<const std::uint8_t>) { builder.add_rows(ao); });
   return std::move(builder).finish();
 }

@@ -80,12 +80,12 @@ class LiveBake {
   bool converged() const { return full_.load(std::memory_order_acquire) == bvh_->size(); }
 
   // Once converged: the file `vicinity bake` writes for this crop and settings (atomically), and
-  // the TextureSet loading it would give (at `tolerance`, LoadTextures.h's default). The file is
+  // the TextureSet loading it would give (at `tolerance` and `storage`, LoadTextures.h's defaults). The file is
   // made of the rows, the BVH, the crop and the settings only: the static form writes it after
   // the bake, and its live textures, are gone.
   void write_file(const std::string& path) const;
   static void write_file(const RowSpill& rows, const SphereBvh& bvh, const Crop& crop, const BakeSettings& settings, const std::string& path);
-  TextureSet build_texture_set(int tolerance) const;
+  TextureSet build_texture_set(int tolerance, TextureStorage storage) const;
 
   // Takes the rows `pairs` names from another crop's bake (exact_reuse(): the same texels bit for
   // bit) as full textures, before the first step. Returns how many it took.

@@ -319,7 +319,7 @@ bool LiveBakeService::adopt_done(const std::shared_ptr<Entry>& entry, std::size_
     if (!done) return false;
     arena_.execute([&] {
       textures = std::make_shared<const SceneTextures>(
-          load_textures_for(done->result_path, entry->scene->scene, entry->crop, particles, config_.texture_tolerance), entry->crop, done->id);
+          load_textures_for(done->result_path, entry->scene->scene, entry->crop, particles, config_.texture_tolerance, config_.texture_storage), entry->crop, done->id);
     });
     bake_id = done->id;
   } catch (const std::exception& e) {
@@ -356,7 +356,7 @@ void LiveBakeService::finish(const std::shared_ptr<Entry>& entry) {
   std::string failure;
   try {
     if (jobs_) adoption = jobs_->begin_adoption({entry->scene->id, entry->scene->hash, entry->crop, config_.settings}, bake->particles(), bake->rays());
-    textures = std::make_shared<const SceneTextures>(bake->build_texture_set(config_.texture_tolerance), entry->crop,
+    textures = std::make_shared<const SceneTextures>(bake->build_texture_set(config_.texture_tolerance, config_.texture_storage), entry->crop,
                                                      adoption ? adoption->job.id : std::string());
   } catch (const std::exception& e) {
     failure = std::string("live ao: the converged bake could not be kept: ") + e.what();

@@ -53,6 +53,7 @@ struct LiveAoConfig {
   std::chrono::milliseconds notify_interval{250};
   int threads = tbb::task_arena::automatic;  // of the low-priority arena
   int texture_tolerance = kDefaultTextureTolerance;  // of the converged TextureSet, as a loaded file's
+  TextureStorage texture_storage = kDefaultTextureStorage;  // likewise
 
   // The CLI's defaults with the hidden-particle probe (4 rays per texel): buried particles cost
   // a probe, not a bake.

@@ -78,14 +78,14 @@ TEST_F(LiveBakeServiceTest, AConvergedLiveBakeIsADoneJobWithTheCliFile) {
   EXPECT_EQ(testing::file_bytes(again.job.result_path), testing::file_bytes(cli));
   // Its render-ready cache is beside it, as a bake job's: a load reads it, and it holds the
   // textures the sessions switched to, as decoding the file gives them.
-  EXPECT_TRUE(std::filesystem::exists(texture_cache_path(again.job.result_path, kDefaultTextureTolerance)));
+  EXPECT_TRUE(std::filesystem::exists(texture_cache_path(again.job.result_path, kDefaultTextureTolerance, kDefaultTextureStorage)));
   const std::size_t particles = scene_->bvhs.get(crop, describe(crop))->size();
   TextureLoadReport report;
   const TextureSet cached = load_textures_for(again.job.result_path, scene_->scene, crop, particles, kDefaultTextureTolerance,
-                                              TextureCaching::kOn, &report);
+                                              kDefaultTextureStorage, TextureCaching::kOn, &report);
   EXPECT_TRUE(report.from_cache);
   const TextureSet decoded = load_textures_for(again.job.result_path, scene_->scene, crop, particles, kDefaultTextureTolerance,
-                                               TextureCaching::kOff);
+                                               kDefaultTextureStorage, TextureCaching::kOff);
   const TextureSet& shown = result->set(particles);
   for (std::uint32_t p = 0; p < particles; p += 7)
     for (const auto& [u, v] : {std::pair{0.3f, 0.6f}, std::pair{0.9f, 0.1f}}) {

@@ -68,7 +68,7 @@ TEST(LiveBake, ConvergesToTheFileBakeByteForByte) {
     live.write_file(live_file);
     // The TextureSet a converged live bake hands to sessions is the one loading the file gives.
     const TextureSet from_file = load_textures_for(cli, f.scene, f.crop, f.bvh->size());
-    const TextureSet from_live = live.build_texture_set(kDefaultTextureTolerance);
+    const TextureSet from_live = live.build_texture_set(kDefaultTextureTolerance, kDefaultTextureStorage);
     ASSERT_EQ(from_live.size(), from_file.size());
     for (std::uint32_t p = 0; p < from_file.size(); p += 7)
       for (float u : {0.03f, 0.4f, 0.77f})

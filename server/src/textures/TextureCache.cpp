@@ -33,8 +33,10 @@ struct Header {
   std::uint64_t count;
   std::uint64_t texel_bytes;
   std::uint64_t light_bytes;
+  std::uint32_t storage;  // TextureStorage
+  std::uint32_t unused;
 };
-static_assert(sizeof(Header) == 64);
+static_assert(sizeof(Header) == 72);
 
 struct FreeCCtx {
   void operator()(ZSTD_CCtx* c) const { ZSTD_freeCCtx(c); }
@@ -107,14 +109,15 @@ bool read_frame(std::FILE* file, std::span<const std::span<std::uint8_t>> target
 
 }  // namespace
 
-std::optional<TextureCacheKey> texture_cache_key(const std::filesystem::path& source, int tolerance) {
+std::optional<TextureCacheKey> texture_cache_key(const std::filesystem::path& source, int tolerance, TextureStorage storage) {
   const std::optional<FileStamp> stamp = try_stamp_of(source.string());
   if (!stamp) return std::nullopt;
-  return TextureCacheKey{*stamp, tolerance};
+  return TextureCacheKey{*stamp, tolerance, storage};
 }
 
-std::filesystem::path texture_cache_path(const std::filesystem::path& source, int tolerance) {
-  return source.parent_path() / ("." + source.filename().string() + ".t" + std::to_string(tolerance) + ".vicinity-texset");
+std::filesystem::path texture_cache_path(const std::filesystem::path& source, int tolerance, TextureStorage storage) {
+  return source.parent_path() / ("." + source.filename().string() + ".t" + std::to_string(tolerance) +
+                                 (storage == TextureStorage::kCompact ? ".c" : "") + ".vicinity-texset");
 }
 
 std::optional<TextureSet> read_texture_cache(const std::filesystem::path& cache, const TextureCacheKey& key) {
@@ -125,8 +128,9 @@ std::optional<TextureSet> read_texture_cache(const std::filesystem::path& cache,
   if (std::fread(magic, 1, sizeof magic, file.get()) != sizeof magic || std::memcmp(magic, kMagic, sizeof magic) != 0 ||
       std::fread(&h, sizeof h, 1, file.get()) != 1)
     return std::nullopt;
-  const TextureCacheKey stored{{h.source_bytes, h.source_mtime_ns, h.source_inode}, h.tolerance};
-  if (h.version != kTextureSetVersion || !(stored == key) || h.resolution < 1 || h.resolution > 255) return std::nullopt;
+  if (h.version != kTextureSetVersion || h.storage > static_cast<std::uint32_t>(TextureStorage::kCompact)) return std::nullopt;
+  const TextureCacheKey stored{{h.source_bytes, h.source_mtime_ns, h.source_inode}, h.tolerance, static_cast<TextureStorage>(h.storage)};
+  if (!(stored == key) || h.resolution < 1 || h.resolution > 255) return std::nullopt;
   // Sizes a header can claim are bounded by what its own resolution allows, and the buffers are
   // made only then: a damaged header cannot ask for more than its texture file's worth.
   const std::uint64_t full = static_cast<std::uint64_t>(h.resolution) * static_cast<std::uint64_t>(h.resolution);
@@ -160,6 +164,7 @@ void write_texture_cache(const std::filesystem::path& cache, const TextureCacheK
   h.count = count;
   h.texel_bytes = texel_bytes;
   h.light_bytes = set.light_texels().size();
+  h.storage = static_cast<std::uint32_t>(key.storage);
 
   AtomicFile file(cache);
   file.write(kMagic, sizeof kMagic);

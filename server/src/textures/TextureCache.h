@@ -3,8 +3,8 @@
 // zlib inflating 512 MB of half texels (about 3 s on 2 cores); the set itself is 51 MB at the
 // default tolerance, a tenth of that, and reads back with one zstd stream into its final memory.
 //
-// A cache belongs to one texture file and one tolerance: its header holds the file's size, mtime
-// (nanoseconds) and inode and the tolerance, and kTextureSetVersion (raised whenever the
+// A cache belongs to one texture file, one tolerance and one storage: its header holds the file's
+// size, mtime (nanoseconds) and inode, the tolerance and the storage, and kTextureSetVersion (raised whenever the
 // quantisation of TextureSet::Builder changes). Any difference, a truncated or corrupted cache
 // (zstd's checksum) or another format makes read_texture_cache() answer "none", and the caller
 // decodes the file as before: a cache can make a load faster, never wrong. Written atomically
@@ -25,19 +25,21 @@
 namespace vicinity {
 
 // Raised whenever TextureSet::Builder would turn the same file into other texels.
-inline constexpr std::uint32_t kTextureSetVersion = 1;
+inline constexpr std::uint32_t kTextureSetVersion = 2;  // 2: the compact level, and the storage in the key
 
 struct TextureCacheKey {
   FileStamp source;  // of the texture file
   std::int32_t tolerance = 0;
+  TextureStorage storage = TextureStorage::kFull;
   bool operator==(const TextureCacheKey&) const = default;
 };
 
-// The key of texture file `source` loaded at `tolerance`; nullopt when it cannot be stat'ed.
-std::optional<TextureCacheKey> texture_cache_key(const std::filesystem::path& source, int tolerance);
+// The key of texture file `source` loaded at `tolerance` and `storage`; nullopt when it cannot be stat'ed.
+std::optional<TextureCacheKey> texture_cache_key(const std::filesystem::path& source, int tolerance, TextureStorage storage);
 
-// Where the cache of `source` at `tolerance` lives: beside it, hidden, ".NAME.tT.vicinity-texset".
-std::filesystem::path texture_cache_path(const std::filesystem::path& source, int tolerance);
+// Where the cache of `source` at `tolerance` and `storage` lives: beside it, hidden,
+// ".NAME.tT.vicinity-texset" (full) or ".NAME.tT.c.vicinity-texset" (compact).
+std::filesystem::path texture_cache_path(const std::filesystem::path& source, int tolerance, TextureStorage storage);
 
 // The cached set when `cache` exists, has exactly `key` and reads back whole; else nullopt.
 std::optional<TextureSet> read_texture_cache(const std::filesystem::path& cache, const TextureCacheKey& key);

@@ -43,8 +43,9 @@ std::vector<float> rows_of(std::size_t particles, std::uint64_t seed) {
   return ao;
 }
 
-TextureSet set_of(const std::vector<float>& ao, std::size_t particles, int tolerance, bool light) {
-  TextureSet::Builder builder(kRes, particles, 2.f, 1.f, tolerance);
+TextureSet set_of(const std::vector<float>& ao, std::size_t particles, int tolerance, bool light,
+                  TextureStorage storage = TextureStorage::kFull) {
+  TextureSet::Builder builder(kRes, particles, 2.f, 1.f, tolerance, storage);
   if (light) {
     builder.enable_light(0.9f);
     builder.add_rows(ao, ao);
@@ -59,6 +60,7 @@ void expect_same_set(const TextureSet& a, const TextureSet& b) {
   ASSERT_EQ(a.resolution(), b.resolution());
   EXPECT_EQ(a.level_counts().one, b.level_counts().one);
   EXPECT_EQ(a.level_counts().reduced, b.level_counts().reduced);
+  EXPECT_EQ(a.level_counts().compact, b.level_counts().compact);
   EXPECT_EQ(a.level_counts().full, b.level_counts().full);
   for (std::size_t k = 0; k < a.size(); ++k) {
     ASSERT_EQ(a.resolution_of(k), b.resolution_of(k)) << k;
@@ -75,19 +77,21 @@ TEST(TextureCache, TheCachedSetIsTheSetTexelForTexel) {
   TempDir dir;
   const std::size_t n = 700;  // several blocks of 256 particles
   const std::vector<float> ao = rows_of(n, 3);
+  for (const TextureStorage storage : {TextureStorage::kFull, TextureStorage::kCompact})
+    for (const bool light : {false, true}) {
+      const TextureCacheKey key{{123456, 42, 7}, 1, storage};
+      const TextureSet set = set_of(ao, n, 4, light, storage);
+      ASSERT_GT(set.level_counts().one, 0u);
+      ASSERT_GT(set.level_counts().reduced, 0u);
+      ASSERT_GT(storage == TextureStorage::kFull ? set.level_counts().full : set.level_counts().compact, 0u);
+      const fs::path cache = dir.path() / (std::string(light ? "light" : "ao") + to_string(storage) + ".cache");
+      write_texture_cache(cache, key, set);
+      const std::optional<TextureSet> back = read_texture_cache(cache, key);
+      ASSERT_TRUE(back.has_value());
+      expect_same_set(set, *back);
+      EXPECT_LT(fs::file_size(cache), set.memory_bytes());  // compressed
+    }
   const TextureCacheKey key{{123456, 42, 7}, 1};
-  for (const bool light : {false, true}) {
-    const TextureSet set = set_of(ao, n, 4, light);
-    ASSERT_GT(set.level_counts().one, 0u);
-    ASSERT_GT(set.level_counts().reduced, 0u);
-    ASSERT_GT(set.level_counts().full, 0u);
-    const fs::path cache = dir.path() / (light ? "light.cache" : "ao.cache");
-    write_texture_cache(cache, key, set);
-    const std::optional<TextureSet> back = read_texture_cache(cache, key);
-    ASSERT_TRUE(back.has_value());
-    expect_same_set(set, *back);
-    EXPECT_LT(fs::file_size(cache), set.memory_bytes());  // compressed
-  }
   const TextureSet empty = set_of({}, 0, 1, false);
   write_texture_cache(dir.path() / "empty.cache", key, empty);
   ASSERT_TRUE(read_texture_cache(dir.path() / "empty.cache", key).has_value());
@@ -102,12 +106,13 @@ TEST(TextureCache, AnotherKeyOrADamagedCacheIsNoCache) {
   const fs::path cache = dir.path() / "c";
   write_texture_cache(cache, key, set);
   ASSERT_TRUE(read_texture_cache(cache, key).has_value());
-  TextureCacheKey bytes_differ = key, mtime_differs = key, inode_differs = key, tolerance_differs = key;
+  TextureCacheKey bytes_differ = key, mtime_differs = key, inode_differs = key, tolerance_differs = key, storage_differs = key;
   bytes_differ.source.size += 1;
   mtime_differs.source.mtime_ns += 1;
   inode_differs.source.inode += 1;
   tolerance_differs.tolerance = -1;
-  for (const TextureCacheKey& other : {bytes_differ, mtime_differs, inode_differs, tolerance_differs})
+  storage_differs.storage = TextureStorage::kCompact;
+  for (const TextureCacheKey& other : {bytes_differ, mtime_differs, inode_differs, tolerance_differs, storage_differs})
     EXPECT_FALSE(read_texture_cache(cache, other).has_value());
   EXPECT_FALSE(read_texture_cache(dir.path() / "absent", key).has_value());
 
@@ -168,27 +173,33 @@ TEST(TextureCache, LoadsWriteTheCacheThenReadItAndDecodeAgainWhenTheFileChanges)
   write_texture_file(file, scene, rows_of(n, 8));
 
   TextureLoadReport first, second, off;
-  const TextureSet decoded = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureCaching::kOn, &first);
+  const TextureSet decoded = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureStorage::kFull, TextureCaching::kOn, &first);
   EXPECT_FALSE(first.from_cache);
   EXPECT_TRUE(first.cache_written);
-  EXPECT_TRUE(fs::exists(texture_cache_path(file, 1)));
-  const TextureSet cached = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureCaching::kOn, &second);
+  EXPECT_TRUE(fs::exists(texture_cache_path(file, 1, TextureStorage::kFull)));
+  const TextureSet cached = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureStorage::kFull, TextureCaching::kOn, &second);
   EXPECT_TRUE(second.from_cache);
   expect_same_set(decoded, cached);
-  load_textures_for(file.string(), scene, Crop{}, n, 1, TextureCaching::kOff, &off);
+  load_textures_for(file.string(), scene, Crop{}, n, 1, TextureStorage::kFull, TextureCaching::kOff, &off);
   EXPECT_FALSE(off.from_cache || off.cache_written);
 
-  // Another tolerance has a cache of its own.
-  TextureLoadReport other_tolerance;
-  load_textures_for(file.string(), scene, Crop{}, n, -1, TextureCaching::kOn, &other_tolerance);
+  // Another tolerance, and the other storage, have caches of their own.
+  TextureLoadReport other_tolerance, compact, compact_again;
+  load_textures_for(file.string(), scene, Crop{}, n, -1, TextureStorage::kFull, TextureCaching::kOn, &other_tolerance);
   EXPECT_FALSE(other_tolerance.from_cache);
+  const TextureSet compact_set = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureStorage::kCompact, TextureCaching::kOn, &compact);
+  EXPECT_FALSE(compact.from_cache);
+  EXPECT_TRUE(fs::exists(texture_cache_path(file, 1, TextureStorage::kCompact)));
+  expect_same_set(compact_set, load_textures_for(file.string(), scene, Crop{}, n, 1, TextureStorage::kCompact, TextureCaching::kOn, &compact_again));
+  EXPECT_TRUE(compact_again.from_cache);
+  EXPECT_GT(compact_set.level_counts().compact, 0u);
 
   // The file rewritten (another bake): its rows are decoded, not the stale cache's.
   write_texture_file(file, scene, rows_of(n, 9));
   TextureLoadReport rewritten;
-  const TextureSet fresh = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureCaching::kOn, &rewritten);
+  const TextureSet fresh = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureStorage::kFull, TextureCaching::kOn, &rewritten);
   EXPECT_FALSE(rewritten.from_cache);
-  expect_same_set(fresh, load_textures_for(file.string(), scene, Crop{}, n, 1, TextureCaching::kOff));
+  expect_same_set(fresh, load_textures_for(file.string(), scene, Crop{}, n, 1, TextureStorage::kFull, TextureCaching::kOff));
   bool any_differs = false;
   for (std::size_t k = 0; k < n && !any_differs; ++k) any_differs = fresh.lookup(k, 0.5f, 0.5f) != decoded.lookup(k, 0.5f, 0.5f);
   EXPECT_TRUE(any_differs);
@@ -196,10 +207,10 @@ TEST(TextureCache, LoadsWriteTheCacheThenReadItAndDecodeAgainWhenTheFileChanges)
   // A cache that cannot be written (its path taken by a directory) leaves a normal load.
   const fs::path blocked = dir.path() / "blocked.exr";
   write_texture_file(blocked, scene, rows_of(n, 10));
-  fs::create_directories(texture_cache_path(blocked, 1));
+  fs::create_directories(texture_cache_path(blocked, 1, TextureStorage::kFull));
   TextureLoadReport unwritable;
-  expect_same_set(load_textures_for(blocked.string(), scene, Crop{}, n, 1, TextureCaching::kOn, &unwritable),
-                  load_textures_for(blocked.string(), scene, Crop{}, n, 1, TextureCaching::kOff));
+  expect_same_set(load_textures_for(blocked.string(), scene, Crop{}, n, 1, TextureStorage::kFull, TextureCaching::kOn, &unwritable),
+                  load_textures_for(blocked.string(), scene, Crop{}, n, 1, TextureStorage::kFull, TextureCaching::kOff));
   EXPECT_FALSE(unwritable.cache_written || unwritable.from_cache);
 
   // A file of another scene is refused as before, cache or not.

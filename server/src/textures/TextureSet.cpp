@@ -170,8 +170,17 @@ struct TextureSet::Builder::Staging {
   std::unique_ptr<tbb::enumerable_thread_specific<Reducer>> reducers;
 };
 
-TextureSet::Builder::Builder(int resolution, std::size_t count, float gamma, float ao_max, int tolerance)
-    : resolution_(resolution), count_(count), tolerance_(tolerance), staging_(std::make_unique<Staging>()),
+const char* to_string(TextureStorage storage) { return storage == TextureStorage::kCompact ? "compact" : "full"; }
+
+std::optional<TextureStorage> texture_storage_from_name(std::string_view name) {
+  if (name == "compact") return TextureStorage::kCompact;
+  if (name == "full") return TextureStorage::kFull;
+  return std::nullopt;
+}
+
+TextureSet::Builder::Builder(int resolution, std::size_t count, float gamma, float ao_max, int tolerance, TextureStorage storage)
+    : resolution_(resolution), count_(count), tolerance_(tolerance),
+      compact_(storage == TextureStorage::kCompact ? compact_resolution_for(resolution) : 0), staging_(std::make_unique<Staging>()),
       building_(std::make_unique<TextureSet>()) {
   VICINITY_CHECK(resolution >= 1 && resolution <= 255);
   const float inv_gamma = gamma > 0.f ? 1.f / gamma : 1.f;
@@ -191,6 +200,7 @@ TextureSet::Builder::Builder(int resolution, std::size_t count, float gamma, flo
   TextureSet& set = *building_;
   set.resolution_ = resolution;
   set.reduced_resolution_ = resolution % 4 == 0 && resolution >= 16 ? resolution / 4 : 0;
+  set.compact_resolution_ = compact_resolution_for(resolution);
   // The largest block (at most 256 particles) whose offsets within it fit 16 bits.
   texels_per_row_ = static_cast<std::size_t>(resolution) * static_cast<std::size_t>(resolution);
   set.block_shift_ = 0;
@@ -232,6 +242,7 @@ void TextureSet::Builder::push(const std::uint8_t* texels, int res) {
   set.slab_used_ += bytes;
   if (res == 1) ++set.counts_.one;
   else if (res == resolution_) ++set.counts_.full;
+  else if (res == set.compact_resolution_) ++set.counts_.compact;
   else ++set.counts_.reduced;
 }
 
@@ -317,6 +328,17 @@ void TextureSet::Builder::stage_and_push(std::size_t rows, const std::uint16_t* 
       } else if (reducer && reducer->reduce(q, reducer->chosen.data()) <= static_cast<float>(tolerance)) {
         std::copy(reducer->chosen.begin(), reducer->chosen.end(), q);
         st.level[r] = static_cast<std::uint8_t>(reducer->m);
+      } else if (compact_ > 0) {
+        // The 2 x 2 box filter, rounded, written over the row's first compact^2 bytes: texel
+        // (a, b) reads full-resolution rows 2b and 2b + 1, never one an earlier texel overwrote.
+        const int full = resolution_;
+        for (int b = 0; b < compact_; ++b)
+          for (int a = 0; a < compact_; ++a) {
+            const std::uint8_t* t = q + 2 * b * full + 2 * a;
+            const int sum = t[0] + t[1] + t[full] + t[full + 1];
+            q[b * compact_ + a] = static_cast<std::uint8_t>((sum + 2) / 4);
+          }
+        st.level[r] = static_cast<std::uint8_t>(compact_);
       } else {
         st.level[r] = static_cast<std::uint8_t>(resolution_);
       }
@@ -351,6 +373,7 @@ TextureSet TextureSet::from_flat(const std::string& what, int resolution, std::v
   TextureSet set;
   set.resolution_ = resolution;
   set.reduced_resolution_ = resolution % 4 == 0 && resolution >= 16 ? resolution / 4 : 0;
+  set.compact_resolution_ = compact_resolution_for(resolution);
   const std::size_t full = static_cast<std::size_t>(resolution) * static_cast<std::size_t>(resolution);
   set.block_shift_ = 0;  // as the Builder's: the largest block whose offsets fit 16 bits
   while (set.block_shift_ < 8 && ((std::size_t{2} << set.block_shift_) - 1) * full <= 65535u) ++set.block_shift_;
@@ -362,6 +385,7 @@ TextureSet TextureSet::from_flat(const std::string& what, int resolution, std::v
     const int r = resolution_of[k];
     if (r == 1) ++set.counts_.one;
     else if (r == set.reduced_resolution_ && r > 0) ++set.counts_.reduced;
+    else if (r == set.compact_resolution_ && r > 0) ++set.counts_.compact;
     else if (r == resolution) ++set.counts_.full;
     else throw InputError(what + ": particle " + std::to_string(k) + " has a texture of resolution " + std::to_string(r));
     if ((k & ((std::size_t{1} << set.block_shift_) - 1)) == 0) set.block_base_.push_back(texels.get() + at);

@@ -9,6 +9,13 @@
 // 16) or full resolution: the smallest level whose lookup at every full-resolution texel centre is
 // within `tolerance` 8-bit steps of the full-resolution texel (see Builder).
 //
+// Compact storage (TextureStorage::kCompact): a particle the levels keep at full resolution is
+// stored at half resolution instead, the 2 x 2 box filter of its texels (8 x 8 for 16 x 16: 64
+// bytes, a quarter), for even resolutions of at least 8. A baked texel is a Monte Carlo estimate
+// (S = 49 rays at the defaults), and the box filter averages four texels' noise away faster than
+// it blurs the AO where the AO is smooth; where contacts make it sharp it blurs them
+// (docs/BENCHMARKS.md, "Compression in memory", measures both against converged bakes).
+//
 // Layout: every particle's texels back to back (r * r bytes, texel (i, j) at j * r + i) in slabs of
 // at most 4 MiB that are never reallocated, so loading holds no second copy of them (a growing
 // vector's last doubling held up to 3x the final size); resolution_of_ is 1 byte per particle; a
@@ -34,11 +41,19 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace vicinity {
+
+enum class TextureStorage : std::uint8_t { kFull, kCompact };
+
+// "full" / "compact", and back (nullopt for anything else).
+const char* to_string(TextureStorage storage);
+std::optional<TextureStorage> texture_storage_from_name(std::string_view name);
 
 class TextureSet {
  public:
@@ -47,6 +62,9 @@ class TextureSet {
   int resolution() const { return resolution_; }
   // The intermediate level's resolution (4 for 16 x 16), or 0 when this resolution has none.
   int reduced_resolution() const { return reduced_resolution_; }
+  // The compact level's resolution (8 for 16 x 16), or 0 when this resolution has none.
+  int compact_resolution() const { return compact_resolution_; }
+  static int compact_resolution_for(int resolution) { return resolution % 2 == 0 && resolution >= 8 ? resolution / 2 : 0; }
   bool empty() const { return resolution_of_.empty(); }
   // Ambient factor in [0, 1] of particle `index` at (u, v). Any thread; no allocation.
   float lookup(std::size_t index, float u, float v) const;
@@ -55,7 +73,7 @@ class TextureSet {
   bool has_light() const { return has_light_; }
   float light_max() const { return light_max_; }
   float lookup_light(std::size_t index, float u, float v) const;
-  // 1, reduced_resolution() or resolution().
+  // 1, reduced_resolution(), compact_resolution() or resolution().
   int resolution_of(std::size_t index) const { return resolution_of_[index]; }
   // resolution_of() of every particle, in order.
   std::span<const std::uint8_t> resolution_table() const { return resolution_of_; }
@@ -76,7 +94,7 @@ class TextureSet {
 
   // How many particles are stored at each level.
   struct LevelCounts {
-    std::size_t one = 0, reduced = 0, full = 0;
+    std::size_t one = 0, reduced = 0, compact = 0, full = 0;
   };
   const LevelCounts& level_counts() const { return counts_; }
   // Texels, resolution table and offsets.
@@ -101,7 +119,10 @@ class TextureSet {
     // of the box filter (mean of the covered texels) and the least-squares fit of the bilinear
     // lookup to the texels (both rounded to 8 bits).
     // ao_max is rounded to half precision like the texels (a version 2 file's ao_max already is).
-    Builder(int resolution, std::size_t count, float gamma, float ao_max, int tolerance = 0);
+    // With kCompact storage, what would be kept at full resolution is kept at the compact level
+    // (the 2 x 2 box filter of its 8-bit texels, rounded), where the resolution has one.
+    Builder(int resolution, std::size_t count, float gamma, float ao_max, int tolerance = 0,
+            TextureStorage storage = TextureStorage::kFull);
     ~Builder();
     Builder(Builder&&) noexcept;
     // The set will have a light plane, quantised by `light_max` (the file's light_max): the
@@ -123,6 +144,7 @@ class TextureSet {
     int resolution_;
     std::size_t count_;
     int tolerance_;
+    int compact_ = 0;  // the compact level's resolution when storing compactly, else 0
     std::size_t texels_per_row_;
     std::vector<std::uint8_t> ao_table_, light_table_;  // 2^16 entries each: half bits -> 8 bits
     std::unique_ptr<Staging> staging_;
@@ -134,14 +156,14 @@ class TextureSet {
   std::size_t tables_bytes() const {
     return resolution_of_.size() + relative_.size() * sizeof(std::uint16_t) + block_base_.size() * sizeof(const std::uint8_t*);
   }
-  int resolution_ = 0, reduced_resolution_ = 0;
+  int resolution_ = 0, reduced_resolution_ = 0, compact_resolution_ = 0;
   int block_shift_ = 8;
   LevelCounts counts_;
   std::vector<std::unique_ptr<std::uint8_t[]>> slabs_;  // the texels; never reallocated
   std::size_t slab_size_ = 0, slab_used_ = 0;         // of the last slab
   std::size_t slab_bytes_ = 0;                        // all slabs together
   std::size_t last_slab_first_block_ = 0;             // the first block in the last slab
-  std::vector<std::uint8_t> resolution_of_;  // per particle: 1, reduced_resolution_ or resolution_
+  std::vector<std::uint8_t> resolution_of_;  // per particle: 1, reduced_resolution_, compact_resolution_ or resolution_
   std::vector<std::uint16_t> relative_;      // per particle: first texel - its block's base
   std::vector<const std::uint8_t*> block_base_;  // per block of 2^block_shift_ particles: first texel
   bool has_light_ = false;

@@ -255,6 +255,61 @@ TEST(TextureSet, HalfRowsAndFloatRowsGiveTheSameTexels) {
   EXPECT_EQ(std::move(one).finish().lookup(0, 0.5f, 0.5f), 128.f / 255.f);
 }
 
+// Compact storage keeps what full storage keeps at 16x16 as the rounded 2x2 box filter of its
+// 8-bit texels at 8x8, looked up bilinearly at 8x8; the 1x1 and 4x4 levels are untouched, and a
+// resolution without a compact level (odd, or below 8) stays at full resolution.
+TEST(TextureSet, CompactStorageKeepsTheBoxFilterOfFullResolutionTexturesAtHalfResolution) {
+  constexpr int kRes = 16;
+  std::vector<float> ao;
+  const auto add = [&](const std::function<float(int, int)>& f) {
+    for (int j = 0; j < kRes; ++j)
+      for (int i = 0; i < kRes; ++i) ao.push_back(f(i, j));
+  };
+  add([](int i, int j) { return ((i * 7 + j * 13) % 17) / 16.f; });  // sharp: full resolution
+  add([](int, int) { return 0.4f; });                                // constant: one texel
+  add([](int i, int) { return 0.5f + 0.05f * std::cos(2 * std::numbers::pi_v<float> * (i + 0.5f) / kRes); });  // smooth: 4x4
+  float ao_max = 0;
+  for (const float v : ao) ao_max = std::max(ao_max, v);
+  const auto build_as = [&](TextureStorage storage) {
+    TextureSet::Builder builder(kRes, 3, 1.f, ao_max, 8, storage);
+    builder.add_rows(ao);
+    return std::move(builder).finish();
+  };
+  const TextureSet full = build_as(TextureStorage::kFull), compact = build_as(TextureStorage::kCompact);
+  ASSERT_EQ(full.resolution_of(0), kRes);
+  ASSERT_EQ(full.resolution_of(1), 1);
+  ASSERT_EQ(full.resolution_of(2), 4);
+  ASSERT_EQ(compact.compact_resolution(), 8);
+  EXPECT_EQ(compact.resolution_of(0), 8);
+  EXPECT_EQ(compact.level_counts().compact, 1u);
+  EXPECT_EQ(compact.level_counts().full, 0u);
+  for (int b = 0; b < 8; ++b)
+    for (int a = 0; a < 8; ++a) {
+      const std::uint8_t* t = full.texels(0);
+      const int sum = t[2 * b * kRes + 2 * a] + t[2 * b * kRes + 2 * a + 1] + t[(2 * b + 1) * kRes + 2 * a] + t[(2 * b + 1) * kRes + 2 * a + 1];
+      EXPECT_EQ(compact.texels(0)[b * 8 + a], (sum + 2) / 4) << a << "," << b;
+      // At an 8x8 texel centre the lookup is that texel, wrapped in u like every level.
+      EXPECT_FLOAT_EQ(compact.lookup(0, (a + 0.5f) / 8, (b + 0.5f) / 8), compact.texels(0)[b * 8 + a] / 255.f);
+    }
+  for (std::size_t k : {1u, 2u}) {
+    EXPECT_EQ(compact.resolution_of(k), full.resolution_of(k)) << k;
+    EXPECT_EQ(compact.lookup(k, 0.3f, 0.6f), full.lookup(k, 0.3f, 0.6f)) << k;
+  }
+  EXPECT_EQ(compact.memory_bytes() + (kRes * kRes - 64), full.memory_bytes());
+
+  for (const int res : {5, 6}) {  // no compact level: odd, and below 8
+    EXPECT_EQ(TextureSet::compact_resolution_for(res), 0);
+    std::vector<float> rows(static_cast<std::size_t>(res * res));
+    for (std::size_t k = 0; k < rows.size(); ++k) rows[k] = static_cast<float>(k % 5) / 4.f;
+    TextureSet::Builder builder(res, 1, 1.f, 1.f, -1, TextureStorage::kCompact);
+    builder.add_rows(rows);
+    EXPECT_EQ(std::move(builder).finish().resolution_of(0), res);
+  }
+  EXPECT_EQ(texture_storage_from_name("compact"), TextureStorage::kCompact);
+  EXPECT_EQ(texture_storage_from_name("full"), TextureStorage::kFull);
+  EXPECT_FALSE(texture_storage_from_name("8x8").has_value());
+}
+
 TEST(TextureSet, NoReducedLevelBelow16x16) {
   const TextureSet set = build8(8, {[](int i, int) { return 100 + 2 * i; }}, 6);  // midrange 7 off
   EXPECT_EQ(set.reduced_resolution(), 0);
