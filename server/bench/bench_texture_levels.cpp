@@ -160,6 +160,64 @@ void against_converged(const std::string& path, const TextureFileInfo& info, con
   std::printf("\n");
 }
 
+// A per-particle choice between the two storages, measured before building it: the compact
+// level where every 16x16 texel is within K standard deviations of the bake's own noise of the
+// 8x8 level's lookup there, else full resolution. The noise of a texel of S cosine-distributed
+// rays is taken as binomial, sigma_p = sqrt(p (1 - p) / S) for its linear value p (at least
+// 1/S), carried through the gamma and the 8-bit quantisation (at least 2 steps). Rows: bytes per
+// visible particle, how many kept full resolution, and the ambient frame's PSNR against the
+// converged bake's frame (compare with the storages' table above).
+void noise_test_rows(const SphereBvh& bvh, const CameraParams& camera, const std::string& path, const TextureFileInfo& info,
+                     const TextureSet& converged, const std::vector<std::uint8_t>& reference, int threads) {
+  std::printf("| compact where within K sigma of the noise, else full | bytes / visible particle | kept at 16x16 | frame PSNR (dB) |\n"
+              "|---|---|---|---|\n");
+  const TextureSet full_set = build(path, info, 1, TextureStorage::kFull), compact_set = build(path, info, 1, TextureStorage::kCompact);
+  const int res = info.resolution, compact = res / 2;
+  const double S = info.samples, gamma = info.gamma, m = info.ao_max;
+  for (const double K : {2.5, 3.0, 3.5, 4.0, 5.0}) {
+    std::vector<std::uint8_t> table(full_set.size());
+    std::vector<std::uint8_t> texels;
+    std::size_t bytes = 0, visible = 0, kept = 0;
+    for (std::size_t k = 0; k < full_set.size(); ++k) {
+      const int r = full_set.resolution_of(k);
+      const std::uint8_t* t = full_set.texels(k);
+      int level = r;
+      if (r == res) {
+        const std::uint8_t* c = compact_set.texels(k);
+        double worst = 0;
+        for (int j = 0; j < res; ++j)
+          for (int q = 0; q < res; ++q) {
+            const float u = (q + 0.5f) / res, v = (j + 0.5f) / res;
+            const double value = bilinear::lookup_with([&](int x) { return c[x]; }, compact, u, v);
+            const double tv = t[j * res + q];
+            const double p = std::max(m * std::pow(tv / 255.0, gamma), 1.0 / S);
+            const double sp = std::sqrt(std::max(p * (1 - p), 1.0 / S) / S);
+            const double sv = 255.0 / gamma * std::pow(m, -1.0 / gamma) * std::pow(p, 1.0 / gamma - 1) * sp;
+            worst = std::max(worst, std::abs(value - tv) / std::max(sv, 2.0));
+          }
+        level = worst > K ? res : compact;
+        kept += level == res;
+      }
+      const std::uint8_t* src = level == compact ? compact_set.texels(k) : t;
+      texels.insert(texels.end(), src, src + level * level);
+      table[k] = static_cast<std::uint8_t>(level);
+      const std::uint8_t* ct = converged.texels(k);
+      const int rc = converged.resolution_of(k);
+      if (!std::all_of(ct, ct + rc * rc, [](std::uint8_t x) { return x == 0; })) {
+        bytes += static_cast<std::size_t>(level * level) + 3;
+        ++visible;
+      }
+    }
+    auto flat = std::make_unique_for_overwrite<std::uint8_t[]>(texels.size());
+    std::copy(texels.begin(), texels.end(), flat.get());
+    const TextureSet set = TextureSet::from_flat("noise test", res, table, std::move(flat), texels.size(), 0.f, {});
+    const std::vector<std::uint8_t> frame = render_ambient(bvh, camera, set, threads);
+    std::printf("| K = %.1f | %.1f | %zu | %.2f |\n", K, double(bytes) / double(std::max<std::size_t>(visible, 1)), kept,
+                psnr(frame, reference));
+  }
+  std::printf("\n");
+}
+
 // The two storages as loaded (TextureStorage, at the default tolerance 1): bytes per visible
 // particle, the ambient term of a 1280x720 frame against the converged bake's frame (PSNR, and
 // RMSE in 8-bit steps over the pixels that show particles) and the frame's render time (median of
@@ -208,6 +266,7 @@ void storage_against_converged(const SphereBvh& bvh, const CameraParams& camera,
                 psnr(frame, reference), std::sqrt(sq / static_cast<double>(std::max<std::size_t>(shown, 1))), ms[3], ms[3] / full_ms);
   }
   std::printf("\n");
+  noise_test_rows(bvh, camera, path, info, converged, reference, threads);
 }
 
 int run(const std::string& path, const std::string& scene_path, int threads, const std::string& versus, const std::string& converged) {
