@@ -164,6 +164,26 @@ tex20="$data/fireball-tex-20000.exr"
 "$bin/bench_texture_levels" "$tex20" "$data/fireball-tex-20000.ply" --versus "$tex20.seed2.exr" --converged "$tex20.s784.exr"
 "$bin/bench_texture_levels" "$data/fireball-tex-1000000.exr" "$data/fireball-tex-1000000.ply"
 
+echo "## compression in memory (issue 14, item 2): four scenes of 5,000 particles, the storages and candidate encodings against converged bakes (S = 784)"
+# The fireball, the dense lattice, sparse random spheres and SPC/E water with van der Waals radii
+# (shared data, when present): the MD-like scene of mixed, overlapping radii.
+for kind in fireball cylinder random water; do
+  scene="$data/levels-$kind-5000.ply"
+  if [ "$kind" = water ]; then
+    [ -f "$water" ] || continue
+    [ -f "$scene" ] || /usr/bin/python3 "$(dirname "$0")/water_vdw_ply.py" "$water" "$scene"
+  else
+    [ -f "$scene" ] || "$bin/vicinity" gen "$kind" -n 5000 -o "$scene" >/dev/null
+  fi
+  for run in "seed1:--seed 1" "seed2:--seed 2" "s784:--seed 3 --samples 784"; do
+    out="${scene%.ply}.${run%%:*}.exr"
+    # shellcheck disable=SC2086  # the bake's own options, split on purpose
+    [ -f "$out" ] || "$bin/vicinity" bake "$scene" -o "$out" --hidden-probe 4 ${run#*:} --texture-cache off --quiet >/dev/null
+  done
+  echo "### $kind"
+  "$bin/bench_texture_levels" "${scene%.ply}.seed1.exr" "$scene" --versus "${scene%.ply}.seed2.exr" --converged "${scene%.ply}.s784.exr"
+done
+
 # The issue's full-size bake (955k fireball, every sample, then with the hidden-particle probe)
 # takes about 21 minutes on 2 cores: only with VICINITY_BENCH_FULL=1.
 if [ "${VICINITY_BENCH_FULL:-0}" = 1 ]; then
