@@ -116,8 +116,10 @@ struct TextureSet::Builder::Reducer {
     return p;
   }
 
-  // Max abs difference, in 8-bit steps, between lookups of the m x m `level` and the texels.
-  float max_error(const std::uint8_t* level, const std::uint8_t* texels) const {
+  // Max abs difference, in 8-bit steps, between lookups of the m x m `level` and the texels; once
+  // it exceeds `limit`, some value above `limit` (a noisy texture fails within its first texels,
+  // and only whether a level is within the tolerance matters then).
+  float max_error(const std::uint8_t* level, const std::uint8_t* texels, float limit) const {
     float worst = 0;
     for (int j = 0; j < full; ++j) {
       const Tap y = tv[static_cast<std::size_t>(j)];
@@ -128,12 +130,15 @@ struct TextureSet::Builder::Reducer {
         const float value = blend(r0[x.i0], r0[x.i1], r1[x.i0], r1[x.i1], x.w, y.w);
         worst = std::max(worst, std::abs(value - static_cast<float>(texels[j * full + i])));
       }
+      if (worst > limit) return worst;
     }
     return worst;
   }
 
-  // Writes the better candidate into `out` (m * m bytes) and returns its max error.
-  float reduce(const std::uint8_t* texels, std::uint8_t* out) {
+  // Writes the better candidate into `out` (m * m bytes) and returns its max error, when one is
+  // within `limit`; otherwise returns a value above `limit` (and `out` is not to be used). The
+  // choice is the one full errors would make: a candidate within `limit` has its full error.
+  float reduce(const std::uint8_t* texels, std::uint8_t* out, float limit) {
     const int s = full / m;
     for (int b = 0; b < m; ++b)
       for (int a = 0; a < m; ++a) {
@@ -154,7 +159,7 @@ struct TextureSet::Builder::Reducer {
         for (int j = 0; j < full; ++j) sum += pv[static_cast<std::size_t>(b * full + j)] * g[static_cast<std::size_t>(j * m + a)];
         fit[static_cast<std::size_t>(b * m + a)] = static_cast<std::uint8_t>(std::clamp(std::round(sum), 0.f, 255.f));
       }
-    const float box_error = max_error(box.data(), texels), fit_error = max_error(fit.data(), texels);
+    const float box_error = max_error(box.data(), texels, limit), fit_error = max_error(fit.data(), texels, limit);
     const bool use_fit = fit_error < box_error;
     std::copy_n(use_fit ? fit.data() : box.data(), m * m, out);
     return use_fit ? fit_error : box_error;
@@ -313,10 +318,18 @@ void TextureSet::Builder::stage_and_push(std::size_t rows, const std::uint16_t* 
       std::uint8_t* const q = st.texels.data() + r * texels;
       const std::uint16_t* const bits = ao_bits + r * texels;
       int lo = 255, hi = 0;
-      for (std::size_t k = 0; k < texels; ++k) {
-        q[k] = table[bits[k]];
-        lo = std::min(lo, static_cast<int>(q[k]));
-        hi = std::max(hi, static_cast<int>(q[k]));
+      // A row of one value (a buried particle's zeros: most of a dense scene's rows) needs no
+      // table lookup per texel; the comparison vectorises, the table's 64 KiB do not. The sign
+      // bit (a file's inside flag) is not part of the value.
+      if (std::all_of(bits + 1, bits + texels, [first = bits[0] & 0x7fffu](std::uint16_t b) { return (b & 0x7fffu) == first; })) {
+        std::memset(q, table[bits[0]], texels);
+        lo = hi = table[bits[0]];
+      } else {
+        for (std::size_t k = 0; k < texels; ++k) {
+          q[k] = table[bits[k]];
+          lo = std::min(lo, static_cast<int>(q[k]));
+          hi = std::max(hi, static_cast<int>(q[k]));
+        }
       }
       if (light_out)
         for (std::size_t k = 0; k < texels; ++k) light_out[r * texels + k] = light_table_[light_bits[r * texels + k]];
@@ -325,7 +338,7 @@ void TextureSet::Builder::stage_and_push(std::size_t rows, const std::uint16_t* 
       if (tolerance >= 0 && std::max(hi - mid, mid - lo) <= tolerance) {
         q[0] = static_cast<std::uint8_t>(mid);
         st.level[r] = 1;
-      } else if (reducer && reducer->reduce(q, reducer->chosen.data()) <= static_cast<float>(tolerance)) {
+      } else if (reducer && reducer->reduce(q, reducer->chosen.data(), static_cast<float>(tolerance)) <= static_cast<float>(tolerance)) {
         std::copy(reducer->chosen.begin(), reducer->chosen.end(), q);
         st.level[r] = static_cast<std::uint8_t>(reducer->m);
       } else if (compact_ > 0) {
