@@ -9,6 +9,7 @@ import math
 import os
 import re
 import socket
+import subprocess
 import time
 import urllib.error
 import urllib.request
@@ -17,6 +18,7 @@ import pytest
 import websockets
 from PIL import Image
 
+import rest_support as rs
 import serve_support as ss
 
 W, H = 160, 120
@@ -529,6 +531,21 @@ def test_compact_texture_storage_draws_what_the_cli_draws(serve_bin, run, tmp_pa
     assert (tmp_path / ".ao.exr.t1.c.vicinity-texset").exists() and (tmp_path / ".ao.exr.t1.vicinity-texset").exists()
     bad = run("render", scene, "--textures", textures, "--texture-storage", "8x8", "-o", tmp_path / "x.png")
     assert bad.returncode == 2 and "--texture-storage must be full or compact, got '8x8'" in bad.stderr
+
+
+def test_a_compact_server_keeps_its_bake_results_cache_at_its_storage(vicinity_bin, tmp_path):
+    """A bake job of a `serve --texture-storage compact` keeps the cache its sessions will read:
+    the compact one (.t1.c.), not the full one."""
+    scene = tmp_path / "fireball.ply"
+    assert subprocess.run([vicinity_bin, "gen", "fireball", "-n", "2000", "-o", scene], capture_output=True).returncode == 0
+    server = rs.RestServer(vicinity_bin, scene, tmp_path / "state", "--texture-storage", "compact", "--live-ao", "off")
+    try:
+        job = server.post("bakes", {"scene": "fireball", "params": {"samples": 4, "resolution": 8}}).json()
+        server.wait_bake(job["id"], "done", timeout=60)
+    finally:
+        server.stop()
+    names = sorted(p.name for p in (tmp_path / "state" / "results").iterdir())
+    assert names == [f".{job['id']}.exr.t1.c.vicinity-texset", f"{job['id']}.exr"], names
 
 
 def test_session_limit(serve_bin, scene):

@@ -328,7 +328,7 @@ int run_serve(int argc, char** argv) {
                  recovered.requeued, recovered.cancelled, recovered.failed);
   JobRunnerConfig runner_config;
   runner_config.threads = static_cast<int>(positive(args, "bake-threads", tbb::task_arena::automatic, 4096));
-  BakeFunction bake = registry_bake_function(catalog);
+  BakeFunction bake = registry_bake_function(catalog, config.session.live.texture_storage);
   if (const auto launcher = args.value("bake-launcher")) {
     LauncherConfig launch;
     launch.launcher = split_command(*launcher);

@@ -21,8 +21,8 @@ void check_geometry(const Job& job, std::uint64_t scene_hash) {
                      "geometry hash now " + hash + ", submitted " + job.key.substr(0, 16) + "): submit the bake again");
 }
 
-BakeFunction registry_bake_function(SceneRegistry& scenes) {
-  return [&scenes](const Job& job, BakeProgress& progress, const std::string& output_path) {
+BakeFunction registry_bake_function(SceneRegistry& scenes, TextureStorage storage) {
+  return [&scenes, storage](const Job& job, BakeProgress& progress, const std::string& output_path) {
     const BakeSettings settings = parse_params(job.params);
     const Crop crop = parse_crop(job.crop);
     check_geometry(job, scenes.geometry_hash(job.scene));
@@ -32,7 +32,7 @@ BakeFunction registry_bake_function(SceneRegistry& scenes) {
     // The first session to use the result reads its cache instead of decoding the file. The
     // cache only saves time: a failure to write it is not the job's.
     try {
-      write_texture_cache_for(output_path, bvh->size());
+      write_texture_cache_for(output_path, bvh->size(), storage);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "vicinity: %s: its texture cache was not written: %s\n", output_path.c_str(), e.what());
     }

@@ -17,6 +17,7 @@
 
 #include "bake/Baker.h"
 #include "jobs/JobStore.h"
+#include "textures/LoadTextures.h"
 #include "trace/SphereBvh.h"
 
 namespace vicinity {
@@ -41,9 +42,10 @@ class SceneRegistry {
 
 // The default BakeFunction: parses the job's params and crop, checks the scene still has the
 // geometry the job was submitted for (else the job fails saying so), asks `scenes` for the BVH
-// and calls bake_to_file(), the CLI's code path (same file, bit for bit, for the same parameters).
+// and calls bake_to_file(), the CLI's code path (same file, bit for bit, for the same parameters),
+// then keeps the file's texture cache at `storage` (the one the server's sessions load).
 // `scenes` must outlive the function.
-BakeFunction registry_bake_function(SceneRegistry& scenes);
+BakeFunction registry_bake_function(SceneRegistry& scenes, TextureStorage storage = kDefaultTextureStorage);
 
 // Throws InputError when the job's key was made for another geometry hash than `scene_hash`.
 void check_geometry(const Job& job, std::uint64_t scene_hash);

@@ -416,7 +416,7 @@ void LiveBakeService::keep_texture_cache(const std::string& job_id, std::size_t 
   const std::optional<Job> job = jobs_->get(job_id);
   if (!job) return;
   try {
-    write_texture_cache_for(job->result_path, particles);
+    write_texture_cache_for(job->result_path, particles, config_.texture_storage);  // the storage sessions load
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vicinity: %s: its texture cache was not written: %s\n", job->result_path.c_str(), e.what());
   }

@@ -53,11 +53,11 @@ TextureSet load_textures_for(const std::string& path, const Scene& scene, const 
   return decode(path, info, particles, tolerance, storage, key, r);
 }
 
-bool write_texture_cache_for(const std::string& path, std::size_t particles) {
-  const std::optional<TextureCacheKey> key = texture_cache_key(path, kDefaultTextureTolerance, kDefaultTextureStorage);
+bool write_texture_cache_for(const std::string& path, std::size_t particles, TextureStorage storage) {
+  const std::optional<TextureCacheKey> key = texture_cache_key(path, kDefaultTextureTolerance, storage);
   if (!key) return false;
   TextureLoadReport report;
-  decode(path, read_texture_info(path), particles, kDefaultTextureTolerance, kDefaultTextureStorage, key, report);
+  decode(path, read_texture_info(path), particles, kDefaultTextureTolerance, storage, key, report);
   return report.cache_written;
 }
 
