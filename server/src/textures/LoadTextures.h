@@ -35,10 +35,10 @@ TextureSet load_textures_for(const std::string& path, const Scene& scene, const 
                              int tolerance = kDefaultTextureTolerance, TextureStorage storage = kDefaultTextureStorage,
                              TextureCaching caching = TextureCaching::kOn, TextureLoadReport* report = nullptr);
 
-// What a bake does once its file is written: decodes it once at the default tolerance and `storage` (the
-// one its loads will use) and keeps
-// the cache beside it, so that its first load for rendering (render --textures, a session using
-// the job, a restarted server) reads the cache instead of decoding the file. The file is the
+// What a bake does once its file is written: decodes it once at the default tolerance and at
+// `storage` (the one its loads will use) and keeps the cache beside it, so that its first load for
+// rendering (render --textures, a session using the job, a restarted server) reads the cache
+// instead of decoding the file. The file is the
 // caller's own, just written for `particles` particles (every load checks its header against the
 // scene anyway). True when the cache was written (false: a directory without write access; the
 // loads then decode, as before). Throws InputError for a file that cannot be read.

@@ -4,8 +4,8 @@
 // default tolerance, a tenth of that, and reads back with one zstd stream into its final memory.
 //
 // A cache belongs to one texture file, one tolerance and one storage: its header holds the file's
-// size, mtime (nanoseconds) and inode, the tolerance and the storage, and kTextureSetVersion (raised whenever the
-// quantisation of TextureSet::Builder changes). Any difference, a truncated or corrupted cache
+// size, mtime (nanoseconds) and inode, the tolerance, the storage and kTextureSetVersion (raised
+// whenever TextureSet::Builder's quantisation or levels change). Any difference, a truncated or corrupted cache
 // (zstd's checksum) or another format makes read_texture_cache() answer "none", and the caller
 // decodes the file as before: a cache can make a load faster, never wrong. Written atomically
 // (base/AtomicFile), so concurrent loads never see half a cache.
