@@ -109,7 +109,7 @@ async def live_session(server, timeout, on_start=None):
         if m.WhichOneof("kind") != "frame":
             continue
         f = m.frame
-        frames.append((time.perf_counter() - t0, f.live_ao, rgb(f)))
+        frames.append((time.perf_counter() - t0, f.live_ao, rgb(f), (f.timings.trace_ms, f.timings.shade_ms)))
         peak_bytes = max(peak_bytes, metric(server, "vicinity_live_bytes"))
         if cpu_visible is None and f.live_ao.visible_converged >= 1.0:
             cpu_visible = metric(server, "process_cpu_seconds_total") - cpu0
@@ -256,6 +256,10 @@ def bench_scene(binary, data, kind, n, orbit_frames):
         "visible_rmse": rmse_against_converged(frames, visible_frame[2]) if visible_frame else None,
         "bytes_per_particle": peak_bytes / max(particles, 1), "rmse": rmse_table(frames),
         "full_cpu_s": full_cpu, "visible_cpu_s": cpu[0], "crop_cpu_s": cpu[1], "rebake_s": rebake, "rebake_cpu_s": rebake_cpu,
+        # The refreshes of the resting view (every frame after the first): what each costs, traced
+        # (the first) and shaded again (the rest: SERVER.md, a frame whose shading alone changed).
+        "first_frame_ms": frames[0][3], "refresh_ms": (statistics.median(f[3][0] for f in frames[1:]),
+                                                        statistics.median(f[3][1] for f in frames[1:])) if len(frames) > 1 else None,
         "idle_ms": statistics.median(idle) if idle else None, "baking_ms": statistics.median(baking) if baking else None,
     }
 
@@ -350,6 +354,11 @@ def print_results(results):
             break
         print(f"| {t:g} | " + " | ".join(cells) + " |")
     print()
+    for r in results:
+        if r["refresh_ms"] is not None:
+            print(f"{r['scene']}: {r['frames']} frames until converged; the first traced {r['first_frame_ms'][0]:.1f} ms and shaded "
+                  f"{r['first_frame_ms'][1]:.1f} ms, the refreshes after it traced {r['refresh_ms'][0]:.1f} ms and shaded "
+                  f"{r['refresh_ms'][1]:.1f} ms (medians)")
     for r in results:
         if r["idle_ms"] is not None:
             print(f"{r['scene']}: interactive 1280x720 frames (render_ms p50) idle {r['idle_ms']:.1f} ms, during a live bake "

@@ -92,6 +92,13 @@ class ErrorStats {
   std::size_t count_ = 0;
 };
 
+// Whether particle k of `set` shows any AO: not a buried one (all 0 at whatever level it is stored).
+bool visible_in(const TextureSet& set, std::size_t k) {
+  const std::uint8_t* t = set.texels(k);
+  const int r = set.resolution_of(k);
+  return std::any_of(t, t + r * r, [](std::uint8_t v) { return v != 0; });
+}
+
 // FILE's visible textures, encoded several ways, against the converged AO of REF.
 void against_converged(const std::string& path, const TextureFileInfo& info, const std::string& converged_path) {
   const TextureFileInfo ref_info = read_texture_info(converged_path);
@@ -111,10 +118,8 @@ void against_converged(const std::string& path, const TextureFileInfo& info, con
                                        {"4x4 box filter", res / 4, texels / 16 + 3, {}},
                                        {"16x16, 3x3 tent filter", res, texels + 3, {}}};
   std::vector<std::size_t> visible;
-  for (std::size_t k = 0; k < baked.size(); ++k) {
-    const std::uint8_t* t = converged.texels(k);
-    if (std::any_of(t, t + texels, [](std::uint8_t v) { return v != 0; })) visible.push_back(k);
-  }
+  for (std::size_t k = 0; k < baked.size(); ++k)
+    if (visible_in(converged, k)) visible.push_back(k);
   for (const std::size_t k : visible) {
     const std::uint8_t* t = baked.texels(k);
     candidates[0].texels.insert(candidates[0].texels.end(), t, t + texels);
@@ -167,11 +172,11 @@ void against_converged(const std::string& path, const TextureFileInfo& info, con
 // 1/S), carried through the gamma and the 8-bit quantisation (at least 2 steps). Rows: bytes per
 // visible particle, how many kept full resolution, and the ambient frame's PSNR against the
 // converged bake's frame (compare with the storages' table above).
-void noise_test_rows(const SphereBvh& bvh, const CameraParams& camera, const std::string& path, const TextureFileInfo& info,
-                     const TextureSet& converged, const std::vector<std::uint8_t>& reference, int threads) {
+void noise_test_rows(const SphereBvh& bvh, const CameraParams& camera, const TextureFileInfo& info, const TextureSet& full_set,
+                     const TextureSet& compact_set, const TextureSet& converged, const std::vector<std::uint8_t>& reference,
+                     int threads) {
   std::printf("| compact where within K sigma of the noise, else full | bytes / visible particle | kept at 16x16 | frame PSNR (dB) |\n"
               "|---|---|---|---|\n");
-  const TextureSet full_set = build(path, info, 1, TextureStorage::kFull), compact_set = build(path, info, 1, TextureStorage::kCompact);
   const int res = info.resolution, compact = res / 2;
   const double S = info.samples, gamma = info.gamma, m = info.ao_max;
   for (const double K : {2.5, 3.0, 3.5, 4.0, 5.0}) {
@@ -201,9 +206,7 @@ void noise_test_rows(const SphereBvh& bvh, const CameraParams& camera, const std
       const std::uint8_t* src = level == compact ? compact_set.texels(k) : t;
       texels.insert(texels.end(), src, src + level * level);
       table[k] = static_cast<std::uint8_t>(level);
-      const std::uint8_t* ct = converged.texels(k);
-      const int rc = converged.resolution_of(k);
-      if (!std::all_of(ct, ct + rc * rc, [](std::uint8_t x) { return x == 0; })) {
+      if (visible_in(converged, k)) {
         bytes += static_cast<std::size_t>(level * level) + 3;
         ++visible;
       }
@@ -221,22 +224,34 @@ void noise_test_rows(const SphereBvh& bvh, const CameraParams& camera, const std
 // The two storages as loaded (TextureStorage, at the default tolerance 1): bytes per visible
 // particle, the ambient term of a 1280x720 frame against the converged bake's frame (PSNR, and
 // RMSE in 8-bit steps over the pixels that show particles) and the frame's render time (median of
-// 7, the same view, tracing included: what a session pays per frame with AO).
+// 11, the same view, tracing included: what a session pays per frame with AO; the two storages'
+// renders alternate, so a drift of the machine's speed affects both alike).
 void storage_against_converged(const SphereBvh& bvh, const CameraParams& camera, const std::string& path, const TextureFileInfo& info,
                                const std::string& converged_path, int threads) {
   const TextureSet converged = build(converged_path, read_texture_info(converged_path), 1, TextureStorage::kFull);
   const std::vector<std::uint8_t> reference = render_ambient(bvh, camera, converged, threads);
   std::printf("the storages as loaded (tolerance 1) against the converged bake's frame:\n\n");
   std::printf("| storage | bytes / visible particle | visible at 1 / 4x4 / 8x8 / 16x16 | frame PSNR (dB) | frame RMSE (steps) | "
-              "frame time (ms, median of 7) |\n|---|---|---|---|---|---|\n");
-  double full_ms = 0;
+              "frame time (ms, median of 11) |\n|---|---|---|---|---|---|\n");
+  const TextureSet full_set = build(path, info, 1, TextureStorage::kFull), compact_set = build(path, info, 1, TextureStorage::kCompact);
+  std::vector<double> ms[2];  // full, compact
+  tbb::task_arena(threads).execute([&] {
+    Renderer renderer;
+    RenderSettings settings;
+    settings.shading.ambient = 1.f;
+    settings.shading.diffuse = 0.f;
+    for (int k = 0; k < 11; ++k)
+      for (const int s : {0, 1}) {
+        settings.shading.textures = s == 0 ? &full_set : &compact_set;
+        ms[s].push_back(renderer.render(bvh, camera, settings).timings.total_ms);
+      }
+  });
+  for (std::vector<double>& m : ms) std::sort(m.begin(), m.end());
   for (const TextureStorage storage : {TextureStorage::kFull, TextureStorage::kCompact}) {
-    const TextureSet set = build(path, info, 1, storage);
+    const TextureSet& set = storage == TextureStorage::kFull ? full_set : compact_set;
     std::size_t bytes = 0, visible = 0, at[4] = {0, 0, 0, 0};
     for (std::size_t k = 0; k < set.size(); ++k) {
-      const std::uint8_t* t = converged.texels(k);
-      const int rc = converged.resolution_of(k);
-      if (std::all_of(t, t + rc * rc, [](std::uint8_t v) { return v == 0; })) continue;  // buried
+      if (!visible_in(converged, k)) continue;  // buried
       const int r = set.resolution_of(k);
       bytes += static_cast<std::size_t>(r * r) + 3;
       ++visible;
@@ -250,23 +265,13 @@ void storage_against_converged(const SphereBvh& bvh, const CameraParams& camera,
       for (int c = 0; c < 3; ++c) sq += (double(frame[p + c]) - reference[p + c]) * (double(frame[p + c]) - reference[p + c]);
       shown += 3;
     }
-    std::vector<double> ms;
-    RenderSettings settings;
-    settings.shading.textures = &set;
-    settings.shading.ambient = 1.f;
-    settings.shading.diffuse = 0.f;
-    tbb::task_arena(threads).execute([&] {
-      Renderer renderer;
-      for (int k = 0; k < 7; ++k) ms.push_back(renderer.render(bvh, camera, settings).timings.total_ms);
-    });
-    std::sort(ms.begin(), ms.end());
-    if (storage == TextureStorage::kFull) full_ms = ms[3];
+    const double median_ms = ms[storage == TextureStorage::kFull ? 0 : 1][5];
     std::printf("| %s | %.1f | %zu / %zu / %zu / %zu | %.2f | %.2f | %.1f (%.3fx) |\n", to_string(storage),
                 static_cast<double>(bytes) / static_cast<double>(std::max<std::size_t>(visible, 1)), at[0], at[1], at[2], at[3],
-                psnr(frame, reference), std::sqrt(sq / static_cast<double>(std::max<std::size_t>(shown, 1))), ms[3], ms[3] / full_ms);
+                psnr(frame, reference), std::sqrt(sq / static_cast<double>(std::max<std::size_t>(shown, 1))), median_ms, median_ms / ms[0][5]);
   }
   std::printf("\n");
-  noise_test_rows(bvh, camera, path, info, converged, reference, threads);
+  noise_test_rows(bvh, camera, info, full_set, compact_set, converged, reference, threads);
 }
 
 int run(const std::string& path, const std::string& scene_path, int threads, const std::string& versus, const std::string& converged) {
@@ -283,8 +288,7 @@ int run(const std::string& path, const std::string& scene_path, int threads, con
   std::vector<std::uint8_t> visible(reference.size(), 0);
   std::size_t visible_count = 0;
   for (std::size_t k = 0; k < reference.size(); ++k) {
-    const std::uint8_t* t = reference.texels(k);
-    visible[k] = std::any_of(t, t + res * res, [](std::uint8_t v) { return v != 0; });
+    visible[k] = visible_in(reference, k);
     visible_count += visible[k];
   }
   const std::vector<std::uint8_t> reference_frame = render_ambient(*bvh, camera, reference, threads);

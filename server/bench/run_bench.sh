@@ -102,6 +102,8 @@ echo "## live AO (docs/LIVE_AO.md): a crop's vicinity shading baked while it is 
   --scene random:30000 --plot "$data/live-ao-error-vs-time.png"
 echo "plot: $data/live-ao-error-vs-time.png (copy to docs/ to update the one docs/LIVE_AO.md shows)"
 echo "## live AO engine: where a live bake's time goes, against bake_to_file in the same process (no server)"
+echo "## live AO: its work against vicinity bake's, both running side by side (CPU seconds; the VM's drift affects both alike)"
+/usr/bin/python3 "$(dirname "$0")/bench_live_ao.py" "$bin/vicinity" "$data" --scene fireball:100000 --scene fireball:200000 --side-by-side 3
 "$bin/bench_live_engine" --n 200000 --dir "$data"
 echo "## live AO across crop changes: texels changed by a cut, by distance from it (unbounded rays, and bounded to 4 radii)"
 "$bin/bench_reuse" --n 20000 --samples 16
@@ -191,4 +193,5 @@ if [ "${VICINITY_BENCH_FULL:-0}" = 1 ]; then
   "$bin/bench_bake" --fireball-full 955464
   echo "## live AO on the 955k fireball: half-space cut, 1280x720 (the issue's targets), three live runs each against a full re-bake after it"
   /usr/bin/python3 "$(dirname "$0")/bench_live_ao.py" "$bin/vicinity" "$data" --scene fireball:955464 --orbit 0 --repeat 3
+  /usr/bin/python3 "$(dirname "$0")/bench_live_ao.py" "$bin/vicinity" "$data" --scene fireball:955464 --side-by-side 2
 fi

@@ -54,6 +54,13 @@ def render_cli(run_cli, scene, tmp_path, *extra, name="cli.png"):
     return ss.render_cli(run_cli, scene, tmp_path / name, (W, H), EYE, TARGET, UP, FOV, *extra)
 
 
+async def ao_frame(c):
+    """AO on and the test camera: the frame of that camera."""
+    await c.send(ss.shading(ao=True))
+    await c.send(ss.camera(1, EYE, TARGET, UP, FOV))
+    return await c.recv_kind("frame", predicate=lambda f: f.camera_seq == 1)
+
+
 async def session(server, still=True, width=W, height=H):
     c = await ss.Client.connect(server.ws)
     await c.send(ss.hello(width, height))
@@ -481,9 +488,7 @@ def test_textures_apply_only_to_their_crop(serve_bin, run, tmp_path):
     try:
         async def go():
             c, welcome = await session(s)
-            await c.send(ss.shading(ao=True))
-            await c.send(ss.camera(1, EYE, TARGET, UP, FOV))
-            with_ao = await c.recv_kind("frame", predicate=lambda f: f.camera_seq == 1)
+            with_ao = await ao_frame(c)
             await c.send(ss.crop())  # every particle: the textures do not apply
             status = await c.recv_kind("status")
             plain = await c.recv_kind("frame", predicate=lambda f: f.frame_id > with_ao.frame_id)
@@ -515,9 +520,7 @@ def test_compact_texture_storage_draws_what_the_cli_draws(serve_bin, run, tmp_pa
     try:
         async def go():
             c, _ = await session(s)
-            await c.send(ss.shading(ao=True))
-            await c.send(ss.camera(1, EYE, TARGET, UP, FOV))
-            frame = await c.recv_kind("frame", predicate=lambda f: f.camera_seq == 1)
+            frame = await ao_frame(c)
             await c.close()
             return frame
 
@@ -529,8 +532,9 @@ def test_compact_texture_storage_draws_what_the_cli_draws(serve_bin, run, tmp_pa
     assert ss.decode_frame(frame) == compact
     assert compact != full
     assert (tmp_path / ".ao.exr.t1.c.vicinity-texset").exists() and (tmp_path / ".ao.exr.t1.vicinity-texset").exists()
-    bad = run("render", scene, "--textures", textures, "--texture-storage", "8x8", "-o", tmp_path / "x.png")
-    assert bad.returncode == 2 and "--texture-storage must be full or compact, got '8x8'" in bad.stderr
+    for command in (["render", scene, "--textures", textures, "-o", tmp_path / "x.png"], ["serve", "--scene", scene]):
+        bad = run(*command, "--texture-storage", "8x8")
+        assert bad.returncode == 2 and "--texture-storage must be full or compact, got '8x8'" in bad.stderr, (command, bad.stderr)
 
 
 def test_a_compact_server_keeps_its_bake_results_cache_at_its_storage(vicinity_bin, tmp_path):

@@ -5,6 +5,7 @@
 #include "base/InputError.h"
 #include "scene/Loader.h"
 #include "scene/Series.h"
+#include "textures/LoadTextures.h"
 
 namespace vicinity {
 
@@ -77,6 +78,13 @@ Scene load_input_scene(const std::string& source, const Args& args) {
   series_options.load = options;
   const SceneSeries series(source, series_options);
   return series.load_step(chosen_step(series, args)).scene;
+}
+
+TextureStorage texture_storage_from(const Args& args) {
+  const std::string name = args.value("texture-storage").value_or(to_string(kDefaultTextureStorage));
+  const std::optional<TextureStorage> storage = texture_storage_from_name(name);
+  if (!storage) throw UsageError("--texture-storage must be full or compact, got '" + name + "'");
+  return *storage;
 }
 
 }  // namespace vicinity

@@ -1,5 +1,6 @@
-// The options every command that reads a particle file shares (--format, --radius, ...), and
-// --step, for the commands that read one step of a series (render, bake, info).
+// The options every command that reads a particle file shares (--format, --radius, ...),
+// --step, for the commands that read one step of a series (render, bake, info), and
+// --texture-storage, for those that load textures (render, serve).
 #pragma once
 
 #include <string>
@@ -9,6 +10,7 @@
 #include "scene/LoadOptions.h"
 #include "scene/Scene.h"
 #include "scene/Series.h"
+#include "textures/TextureSet.h"
 
 namespace vicinity {
 
@@ -26,5 +28,7 @@ Scene load_input_scene(const std::string& source, const Args& args);
 std::size_t chosen_step(const SceneSeries& series, const Args& args);
 // Whether SOURCE names a numbered series (a glob pattern or a directory) rather than one file.
 bool names_numbered_series(const std::string& source);
+// --texture-storage full|compact (default kDefaultTextureStorage). Throws UsageError for another value.
+TextureStorage texture_storage_from(const Args& args);
 
 }  // namespace vicinity

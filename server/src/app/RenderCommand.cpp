@@ -185,9 +185,7 @@ int run_render(int argc, char** argv) {
   if (texture_tolerance < -1 || texture_tolerance > 255) throw UsageError("--texture-tolerance must be -1..255 (8-bit steps)");
   const std::string texture_cache = args.value("texture-cache").value_or("on");
   if (texture_cache != "on" && texture_cache != "off") throw UsageError("--texture-cache must be on or off, got '" + texture_cache + "'");
-  const std::string storage_name = args.value("texture-storage").value_or(to_string(kDefaultTextureStorage));
-  const std::optional<TextureStorage> texture_storage = texture_storage_from_name(storage_name);
-  if (!texture_storage) throw UsageError("--texture-storage must be full or compact, got '" + storage_name + "'");
+  const TextureStorage texture_storage = texture_storage_from(args);
 
   const auto t0 = std::chrono::steady_clock::now();
   const Scene scene = load_input_scene(args.positionals()[0], args);
@@ -207,7 +205,7 @@ int run_render(int argc, char** argv) {
     selected = bvh.size();
     hidden = bvh.stats().hidden;
     if (const auto path = args.value("textures")) {
-      textures = load_textures_for(*path, scene, crop, bvh.size(), static_cast<int>(texture_tolerance), *texture_storage,
+      textures = load_textures_for(*path, scene, crop, bvh.size(), static_cast<int>(texture_tolerance), texture_storage,
                                    texture_cache == "on" ? TextureCaching::kOn : TextureCaching::kOff);
       settings.shading.textures = &textures;
       if (settings.shading.baked_light && !textures.has_light())

@@ -102,13 +102,6 @@ void parse_listen(const std::string& text, net::ServerConfig& config) {
   config.port = static_cast<int>(port);
 }
 
-TextureStorage texture_storage_from(const Args& args) {
-  const std::string name = args.value("texture-storage").value_or(to_string(kDefaultTextureStorage));
-  const std::optional<TextureStorage> storage = texture_storage_from_name(name);
-  if (!storage) throw UsageError("--texture-storage must be full or compact, got '" + name + "'");
-  return *storage;
-}
-
 std::int64_t positive(const Args& args, const char* name, std::int64_t fallback, std::int64_t max) {
   const auto v = args.integer(name);
   if (!v) return fallback;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -304,6 +305,20 @@ TEST(TextureSet, CompactStorageKeepsTheBoxFilterOfFullResolutionTexturesAtHalfRe
     TextureSet::Builder builder(res, 1, 1.f, 1.f, -1, TextureStorage::kCompact);
     builder.add_rows(rows);
     EXPECT_EQ(std::move(builder).finish().resolution_of(0), res);
+  }
+  // NaN and infinite texels (a damaged file) store and look up finite, in [0, 1], compact too.
+  {
+    std::vector<float> bad(static_cast<std::size_t>(kRes * kRes), 0.5f);
+    bad[3] = std::numeric_limits<float>::quiet_NaN();
+    bad[40] = std::numeric_limits<float>::infinity();
+    bad[41] = -std::numeric_limits<float>::infinity();
+    TextureSet::Builder builder(kRes, 1, 2.f, 1.f, 1, TextureStorage::kCompact);
+    builder.add_rows(bad);
+    const TextureSet set = std::move(builder).finish();
+    for (int k = 0; k <= 20; ++k) {
+      const float value = set.lookup(0, static_cast<float>(k) / 20, static_cast<float>(20 - k) / 20);
+      EXPECT_TRUE(std::isfinite(value) && value >= 0.f && value <= 1.f) << k << ": " << value;
+    }
   }
   EXPECT_EQ(texture_storage_from_name("compact"), TextureStorage::kCompact);
   EXPECT_EQ(texture_storage_from_name("full"), TextureStorage::kFull);
