@@ -690,6 +690,38 @@ def test_kill_9_during_a_bake_then_restart_recovers(vicinity_bin, files, tmp_pat
     assert left == sorted([f"{i}.exr" for i in rows] + [f".{i}.exr.t1.vicinity-texset" for i in rows]), left
 
 
+def test_sigterm_and_cancel_stop_a_bake_within_a_particle(vicinity_bin, files, tmp_path):
+    # At the largest settings one particle is 64 x 64 texels of 65536 rays, about a minute on a
+    # core: a shutdown or a cancel that waited for the particle in hand stalled that long.
+    state = tmp_path / "state"
+    largest = {"resolution": 64, "samples": 65536, "seed": 81}
+    a = rs.RestServer(vicinity_bin, files["small"], state, *THREADS)
+    try:
+        _, job = submit(a, "small", largest)
+        a.wait_bake(job["id"], "running", timeout=30)
+        time.sleep(0.3)  # into the first particle
+    finally:
+        t0 = time.monotonic()
+        assert a.stop(timeout=5) == 0, a.log()  # 13 s when the particle in hand ran to its end
+    print(f"serve exited {time.monotonic() - t0:.2f} s after SIGTERM")
+    db = sqlite3.connect(f"file:{state / 'jobs.sqlite'}?mode=ro", uri=True)
+    try:
+        assert db.execute("SELECT state FROM jobs WHERE id = ?", (job["id"],)).fetchall() == [("queued",)]
+    finally:
+        db.close()
+
+    b = rs.RestServer(vicinity_bin, files["small"], state, *THREADS)
+    try:
+        b.wait_bake(job["id"], "running", timeout=30)
+        assert b.delete(f"bakes/{job['id']}").status == 202  # running: it stops soon
+        final = b.wait_bake(job["id"], {"cancelled", "done", "failed"}, timeout=5)
+        assert final["state"] == "cancelled", final
+        assert final["particles_done"] == 0, final
+        assert temporaries(b) == []
+    finally:
+        assert b.stop() == 0, b.log()
+
+
 # ---- WebSocket ----
 
 def render_cli(run, scene, out, *extra):

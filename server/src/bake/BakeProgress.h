@@ -18,7 +18,7 @@ struct BakeProgress {
   std::atomic<std::uint64_t> hidden_particles{0};        // left out by the hidden-particle probe
   std::atomic<std::uint64_t> light_rays{0};              // baked light: shadow rays (not in `rays`)
   std::atomic<std::uint64_t> light_culled_rays{0};       // of those, answered by the neighbour test
-  std::atomic<bool> cancel{false};  // set by anyone; the bake stops between particles
+  std::atomic<bool> cancel{false};  // set by anyone; the bake stops between texels (bake/StopSignal.h)
 };
 
 }  // namespace vicinity

@@ -27,15 +27,15 @@ BakeScheduler::~BakeScheduler() = default;
 std::size_t BakeScheduler::grid_bytes() const { return bakers_->grid.memory_bytes(); }
 
 bool BakeScheduler::run(std::size_t count, const ParticleJob& job, BakeProgress& progress, const std::atomic<bool>* stop,
-                        const std::atomic<bool>* stop_too) {
-  const auto stopped = [&] {
-    return progress.cancel.load(std::memory_order_relaxed) || (stop && stop->load(std::memory_order_relaxed)) ||
-           (stop_too && stop_too->load(std::memory_order_relaxed));
-  };
+                        const std::atomic<bool>* stop_between_particles) {
+  const StopSignal signal{{&progress.cancel, stop}};
+  const StopSignal between{{&progress.cancel, stop, stop_between_particles}};
+  std::atomic<bool> interrupted{false};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, kTaskParticles), [&](const tbb::blocked_range<std::size_t>& range) {
     ParticleBaker& baker = bakers_->local.local();
     for (std::size_t k = range.begin(); k != range.end(); ++k) {
-      if (stopped()) return;
+      if (between.raised()) return;
+      baker.set_stop(&signal);
       const TexelCounters before = baker.counters();
       job(baker, k);
       const TexelCounters& after = baker.counters();
@@ -44,10 +44,16 @@ bool BakeScheduler::run(std::size_t count, const ParticleJob& job, BakeProgress&
       progress.light_rays.fetch_add(after.light_rays - before.light_rays, std::memory_order_relaxed);
       progress.light_culled_rays.fetch_add(after.light_culled - before.light_culled, std::memory_order_relaxed);
       progress.culling_disagreements.fetch_add(after.disagreements - before.disagreements, std::memory_order_relaxed);
+      const bool cut = baker.interrupted();
+      baker.set_stop(nullptr);  // `signal` ends with this run
+      if (cut) {
+        interrupted.store(true, std::memory_order_relaxed);
+        return;
+      }
       progress.particles_done.fetch_add(1, std::memory_order_relaxed);
     }
   }, tbb::simple_partitioner());
-  return !stopped();
+  return !interrupted.load(std::memory_order_relaxed) && !between.raised();
 }
 
 }  // namespace vicinity

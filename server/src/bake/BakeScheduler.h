@@ -6,7 +6,8 @@
 // Work goes in tasks of 8 particles (a few ms), not the auto partitioner's hundreds: TBB moves
 // a worker from a low-priority bake arena to a render arena only between tasks, so a task's
 // length is how long an interactive frame may wait for that thread, and a cancel or a newer
-// request stops the work within one task.
+// request stops the work within one task (a cancel within one texel of a long particle:
+// bake/StopSignal.h).
 #pragma once
 
 #include <atomic>
@@ -38,10 +39,13 @@ class BakeScheduler {
   // What to do with item k of a run, on the thread's baker (bake() or estimate() of some particle).
   using ParticleJob = std::function<void(ParticleBaker& baker, std::size_t k)>;
   // Calls job(baker, k) for every k in [0, count) in parallel on the calling thread's TBB arena,
-  // adding each particle's rays to `progress` (and one to particles_done). Stops between
-  // particles once progress.cancel, *stop or *stop_too is set; returns false when it stopped early.
+  // adding each particle's rays to `progress` (and one to particles_done). Stops once
+  // progress.cancel or *stop is set, within a particle between its texels (ParticleBaker::set_stop;
+  // the job then uses none of its rows, see ParticleBaker::interrupted()), and once
+  // *stop_between_particles is set (a newer request: the particles in hand are worth finishing)
+  // before the next particle. Returns false when it stopped early.
   bool run(std::size_t count, const ParticleJob& job, BakeProgress& progress, const std::atomic<bool>* stop = nullptr,
-           const std::atomic<bool>* stop_too = nullptr);
+           const std::atomic<bool>* stop_between_particles = nullptr);
 
  private:
   struct Bakers;

@@ -47,6 +47,7 @@ bool ParticleBaker::bake(std::uint32_t prim, const ParticleRows& rows, std::uint
   float* const ao = rows.ao.data();
   std::uint8_t* const inside = rows.inside.data();
   float* const light = rows.light.data();
+  interrupted_ = false;
   sampler_.begin_particle(prim);
   const int outside = mark_inside(prim, inside, inside_count);
   bool any_inside = outside < res_ * res_;
@@ -54,7 +55,9 @@ bool ParticleBaker::bake(std::uint32_t prim, const ParticleRows& rows, std::uint
   // Leave out hidden particles: a few rays per texel first, on a stream of their own so a bake
   // with the probe gives the same textures as one without wherever the particle is visible.
   if (settings_.hidden_probe > 0 && outside > 0) {
-    if (!probe_escapes(id, inside, [](int) { return true; })) {
+    const bool escapes = probe_escapes(id, inside, [](int) { return true; });
+    if (interrupted_) return false;
+    if (!escapes) {
       std::fill(ao, ao + texels, 0.f);
       if (with_light) std::fill(light, light + texels, 0.f);
       return false;
@@ -66,6 +69,7 @@ bool ParticleBaker::bake(std::uint32_t prim, const ParticleRows& rows, std::uint
     for (int i = 0; i < res_; ++i) {
       std::uint8_t& flag = inside[j * res_ + i];
       if (flag) continue;
+      if (stop_now()) return false;
       if (settings_.inside_test != InsideTest::back_faces) {
         sampler_.sample(i, j, res_, settings_.samples, rng, with_light);
       } else if (sampler_.sample_back_faces(i, j, settings_.samples, rng)) {
@@ -93,7 +97,7 @@ ParticleBaker::Texels ParticleBaker::bake_texels(std::uint32_t prim, std::span<c
 
 void ParticleBaker::bake_rest(std::uint32_t prim, std::span<const std::uint64_t> done, bool& visible, const ParticleRows& rows,
                               std::uint64_t& inside_count) {
-  if (bake_subset(prim, done, true, visible, rows, inside_count) == Texels::texels) finish_texels(rows);
+  if (bake_subset(prim, done, true, visible, rows, inside_count) == Texels::texels && !interrupted_) finish_texels(rows);
 }
 
 ParticleBaker::Texels ParticleBaker::bake_subset(std::uint32_t prim, std::span<const std::uint64_t> mask, bool complement, bool& visible,
@@ -109,6 +113,7 @@ ParticleBaker::Texels ParticleBaker::bake_subset(std::uint32_t prim, std::span<c
   const int texels = res_ * res_;
   float* const ao = rows.ao.data();
   std::uint8_t* const inside = rows.inside.data();
+  interrupted_ = false;
   std::uint64_t inside_here = 0;
   const int outside = mark_inside(prim, inside, inside_here);
   // The outside texels to bake: those the mask names, or (complement) those it does not.
@@ -122,7 +127,9 @@ ParticleBaker::Texels ParticleBaker::bake_subset(std::uint32_t prim, std::span<c
   sampler_.begin_particle(prim);
 
   if (!visible && settings_.hidden_probe > 0 && outside > 0) {
-    if (!probe_escapes(id, inside, wanted)) {  // the wanted texels' rays first
+    const bool escapes = probe_escapes(id, inside, wanted);  // the wanted texels' rays first
+    if (interrupted_) return Texels::texels;
+    if (!escapes) {
       std::fill(ao, ao + texels, 0.f);  // what bake() gives a hidden particle
       return Texels::whole;
     }
@@ -135,6 +142,7 @@ ParticleBaker::Texels ParticleBaker::bake_subset(std::uint32_t prim, std::span<c
   std::uint64_t position = 0;  // outside texels whose numbers the stream has passed
   for (int k = 0; k < texels; ++k) {
     if (!wanted(k)) continue;
+    if (stop_now()) return Texels::texels;
     const std::uint64_t at = outside_before_[static_cast<std::size_t>(k)];
     rng.advance((at - position) * per_texel);
     sampler_.sample(k % res_, k / res_, res_, settings_.samples, rng);
@@ -156,6 +164,7 @@ bool ParticleBaker::probe_escapes(std::uint64_t id, const std::uint8_t* inside, 
   for (const bool pass : {true, false}) {
     for (int k = 0; k < texels && !escaped(); ++k) {
       if (inside[k] || static_cast<bool>(first_pass(k)) != pass) continue;
+      if (stop_now()) return false;
       // The texel's rays at their offset in the probe's stream: the same rays in any order.
       Rng probe(settings_.seed ^ kProbeStream, id);
       probe.advance(per_texel * outside_before_[static_cast<std::size_t>(k)]);

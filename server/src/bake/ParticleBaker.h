@@ -13,6 +13,7 @@
 
 #include "bake/BakeSettings.h"
 #include "bake/Dilation.h"
+#include "bake/StopSignal.h"
 #include "bake/TexelSampler.h"
 #include "trace/SphereBvh.h"
 #include "trace/SphereGrid.h"
@@ -63,6 +64,15 @@ class ParticleBaker {
 
   const TexelCounters& counters() const { return sampler_.counters(); }
 
+  // The flags that interrupt bake(), bake_texels() and bake_rest() between texels (nullptr:
+  // none); `stop` must outlive the calls. Clears interrupted().
+  void set_stop(const StopSignal* stop) {
+    stop_ = stop;
+    interrupted_ = false;
+  }
+  // Whether the last of those calls stopped part way: its rows are incomplete, use none of them.
+  bool interrupted() const { return interrupted_; }
+
  private:
   // Sets inside[] by the exact test (all 0 without it) and outside_before_; returns the number
   // of outside texels and adds the inside ones to inside_count.
@@ -71,6 +81,11 @@ class ParticleBaker {
   Texels bake_subset(std::uint32_t prim, std::span<const std::uint64_t> mask, bool complement, bool& visible, const ParticleRows& rows,
                      std::uint64_t& inside_count);
   void finish_texels(const ParticleRows& rows);
+  // Whether the stop signal is raised now (and so interrupted()).
+  bool stop_now() {
+    if (stop_ && stop_->raised()) interrupted_ = true;
+    return interrupted_;
+  }
   // The hidden-particle probe of the particle begun in the sampler: whether any of its rays
   // escapes. That verdict does not depend on the order the rays are traced in, so the texels
   // `first_pass(k)` accepts go first and tracing stops at the first escape (within a packet).
@@ -85,6 +100,8 @@ class ParticleBaker {
   DilationScratch dilation_;
   std::vector<std::uint8_t> estimate_inside_;
   std::vector<std::uint32_t> outside_before_;  // per texel: outside texels before it (its rays' offset)
+  const StopSignal* stop_ = nullptr;
+  bool interrupted_ = false;
 };
 
 }  // namespace vicinity

@@ -58,6 +58,9 @@ void TexelSampler::begin_particle(std::uint32_t prim) {
   if (settings_.max_distance) tfar_ = static_cast<float>(*settings_.max_distance * static_cast<double>(bvh_.radius(prim)));
   clear_sums();
   std::fill(light_sums_.begin(), light_sums_.end(), 0.f);
+  // A particle whose bake was interrupted (ParticleBaker::set_stop) leaves rays in the packets.
+  packet_.lanes = 0;
+  light_packet_.lanes = 0;
   // Gathered on the first texel that traces a ray: a particle whose texels are all inside
   // others (most of them, where every sphere overlaps thousands) never needs its neighbours.
   prim_ = prim;

@@ -73,7 +73,8 @@ class TexelSampler {
  public:
   TexelSampler(const SphereBvh& bvh, const SphereGrid& grid, const BakeSettings& settings);
 
-  // The particle whose texels follow: its sphere, ray length and near neighbours; clears the sums.
+  // The particle whose texels follow: its sphere, ray length and near neighbours; clears the sums
+  // and drops the rays an interrupted particle left in the packets.
   void begin_particle(std::uint32_t prim);
   // Zeroes the per-texel sums (between the hidden-particle probe and the bake proper).
   void clear_sums();

@@ -271,7 +271,9 @@ void LiveBake::bake_wanted(ParticleBaker& baker, const Item& item) {
   }
   bool visible = probe_passed_[prim] != 0;
   std::uint64_t inside_count = 0;
-  if (baker.bake_texels(prim, rows.mask, visible, ParticleRows{rows.ao, rows.inside, {}}, inside_count) == ParticleBaker::Texels::whole) {
+  const ParticleBaker::Texels baked = baker.bake_texels(prim, rows.mask, visible, ParticleRows{rows.ao, rows.inside, {}}, inside_count);
+  if (baker.interrupted()) return;  // a later step bakes it again
+  if (baked == ParticleBaker::Texels::whole) {
     publish_full(prim, rows.ao, rows.inside, settings_.hidden_probe > 0 && !visible);
     return;
   }
@@ -298,6 +300,7 @@ void LiveBake::bake_full(ParticleBaker& baker, std::uint32_t prim) {
   } else {
     visible = baker.bake(prim, out, inside_count);
   }
+  if (baker.interrupted()) return;  // a later step bakes it again
   publish_full(prim, rows.ao, rows.inside, settings_.hidden_probe > 0 && !visible);
 }
 
