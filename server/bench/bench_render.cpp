@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -222,18 +223,74 @@ void bench_baked_light(std::uint64_t n, int width, int height, int repeat) {
   });
 }
 
+// A resting view shaded again (bench_render --reshade N), as a session's live-AO refreshes and
+// shading changes are: the N-particle fireball at width x height on 2 threads, shadows on, every
+// frame reusing the G-buffer (no primary ray). Under the same light the shadow rays' answers are
+// kept too; alternating between two lights traces them every frame, which is what every such
+// frame cost before they were kept. Without shadows for reference. Median of `repeat` frames.
+void bench_reshade(std::uint64_t n, int width, int height, int repeat) {
+  GeneratorParams q;
+  q.count = n;
+  const Scene scene = generate(GeneratorKind::Fireball, q);
+  EmbreeDevice device;
+  tbb::task_arena arena(2);
+  arena.execute([&] {
+    const auto bvh = std::make_shared<const SphereBvh>(device, scene, select(scene, {}));
+    const CameraParams params = CameraParams::framing(scene.bounds(), static_cast<double>(width) / height);
+    std::printf("| fireball %zu, %dx%d, 2 threads, G-buffer reused | shade ms (median of %d) | shadow rays a frame |\n|---|---|---|\n",
+                bvh->size(), width, height, repeat);
+    // The viewer's light (from the camera's upper left) and one nudged off it.
+    const Camera camera(params, width, height);
+    const Vec3d light = light_direction(ShadingSettings{}, camera);
+    const Vec3d nudged = normalize(light + 0.05 * camera.right());
+    const auto median_shade = [&](bool shadows, bool alternate_light) {
+      Renderer renderer;
+      RenderSettings s;
+      s.width = width, s.height = height;
+      s.shading.shadows = shadows;
+      renderer.render(bvh, params, s);  // the trace the frames below reuse
+      std::vector<double> shade_ms;
+      std::uint64_t shadow_rays = 0;
+      for (int r = 0; r < repeat; ++r) {
+        s.shading.ambient = r % 2 == 0 ? 0.35f : 0.3f;  // what a refresh changes: the ambient term
+        if (alternate_light) s.shading.light_direction = r % 2 == 0 ? light : nudged;
+        const Frame frame = renderer.render(bvh, params, s);
+        shade_ms.push_back(frame.timings.shade_ms);
+        shadow_rays = frame.shadow_rays;
+      }
+      std::sort(shade_ms.begin(), shade_ms.end());
+      return std::pair(shade_ms[shade_ms.size() / 2], shadow_rays);
+    };
+    const struct {
+      const char* label;
+      bool shadows, alternate_light;
+    } rows[] = {{"shadows, the light changes every frame (shadow rays traced)", true, true},
+                {"shadows, the same light (shadows kept)", true, false},
+                {"no shadows", false, false}};
+    for (const auto& row : rows) {
+      const auto [ms, rays] = median_shade(row.shadows, row.alternate_light);
+      std::printf("| %s | %.1f | %llu |\n", row.label, ms, static_cast<unsigned long long>(rays));
+    }
+  });
+}
+
 }  // namespace
 }  // namespace vicinity
 
 int main(int argc, char** argv) {
   using namespace vicinity;
   int width = 1280, height = 720, repeat = 3;
-  std::uint64_t random_n = 1000000, fireball_n = 955464, baked_light_n = 0;
+  std::uint64_t random_n = 1000000, fireball_n = 955464, baked_light_n = 0, reshade_n = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--repeat") == 0) repeat = std::max(1, std::atoi(argv[i + 1]));
     if (std::strcmp(argv[i], "--random") == 0) random_n = std::strtoull(argv[i + 1], nullptr, 10);
     if (std::strcmp(argv[i], "--fireball") == 0) fireball_n = std::strtoull(argv[i + 1], nullptr, 10);
     if (std::strcmp(argv[i], "--baked-light") == 0) baked_light_n = std::strtoull(argv[i + 1], nullptr, 10);
+    if (std::strcmp(argv[i], "--reshade") == 0) reshade_n = std::strtoull(argv[i + 1], nullptr, 10);
+  }
+  if (reshade_n > 0) {
+    bench_reshade(reshade_n, width, height, repeat);
+    return 0;
   }
   if (baked_light_n > 0) {
     bench_baked_light(baked_light_n, width, height, repeat);

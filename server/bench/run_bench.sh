@@ -78,6 +78,9 @@ echo "## series in the viewer: stepping and playing the 224k, 50-step series ove
 echo "## render: 1280x720 frames, 1 and 2 threads, with the raw Embree rate for the same rays (best of 3)"
 "$bin/bench_render" --repeat 3
 
+echo "## render: a resting view shaded again (a live-AO refresh), shadows traced or kept (200k fireball, median of 15)"
+"$bin/bench_render" --reshade 200000 --repeat 15
+
 echo "## codec: 1280x720 frames of the demo and 1M random scenes on the wire (one thread, best of 7)"
 "$bin/bench_codec" --repeat 7
 

@@ -69,6 +69,7 @@ void Renderer::throw_if_stopped(const RenderStop& stop) {
   if (!stop.requested()) return;
   sample_depth_.clear();  // half a frame's depth: no overlay may be computed from it
   traced_key_ = {};       // nor a frame shaded from it
+  lit_light_.reset();     // nor its shadows
   if (stop.cancel && stop.cancel->load(std::memory_order_relaxed))
     throw RenderStopped(RenderStopped::Reason::cancelled, "render: cancelled");
   char limit[32];
@@ -122,6 +123,7 @@ Frame Renderer::render_frame(const SphereBvh& bvh, const CameraParams& camera_pa
   auto t0 = Clock::now();
   if (!reuse) {
     traced_key_ = {};  // a stopped trace leaves no key
+    lit_light_.reset();
     gbuffer_.resize(samples);
     sample_depth_.resize(samples);
     frame.primary_rays = samples;
@@ -264,16 +266,23 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
   const int k = factor_, per_pixel = k * k;
   const float inv_samples = 1.f / static_cast<float>(per_pixel);
   const int tiles_x = (pixel_width_ + kTile - 1) / kTile, tiles_y = (pixel_height_ + kTile - 1) / kTile;
-  // Per thread: which of the tile's samples are lit (shadow rays answer it in packets of 16).
-  tbb::enumerable_thread_specific<std::vector<std::uint8_t>> lit_scratch(
-      [&] { return std::vector<std::uint8_t>(static_cast<std::size_t>(kTile) * kTile * per_pixel); });
+  // Which samples are lit: the last frame's answer when it traced shadow rays along this light
+  // from this G-buffer, else shadow rays answer it now, in packets of 16.
+  const bool shadows_known = shadow_rays_needed && lit_light_ && *lit_light_ == L;
+  const bool trace_shadows = shadow_rays_needed && !shadows_known;
+  if (trace_shadows) {
+    lit_light_.reset();  // until this frame's shadow rays are all in
+    lit_.resize(gbuffer_.size());
+  } else if (!shadow_rays_needed) {
+    lit_light_.reset();
+    std::vector<std::uint8_t>().swap(lit_);  // no memory for shadows that are off
+  }
   std::atomic<std::uint64_t> shadow_rays{0}, live_samples{0}, live_exact{0};
   for (std::vector<TexelDemand>& d : live_demand_) d.clear();
   const std::size_t demand_cap = kLiveDemandCap / static_cast<std::size_t>(std::max(1, tbb::this_task_arena::max_concurrency()));
 
   TileDealer dealer(tiles_x * tiles_y, stop);
   const auto work = [&] {
-    std::vector<std::uint8_t>& lit = lit_scratch.local();
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     // Value-initialised: a partial packet's unused lanes are masked off, yet Debian's Embree
@@ -281,19 +290,17 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
     // ray.valid())` in occluded, seen under load with shadows on cut-away crops).
     alignas(64) RTCRay16 shadow{};
     alignas(64) int valid[kLanes];
-    int slot_of_lane[kLanes];
+    std::size_t sample_of_lane[kLanes];
     std::uint64_t rays = 0, live_here = 0, exact_here = 0;
     std::vector<TexelDemand>* const demand = live ? &live_demand_.local() : nullptr;
     dealer.work([&](int tile, auto&& yield) {
       if (yield()) return false;  // before the tile's first ray or count
       const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
       const int x1 = std::min(x0 + kTile, pixel_width_), y1 = std::min(y0 + kTile, pixel_height_);
-      const auto sample_at = [&](int x, int y, int s) -> const Sample& {
-        return gbuffer_[static_cast<std::size_t>(y * k + s / k) * sample_width_ + static_cast<std::size_t>(x * k + s % k)];
+      const auto sample_index = [&](int x, int y, int s) {
+        return static_cast<std::size_t>(y * k + s / k) * sample_width_ + static_cast<std::size_t>(x * k + s % k);
       };
-      const auto slot = [&](int x, int y, int s) {
-        return static_cast<std::size_t>(((y - y0) * kTile + (x - x0)) * per_pixel + s);
-      };
+      const auto sample_at = [&](int x, int y, int s) -> const Sample& { return gbuffer_[sample_index(x, y, s)]; };
 
       // Neighbouring pixels often show particles far apart in memory (files are rarely sorted in
       // space): ask for the tile's attribute values up front, so their cache misses overlap.
@@ -305,21 +312,22 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
                 __builtin_prefetch(&attribute->values[bvh.particle(smp.primitive)]);
 
       // Shadow rays for the tile's samples that face the light, 16 at a time.
-      if (shadow_rays_needed) {
+      if (trace_shadows) {
         int lanes = 0;
         const auto flush = [&] {
           if (lanes == 0) return;
           for (int lane = lanes; lane < kLanes; ++lane) valid[lane] = 0;
           rtcOccluded16(valid, traced_.handle, &context, &shadow);
-          for (int lane = 0; lane < lanes; ++lane) lit[static_cast<std::size_t>(slot_of_lane[lane])] = shadow.tfar[lane] >= 0.f;
+          for (int lane = 0; lane < lanes; ++lane) lit_[sample_of_lane[lane]] = shadow.tfar[lane] >= 0.f;
           rays += static_cast<std::uint64_t>(lanes);
           lanes = 0;
         };
         for (int y = y0; y < y1; ++y)
           for (int x = x0; x < x1; ++x)
             for (int s = 0; s < per_pixel; ++s) {
-              const Sample& smp = sample_at(x, y, s);
-              lit[slot(x, y, s)] = 1;
+              const std::size_t i = sample_index(x, y, s);
+              const Sample& smp = gbuffer_[i];
+              lit_[i] = 1;
               if (smp.primitive == kNoParticle || smp.inside) continue;
               const Vec3f n{smp.nx, smp.ny, smp.nz};
               if (dot(n, L) <= 0.f) continue;  // self-shadowed: no ray needed
@@ -332,7 +340,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
               const Vec3d o = p + Vec3d(n) * eps;
               set_ray(shadow, lanes, Vec3f(o), L, kInf);
               valid[lanes] = -1;
-              slot_of_lane[lanes] = static_cast<int>(slot(x, y, s));
+              sample_of_lane[lanes] = i;
               if (++lanes == kLanes) flush();
             }
         flush();
@@ -352,7 +360,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
             const std::uint32_t particle = bvh.particle(smp.primitive);
             const Vec3f base = attribute ? lut.lookup(attribute->values[particle]) : uniform_linear;
             const Vec3f n{smp.nx, smp.ny, smp.nz};
-            const bool lit_here = !shadow_rays_needed || lit[slot(x, y, s)];
+            const bool lit_here = !shadow_rays_needed || lit_[sample_index(x, y, s)];
             const float n_dot_l = lit_here ? std::max(0.f, dot(n, L)) : 0.f;
             // Vicinity shading: the ambient term times the baked visibility at this point of the
             // sphere (the outward normal's uv; for the inner wall the normal was flipped).
@@ -410,6 +418,7 @@ void Renderer::shade(const SphereBvh& bvh, const Camera& camera, const RenderSet
     live_exact += exact_here;
   };
   run_dealt(dealer, stop, work);
+  if (trace_shadows && !stop.requested()) lit_light_ = L;  // a stopped frame's bits are half done
   frame.shadow_rays = shadow_rays.load();
   frame.live_samples = live_samples.load();
   frame.live_exact_samples = live_exact.load();

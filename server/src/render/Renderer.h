@@ -18,13 +18,16 @@
 // independently, so the image is the same bit for bit for any number of threads. The Renderer
 // keeps its G-buffer between frames (no allocation per frame at a steady size), and a frame that
 // only shades differently (textures that improved, a colour map, the light) reuses it instead of
-// tracing again: the render() that takes the BVH's shared_ptr.
+// tracing again: the render() that takes the BVH's shared_ptr. It keeps the shadow rays' answers
+// too (one byte a sample, while shadows are on), so such a frame under the same light traces no
+// shadow ray either: a live-AO refresh of a resting view with shadows costs only its lookups.
 #pragma once
 
 #include <tbb/enumerable_thread_specific.h>
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "render/Camera.h"
@@ -48,8 +51,10 @@ class Renderer {
 
   // The same frame, bit for bit, but when the last frame traced this same BVH (the same object,
   // still alive) from the same camera, sample grid and seed to the end, its G-buffer is shaded
-  // again and no primary ray is traced (Frame::primary_rays 0, timings.trace_ms 0). A session's
-  // frames after its live AO improved, or after a shading change, cost only their shading.
+  // again and no primary ray is traced (Frame::primary_rays 0, timings.trace_ms 0); when that
+  // last frame also traced shadow rays along the same light, none is traced again
+  // (Frame::shadow_rays 0). A session's frames after its live AO improved, or after a shading
+  // change, cost only their shading.
   Frame render(const std::shared_ptr<const SphereBvh>& bvh, const CameraParams& camera, const RenderSettings& settings,
                const RenderStop& stop = {});
 
@@ -86,6 +91,8 @@ class Renderer {
   TracedScene traced_{};  // this frame's: the BVH's surface scene where rays start outside every sphere
   std::vector<Sample> gbuffer_;
   std::vector<float> sample_depth_;
+  std::vector<std::uint8_t> lit_;   // per G-buffer sample: 1 unless a shadow ray was blocked
+  std::optional<Vec3f> lit_light_;  // the light lit_ answers for this G-buffer; none: not valid
   tbb::enumerable_thread_specific<std::vector<TexelDemand>> live_demand_;  // per thread, kept warm between frames
 };
 

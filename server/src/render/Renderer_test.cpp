@@ -297,6 +297,67 @@ TEST(Renderer, AShadingChangeReusesTheTraceAndRendersTheSameFrame) {
   });
 }
 
+// A reused G-buffer keeps its shadow rays' answers under the same light (no shadow ray traced,
+// the fresh renderer's frame bit for bit); a new light, shadows switched off and on again, a new
+// trace or a stopped frame trace them again.
+TEST(Renderer, AReshadeUnderTheSameLightTracesNoShadowRay) {
+  std::vector<Ball> balls;
+  Rng rng(9, 0);
+  for (int i = 0; i < 300; ++i)
+    balls.push_back({rng.uniform_double(), rng.uniform_double(), rng.uniform_double(), 0.03 + 0.06 * rng.uniform_double(), rng.uniform_float()});
+  const Scene scene = scene_of(balls);
+  tbb::task_arena arena(2);
+  arena.execute([&] {
+    const auto bvh = std::make_shared<const SphereBvh>(testing::device(), scene, select(scene, {}));
+    const CameraParams camera = CameraParams::framing(scene.bounds(), 1.0);
+    RenderSettings s = small_settings(80, 64);
+    s.supersample = 2;
+    s.shading.shadows = true;
+    s.shading.attribute = "value";
+    const auto expect_fresh = [&](const Frame& f, const RenderSettings& settings) {
+      Renderer fresh;
+      const Frame expected = fresh.render(*bvh, camera, settings);
+      EXPECT_GT(expected.shadow_rays, 500u);
+      EXPECT_EQ(f.rgb, expected.rgb);
+      EXPECT_EQ(f.linear_rgb, expected.linear_rgb);
+    };
+    Renderer renderer;
+    const Frame first = renderer.render(bvh, camera, s);
+    EXPECT_GT(first.shadow_rays, 500u);
+    s.shading.ambient = 0.5f;  // a live-AO refresh changes only what the ambient term reads
+    const Frame again = renderer.render(bvh, camera, s);
+    EXPECT_EQ(again.primary_rays, 0u);
+    EXPECT_EQ(again.shadow_rays, 0u);
+    EXPECT_NE(again.linear_rgb, first.linear_rgb);
+    expect_fresh(again, s);
+
+    s.shading.light_direction = Vec3d(0.2, 1, 0.3);
+    const Frame relit = renderer.render(bvh, camera, s);
+    EXPECT_EQ(relit.primary_rays, 0u);
+    EXPECT_GT(relit.shadow_rays, 500u);
+    expect_fresh(relit, s);
+    EXPECT_EQ(renderer.render(bvh, camera, s).shadow_rays, 0u);
+
+    RenderSettings unshadowed = s;
+    unshadowed.shading.shadows = false;
+    EXPECT_EQ(renderer.render(bvh, camera, unshadowed).shadow_rays, 0u);
+    const Frame back_on = renderer.render(bvh, camera, s);
+    EXPECT_GT(back_on.shadow_rays, 500u);
+    expect_fresh(back_on, s);
+
+    // A frame stopped in its shading leaves neither its trace nor its shadows to reuse.
+    std::atomic<bool> cancel{true};
+    RenderStop stop;
+    stop.cancel = &cancel;
+    EXPECT_THROW(renderer.render(bvh, camera, s, stop), RenderStopped);
+    cancel = false;
+    const Frame after_stop = renderer.render(bvh, camera, s, stop);
+    EXPECT_GT(after_stop.primary_rays, 0u);
+    EXPECT_GT(after_stop.shadow_rays, 500u);
+    expect_fresh(after_stop, s);
+  });
+}
+
 TEST(Renderer, OneAndTwoThreadsGiveTheSameImageBitForBit) {
   std::vector<Ball> balls;
   Rng rng(11, 0);
