@@ -62,6 +62,9 @@ if(VICINITY_TESTS)
   include(GoogleTest)
 endif()
 
+include(cmake/PrecompiledHeaders.cmake)
+vicinity_pch_donors()
+
 # vicinity_add_test(NAME SOURCES... LIBS ...): a GoogleTest executable registered with ctest.
 function(vicinity_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
@@ -75,6 +78,7 @@ function(vicinity_add_test name)
   target_compile_definitions(${name} PRIVATE
     VICINITY_TESTDATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/testdata"
     VICINITY_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../../shared/data")
+  vicinity_use_pch(${name} TEST)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -102,3 +106,17 @@ add_subdirectory(src/app)
 if(VICINITY_BENCH)
   add_subdirectory(bench EXCLUDE_FROM_ALL)
 endif()
+
+# Every module of ours reuses the libraries' precompiled headers (cmake/PrecompiledHeaders.cmake);
+# the bake builds its own under its floating-point options. vicinity_proto is generated code
+# built with its own flags.
+set(VICINITY_PCH_USERS vicinity_base vicinity_scene vicinity_trace vicinity_textures vicinity_edges vicinity_codec
+    vicinity_render vicinity_jobs vicinity_catalog vicinity_live vicinity_api vicinity_imageio vicinity_session
+    vicinity_net vicinity)
+if(VICINITY_WITH_MPI)
+  list(APPEND VICINITY_PCH_USERS vicinity_distributed)
+endif()
+foreach(target IN LISTS VICINITY_PCH_USERS)
+  vicinity_use_pch(${target} LIBRARY)
+endforeach()
+vicinity_use_pch(vicinity_bake OWN)

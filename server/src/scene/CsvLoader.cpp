@@ -99,17 +99,17 @@ Scene load_csv(const std::string& path, const LoadOptions& options) {
     double position[3];
     for (int axis = 0; axis < 3; ++axis)
       if (!parse_number(fields[static_cast<std::size_t>(pos[axis])], position[axis]))
-        throw field_error(pos[axis], "not a number: " + quoted(fields[static_cast<std::size_t>(pos[axis])]));
+        throw field_error(pos[axis], "not a number: " + quoted_field(fields[static_cast<std::size_t>(pos[axis])]));
     double r = 0.0;
     if (radius.index >= 0) {
       if (!parse_number(fields[static_cast<std::size_t>(radius.index)], r))
-        throw field_error(radius.index, "not a number: " + quoted(fields[static_cast<std::size_t>(radius.index)]));
+        throw field_error(radius.index, "not a number: " + quoted_field(fields[static_cast<std::size_t>(radius.index)]));
       if (radius.is_diameter) r *= 0.5;
     }
     for (std::size_t a = 0; a < attribute_columns.size(); ++a) {
       const std::string_view f = fields[static_cast<std::size_t>(attribute_columns[a])];
       double v = std::numeric_limits<double>::quiet_NaN();
-      if (!trim(f).empty() && !parse_number(f, v)) throw field_error(attribute_columns[a], "not a number: " + quoted(f));
+      if (!trim(f).empty() && !parse_number(f, v)) throw field_error(attribute_columns[a], "not a number: " + quoted_field(f));
       attributes[a] = static_cast<float>(v);
     }
     builder.add(position, r, attributes.data(), RecordRef::line(reader.line_number()));

@@ -70,8 +70,9 @@ inline bool iequals(std::string_view a, std::string_view b) {
   return true;
 }
 
-// A field quoted for an error message, cut to a readable length.
-inline std::string quoted(std::string_view field) {
+// A field quoted for an error message, cut to a readable length. (Not `quoted`: std::quoted
+// would win that name by argument-dependent lookup for a std::string wherever <iomanip> is seen.)
+inline std::string quoted_field(std::string_view field) {
   constexpr std::size_t kMax = 40;
   std::string out = "'";
   out += field.size() > kMax ? std::string(field.substr(0, kMax)) + "..." : std::string(field);

@@ -59,7 +59,7 @@ class GroReader {
       if (!reader_.next(line)) throw InputError(where("count"), "file ends after the title line of frame " + std::to_string(frame));
       std::int64_t count = 0;
       if (!parse_integer(line, count) || count < 0)
-        throw InputError(where("count"), "the second line of a .gro frame must be the atom count, found " + quoted(line));
+        throw InputError(where("count"), "the second line of a .gro frame must be the atom count, found " + quoted_field(line));
       frames_.push_back(step ? "step " + std::to_string(*step) : "frame " + std::to_string(frame));
       const bool wanted = options_.model ? *options_.model == frame : options_.timestep ? step == *options_.timestep : true;
       if (wanted) return read_frame(static_cast<std::uint64_t>(count), frame, step, title);
@@ -85,7 +85,7 @@ class GroReader {
     const std::size_t first = line.find('.', kNumbersStart);
     const std::size_t second = first == std::string_view::npos ? first : line.find('.', first + 1);
     if (second == std::string_view::npos || second - first < 4 || second - first > 24)
-      throw InputError(where("x"), "expected fixed-width x y z from column 21 (as '%8.3f'), found " + quoted(line));
+      throw InputError(where("x"), "expected fixed-width x y z from column 21 (as '%8.3f'), found " + quoted_field(line));
     return second - first;
   }
 
@@ -112,7 +112,7 @@ class GroReader {
     builder.declare_count(count, reader_.file_size() / 21, RecordRef::line(reader_.line_number()));
     builder.add_note((step ? "step " + std::to_string(*step) + ", " : std::string()) + "frame " + std::to_string(frame) +
                      ((options_.model || options_.timestep) ? "" : " (the first; --model K or --timestep N loads another)") +
-                     ": " + quoted(title));
+                     ": " + quoted_field(title));
     builder.add_note("positions in nm, as in the file");
 
     std::string missing_radius;
@@ -127,13 +127,13 @@ class GroReader {
         return start >= line.size() ? std::string_view() : line.substr(start, width);
       };
       std::int64_t resid = 0;
-      if (!parse_integer(field(0, 5), resid)) throw InputError(where("resid"), "not an integer: " + quoted(field(0, 5)));
+      if (!parse_integer(field(0, 5), resid)) throw InputError(where("resid"), "not an integer: " + quoted_field(field(0, 5)));
       const std::string_view resname = trim(field(5, 5)), name = trim(field(10, 5));
       double v[6] = {0, 0, 0, 0, 0, 0};
       static constexpr const char* kNames[] = {"x", "y", "z", "vx", "vy", "vz"};
       for (std::size_t k = 0; k < (velocities ? 6u : 3u); ++k) {
         const std::string_view f = field(kNumbersStart + k * w, w);
-        if (!parse_number(f, v[k])) throw InputError(where(kNames[k]), "not a number: " + quoted(f));
+        if (!parse_number(f, v[k])) throw InputError(where(kNames[k]), "not a number: " + quoted_field(f));
       }
       const RecordRef ref = RecordRef::line(reader_.line_number());
       const std::string element = guess_element_from_atom_name(name, resname);
@@ -148,7 +148,7 @@ class GroReader {
         const std::optional<double> vdw = given ? std::nullopt : van_der_waals_radius(element);
         if (given) r = *given;  // in the file's unit, nm
         else if (vdw) r = *vdw * 0.1;  // Angstrom to nm
-        else if (missing_radius.empty()) missing_radius = quoted(name) + " (residue " + quoted(resname) + ", line " +
+        else if (missing_radius.empty()) missing_radius = quoted_field(name) + " (residue " + quoted_field(resname) + ", line " +
                                                           std::to_string(reader_.line_number()) + ")";
       }
       builder.add(v, r, attributes.data(), ref);
@@ -158,9 +158,9 @@ class GroReader {
     split_fields(line, ' ', tok);
     double b[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
     if (tok.size() != 3 && tok.size() != 9)
-      throw InputError(where("box"), "expected 3 or 9 box numbers (nm), found " + quoted(line));
+      throw InputError(where("box"), "expected 3 or 9 box numbers (nm), found " + quoted_field(line));
     for (std::size_t k = 0; k < tok.size(); ++k)
-      if (!parse_number(tok[k], b[k]) || !std::isfinite(b[k])) throw InputError(where("box"), "not a number: " + quoted(tok[k]));
+      if (!parse_number(tok[k], b[k]) || !std::isfinite(b[k])) throw InputError(where("box"), "not a number: " + quoted_field(tok[k]));
     // GROMACS's order: v1(x) v2(y) v3(z) v1(y) v1(z) v2(x) v2(z) v3(x) v3(y).
     const SimulationBox box{{0, 0, 0}, {b[0], b[3], b[4]}, {b[5], b[1], b[6]}, {b[7], b[8], b[2]}};
     if (b[0] != 0 || b[1] != 0 || b[2] != 0) builder.set_box(box);

@@ -176,7 +176,7 @@ class DataFileReader {
       if (content.empty()) continue;
       if (starts_like_a_name(content)) {
         if (auto name = section_name(content)) return name;
-        throw InputError(where(), "unknown section " + quoted(content) + " (expected a header line or a section such as Atoms)");
+        throw InputError(where(), "unknown section " + quoted_field(content) + " (expected a header line or a section such as Atoms)");
       }
       split_fields(content, ' ', tok);
       const auto ends_with = [&](std::initializer_list<std::string_view> words) {
@@ -197,7 +197,7 @@ class DataFileReader {
         if (tok.size() != 6 || !parse_number(tok[0], header_.xy) || !parse_number(tok[1], header_.xz) ||
             !parse_number(tok[2], header_.yz) || !std::isfinite(header_.xy) || !std::isfinite(header_.xz) ||
             !std::isfinite(header_.yz))
-          throw InputError(where("xy xz yz"), "expected three finite tilt factors, found " + quoted(content));
+          throw InputError(where("xy xz yz"), "expected three finite tilt factors, found " + quoted_field(content));
         header_.triclinic = true;
       } else if (ends_with({"avec"}) || ends_with({"bvec"}) || ends_with({"cvec"}) || ends_with({"abc", "origin"})) {
         throw InputError(where(tok.back() == "origin" ? "abc origin" : std::string(tok.back())),
@@ -206,7 +206,7 @@ class DataFileReader {
       } else {
         std::int64_t ignored = 0;  // the other counts (bonds, angles, bond types, extra ...): not needed
         if (!parse_integer(tok[0], ignored))
-          throw InputError(where(), "expected a header line such as '100 atoms', found " + quoted(content));
+          throw InputError(where(), "expected a header line such as '100 atoms', found " + quoted_field(content));
       }
     }
     return std::nullopt;
@@ -215,14 +215,14 @@ class DataFileReader {
   std::uint64_t header_count(std::string_view field, const char* what) {
     std::int64_t n = 0;
     if (!parse_integer(field, n) || n < 0)
-      throw InputError(where(what), "expected a count, found " + quoted(field));
+      throw InputError(where(what), "expected a count, found " + quoted_field(field));
     return static_cast<std::uint64_t>(n);
   }
 
   void read_bounds(const std::vector<std::string_view>& tok, int axis, const char* field) {
     double lo = 0, hi = 0;
     if (tok.size() != 4 || !parse_number(tok[0], lo) || !parse_number(tok[1], hi) || !std::isfinite(lo) || !std::isfinite(hi))
-      throw InputError(where(field), "expected two finite bounds, found " + quoted(content_of(current_line_)));
+      throw InputError(where(field), "expected two finite bounds, found " + quoted_field(content_of(current_line_)));
     if (!(hi > lo)) throw InputError(where(field), "the upper bound must be above the lower one");
     header_.lo[axis] = lo;
     header_.hi[axis] = hi;
@@ -239,7 +239,7 @@ class DataFileReader {
         skipped_ += (skipped_.empty() ? "" : ", ") + std::string(content);
         return skip_section();
       }
-      throw InputError(where(), "more records in " + previous + " than the header declares; found " + quoted(content));
+      throw InputError(where(), "more records in " + previous + " than the header declares; found " + quoted_field(content));
     }
     return std::nullopt;
   }
@@ -287,7 +287,7 @@ class DataFileReader {
     }
     for (std::size_t i = 1; i < types_.size(); ++i)
       if (!types_[i].label.empty() && types_[i].label == field) return i;
-    throw InputError(where("type"), "not a type number or a label of Atom Type Labels: " + quoted(field));
+    throw InputError(where("type"), "not a type number or a label of Atom Type Labels: " + quoted_field(field));
   }
 
   void require_atom_types(const char* section) {
@@ -307,11 +307,11 @@ class DataFileReader {
       if (i == 0) first_record(content, "Masses", header_.atom_types);
       else next_record(content, "Masses", i, header_.atom_types);
       split_fields(content, ' ', tok);
-      if (tok.size() != 2) throw InputError(where("Masses"), "expected 'type mass', found " + quoted(content));
+      if (tok.size() != 2) throw InputError(where("Masses"), "expected 'type mass', found " + quoted_field(content));
       const std::uint64_t type = parse_type(tok[0]);
       double mass = 0;
       if (!parse_number(tok[1], mass) || !(mass > 0) || !std::isfinite(mass))
-        throw InputError(where("mass"), "expected a positive mass, found " + quoted(tok[1]));
+        throw InputError(where("mass"), "expected a positive mass, found " + quoted_field(tok[1]));
       types_[type].mass = mass;
     }
   }
@@ -327,7 +327,7 @@ class DataFileReader {
       std::int64_t t = 0;
       if (tok.size() != 2 || !parse_integer(tok[0], t) || t < 1 || static_cast<std::uint64_t>(t) > header_.atom_types)
         throw InputError(where("Atom Type Labels"), "expected 'type label' with a type in 1.." +
-                                                        std::to_string(header_.atom_types) + ", found " + quoted(content));
+                                                        std::to_string(header_.atom_types) + ", found " + quoted_field(content));
       types_[static_cast<std::size_t>(t)].label = std::string(tok[1]);
     }
   }
@@ -347,7 +347,7 @@ class DataFileReader {
     const AtomStyle* style = find_atom_style(file_style);
     if (!style)
       throw InputError(InputLocation::at_line(path_, name_line, "atom style"),
-                       "atom style " + quoted(style_comment) + " (from 'Atoms # " + file_style +
+                       "atom style " + quoted_field(style_comment) + " (from 'Atoms # " + file_style +
                            "') is not supported; supported: " + supported_atom_style_names());
     return style;
   }
@@ -476,20 +476,20 @@ class DataFileReader {
                                       ", plus optionally 3 image flags), found " + std::to_string(tok.size()));
       std::int64_t id = 0;
       if (!parse_integer(tok[static_cast<std::size_t>(id_column)], id) || id < 1 || id > 0xFFFFFFFFll)
-        throw InputError(where("id"), "expected an atom id in 1..4294967295, found " + quoted(tok[static_cast<std::size_t>(id_column)]));
+        throw InputError(where("id"), "expected an atom id in 1..4294967295, found " + quoted_field(tok[static_cast<std::size_t>(id_column)]));
       const std::uint64_t type = parse_type(tok[static_cast<std::size_t>(type_column)]);
       for (std::size_t k = 0; k < n; ++k) {
         if (static_cast<int>(k) == id_column) values[k] = static_cast<double>(id);
         else if (static_cast<int>(k) == type_column) values[k] = static_cast<double>(type);
         else if (!parse_number(tok[k], values[k]))
-          throw InputError(where(std::string(style.columns[k])), "not a number: " + quoted(tok[k]));
+          throw InputError(where(std::string(style.columns[k])), "not a number: " + quoted_field(tok[k]));
       }
       std::int64_t image[3] = {0, 0, 0};
       if (tok.size() == n + 3) {
         for (int axis = 0; axis < 3; ++axis) {
           const std::string_view f = tok[n + static_cast<std::size_t>(axis)];
           if (!parse_integer(f, image[axis]) || image[axis] < -(1 << 20) || image[axis] > (1 << 20))
-            throw InputError(where(std::string("i") + "xyz"[axis]), "expected an image flag (an integer), found " + quoted(f));
+            throw InputError(where(std::string("i") + "xyz"[axis]), "expected an image flag (an integer), found " + quoted_field(f));
         }
         any_image = any_image || image[0] || image[1] || image[2];
       }

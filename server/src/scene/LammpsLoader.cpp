@@ -52,7 +52,7 @@ class DumpReader {
     while (have_line) {
       if (trim(line).empty()) { have_line = reader_.next(line); continue; }
       if (!starts_with(trim(line), "ITEM:"))
-        throw InputError(where(), "expected an 'ITEM:' line, found " + quoted(line));
+        throw InputError(where(), "expected an 'ITEM:' line, found " + quoted_field(line));
       const std::string item(trim(trim(line).substr(5)));
       if (item == "TIMESTEP") {
         timestep_ = read_integer("TIMESTEP");
@@ -97,7 +97,7 @@ class DumpReader {
     std::string_view line;
     std::int64_t value = 0;
     if (!reader_.next(line)) throw InputError(where(item), "file ends after ITEM: " + std::string(item));
-    if (!parse_integer(line, value)) throw InputError(where(item), "expected an integer, found " + quoted(line));
+    if (!parse_integer(line, value)) throw InputError(where(item), "expected an integer, found " + quoted_field(line));
     return value;
   }
 
@@ -112,7 +112,7 @@ class DumpReader {
       const std::size_t want = triclinic ? 3 : 2;
       if (tok.size() != want || !parse_number(tok[0], v[0]) || !parse_number(tok[1], v[1]) ||
           (triclinic && !parse_number(tok[2], v[2])))
-        throw InputError(where("BOX BOUNDS"), "expected " + std::to_string(want) + " numbers, found " + quoted(line));
+        throw InputError(where("BOX BOUNDS"), "expected " + std::to_string(want) + " numbers, found " + quoted_field(line));
       box_.lo[axis] = v[0];
       box_.hi[axis] = v[1];
       if (triclinic) (axis == 0 ? box_.xy : axis == 1 ? box_.xz : box_.yz) = v[2];
@@ -187,7 +187,7 @@ class DumpReader {
         throw InputError(where(), "expected " + std::to_string(names.size()) + " columns as in ITEM: ATOMS, found " +
                                       std::to_string(tok.size()));
       for (std::size_t c = 0; c < names.size(); ++c)
-        if (!parse_number(tok[c], values[c])) throw InputError(where(names[c]), "not a number: " + quoted(tok[c]));
+        if (!parse_number(tok[c], values[c])) throw InputError(where(names[c]), "not a number: " + quoted_field(tok[c]));
       double p[3] = {values[static_cast<std::size_t>(pos[0])], values[static_cast<std::size_t>(pos[1])],
                      values[static_cast<std::size_t>(pos[2])]};
       // A non-finite scaled value would spread through the box mapping (inf * 0 tilt = NaN) and be

@@ -84,7 +84,7 @@ Header parse_header(LineReader& reader) {
       if (tok[1] == "ascii") header.encoding = Encoding::Ascii;
       else if (tok[1] == "binary_little_endian") header.encoding = Encoding::BinaryLittleEndian;
       else if (tok[1] == "binary_big_endian") header.encoding = Encoding::BinaryBigEndian;
-      else throw InputError(where("format"), "unknown encoding " + quoted(tok[1]));
+      else throw InputError(where("format"), "unknown encoding " + quoted_field(tok[1]));
       have_format = true;
     } else if (tok[0] == "element") {
       std::int64_t count = -1;
@@ -97,12 +97,12 @@ Header parse_header(LineReader& reader) {
       Property p;
       if (tok.size() == 5 && tok[1] == "list") {
         const auto ct = parse_type(tok[2]), it = parse_type(tok[3]);
-        if (!ct || !it) throw InputError(where("property"), "unknown type in " + quoted(line));
+        if (!ct || !it) throw InputError(where("property"), "unknown type in " + quoted_field(line));
         p = {std::string(tok[4]), *it, true, *ct, 0};
         element.has_lists = true;
       } else if (tok.size() == 3) {
         const auto t = parse_type(tok[1]);
-        if (!t) throw InputError(where("property"), "unknown type " + quoted(tok[1]));
+        if (!t) throw InputError(where("property"), "unknown type " + quoted_field(tok[1]));
         p = {std::string(tok[2]), *t, false, Type::UInt8, element.stride};
         element.stride += type_size(*t);
       } else {
@@ -110,7 +110,7 @@ Header parse_header(LineReader& reader) {
       }
       element.properties.push_back(std::move(p));
     } else {
-      throw InputError(where(), "unknown header line " + quoted(line));
+      throw InputError(where(), "unknown header line " + quoted_field(line));
     }
   }
   if (!have_format) throw InputError(path + ": PLY header has no 'format' line");
@@ -293,12 +293,12 @@ void load_ascii_vertices(LineReader& reader, const Element& vertex, const Vertex
       if (t >= tok.size()) throw InputError(where, "missing value (line has " + std::to_string(tok.size()) + " fields)");
       if (prop.is_list) {
         std::int64_t items = 0;
-        if (!parse_integer(tok[t], items) || items < 0) throw InputError(where, "bad list length " + quoted(tok[t]));
+        if (!parse_integer(tok[t], items) || items < 0) throw InputError(where, "bad list length " + quoted_field(tok[t]));
         if (static_cast<std::uint64_t>(items) > tok.size() - t - 1) throw InputError(where, "list longer than the line");
         t += 1 + static_cast<std::size_t>(items);
         continue;
       }
-      if (!parse_number(tok[t], values[p])) throw InputError(where, "not a number: " + quoted(tok[t]));
+      if (!parse_number(tok[t], values[p])) throw InputError(where, "not a number: " + quoted_field(tok[t]));
       ++t;
     }
     if (t != tok.size())

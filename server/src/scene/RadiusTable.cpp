@@ -19,12 +19,12 @@ RadiusTable RadiusTable::load(const std::string& path) {
     if (content.empty()) continue;
     split_fields(content, ' ', tok);
     const auto where = [&](const char* field) { return InputLocation::at_line(path, reader.line_number(), field); };
-    if (tok.size() != 2) throw InputError(where("radius"), "expected 'KEY RADIUS' (an element or type and a radius), found " + quoted(content));
+    if (tok.size() != 2) throw InputError(where("radius"), "expected 'KEY RADIUS' (an element or type and a radius), found " + quoted_field(content));
     double r = 0;
     if (!parse_number(tok[1], r) || !(r > 0) || !std::isfinite(r))
-      throw InputError(where("radius"), "expected a positive radius, found " + quoted(tok[1]));
+      throw InputError(where("radius"), "expected a positive radius, found " + quoted_field(tok[1]));
     for (const auto& [key, ignored] : table.entries_)
-      if (key == tok[0]) throw InputError(where("key"), quoted(tok[0]) + " is given twice");
+      if (key == tok[0]) throw InputError(where("key"), quoted_field(tok[0]) + " is given twice");
     table.entries_.emplace_back(std::string(tok[0]), r);
   }
   if (table.entries_.empty()) throw InputError(path + ": no 'KEY RADIUS' lines");

@@ -33,7 +33,7 @@ class DumpScan {
       if (t.empty()) continue;
       if (!starts_with(t, "ITEM:")) {
         if (pending_) continue;  // a value line of BOX BOUNDS, TIME, UNITS, ...
-        return fail(reader_.line_number(), "expected 'ITEM: TIMESTEP' (the start of a step), found " + quoted(line));
+        return fail(reader_.line_number(), "expected 'ITEM: TIMESTEP' (the start of a step), found " + quoted_field(line));
       }
       const std::string_view item = trim(t.substr(5));
       if (item == "TIMESTEP") {
@@ -44,7 +44,7 @@ class DumpScan {
         if (!read_integer(value)) return stop_at_value("TIMESTEP");
         pending_->timestep = value;
       } else if (!pending_) {
-        return fail(reader_.line_number(), "expected 'ITEM: TIMESTEP' (the start of a step), found " + quoted(line));
+        return fail(reader_.line_number(), "expected 'ITEM: TIMESTEP' (the start of a step), found " + quoted_field(line));
       } else if (starts_with(item, "NUMBER OF ATOMS")) {
         std::int64_t value = 0;
         if (!read_integer(value) || value < 0) return stop_at_value("NUMBER OF ATOMS");
@@ -135,7 +135,7 @@ StepScan scan_xyz(const std::string& path, std::uint64_t offset, std::uint64_t l
     step.line = reader.line_number();
     std::int64_t count = 0;
     if (!parse_integer(line, count) || count < 0)
-      return fail(step.line, "expected the atom count that begins a frame, found " + quoted(line));
+      return fail(step.line, "expected the atom count that begins a frame, found " + quoted_field(line));
     step.count = static_cast<std::uint64_t>(count);
     if (!reader.next(line)) return fail(step.line, "the file ends after the count line of the frame that begins here");
     std::int64_t value = 0;

@@ -59,7 +59,7 @@ std::optional<XyzColumns> extended_columns(std::string_view comment, const Input
   }
   std::vector<std::string_view> parts;
   split_fields(spec, ':', parts);
-  if (parts.size() % 3 != 0) throw InputError(where, "Properties= must be name:type:count triples, found " + quoted(spec));
+  if (parts.size() % 3 != 0) throw InputError(where, "Properties= must be name:type:count triples, found " + quoted_field(spec));
   XyzColumns c;
   c.species = c.position = -1;
   int column = 0;
@@ -67,7 +67,7 @@ std::optional<XyzColumns> extended_columns(std::string_view comment, const Input
     const std::string name(parts[i]);
     const std::string_view type = parts[i + 1];
     std::int64_t n = 0;
-    if (!parse_integer(parts[i + 2], n) || n < 1 || n > 64) throw InputError(where, "bad column count for " + quoted(name));
+    if (!parse_integer(parts[i + 2], n) || n < 1 || n > 64) throw InputError(where, "bad column count for " + quoted_field(name));
     if (iequals(name, "species") && type == "S") c.species = column;
     else if (iequals(name, "pos") && type == "R" && n == 3) c.position = column;
     else if ((iequals(name, "radius") || iequals(name, "radii")) && type == "R" && n == 1) c.radius = column;
@@ -97,7 +97,7 @@ Scene load_xyz(const std::string& path, const LoadOptions& options) {
   if (!parse_integer(line, count) || count < 0)
     throw InputError(InputLocation::at_line(path, count_line, "count"),
                      std::string(options.step_start ? "the first line of a frame" : "the first line of an XYZ file") +
-                         " must be the atom count, found " + quoted(line));
+                         " must be the atom count, found " + quoted_field(line));
   if (!reader.next(line)) throw InputError(InputLocation::at_line(path, count_line + 1), "file ends before the comment line");
   const std::optional<XyzColumns> extended = extended_columns(line, InputLocation::at_line(path, count_line + 1, "Properties"));
 
@@ -113,7 +113,7 @@ Scene load_xyz(const std::string& path, const LoadOptions& options) {
     const auto where = [&](std::string field = {}) { return InputLocation::at_line(path, reader.line_number(), std::move(field)); };
     split_fields(line, ' ', tok);
     if (!columns) {
-      if (tok.size() < 4) throw InputError(where(), "expected 'element x y z', found " + quoted(line));
+      if (tok.size() < 4) throw InputError(where(), "expected 'element x y z', found " + quoted_field(line));
       columns = plain_columns(tok.size());
     }
     if (!builder) {
@@ -134,24 +134,24 @@ Scene load_xyz(const std::string& path, const LoadOptions& options) {
     double p[3];
     for (int axis = 0; axis < 3; ++axis) {
       const std::string_view f = tok[static_cast<std::size_t>(columns->position + axis)];
-      if (!parse_number(f, p[axis])) throw InputError(where(std::string(1, "xyz"[axis])), "not a number: " + quoted(f));
+      if (!parse_number(f, p[axis])) throw InputError(where(std::string(1, "xyz"[axis])), "not a number: " + quoted_field(f));
     }
     double r = 0.0;
     if (columns->radius >= 0) {
       const std::string_view f = tok[static_cast<std::size_t>(columns->radius)];
-      if (!parse_number(f, r)) throw InputError(where("radius"), "not a number: " + quoted(f));
+      if (!parse_number(f, r)) throw InputError(where("radius"), "not a number: " + quoted_field(f));
     } else if (columns->species >= 0 && !options.radius) {
       const std::string_view element = tok[static_cast<std::size_t>(columns->species)];
       std::optional<double> vdw = table.find(element);
       if (!vdw) vdw = van_der_waals_radius(element);
-      if (!vdw) throw InputError(where("element"), "no van der Waals radius known for " + quoted(element) + "; give one with --radius or --radius-table");
+      if (!vdw) throw InputError(where("element"), "no van der Waals radius known for " + quoted_field(element) + "; give one with --radius or --radius-table");
       r = *vdw;
     }
     for (std::size_t a = 0; a < columns->attributes.size(); ++a) {
       const std::string_view f = tok[static_cast<std::size_t>(columns->attributes[a].first)];
       double v = 0;
       const bool ok = columns->logical[a] ? parse_logical(f, v) : parse_number(f, v);
-      if (!ok) throw InputError(where(columns->attributes[a].second), "not a number: " + quoted(f));
+      if (!ok) throw InputError(where(columns->attributes[a].second), "not a number: " + quoted_field(f));
       attributes[a] = static_cast<float>(v);
     }
     builder->add(p, r, attributes.data(), RecordRef::line(reader.line_number()));
