@@ -31,6 +31,10 @@ add_executable(bench_reuse bench_reuse.cpp)
 target_link_libraries(bench_reuse PRIVATE vicinity_bake vicinity_flags)
 set_target_properties(bench_reuse PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+add_executable(bench_stand_ins bench_stand_ins.cpp)
+target_link_libraries(bench_stand_ins PRIVATE vicinity_live vicinity_render vicinity_flags)
+set_target_properties(bench_stand_ins PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 add_executable(bench_live_engine bench_live_engine.cpp)
 target_link_libraries(bench_live_engine PRIVATE vicinity_live vicinity_render vicinity_flags)
 set_target_properties(bench_live_engine PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

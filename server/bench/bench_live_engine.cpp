@@ -21,6 +21,7 @@
 #include <sstream>
 #include <string>
 
+#include "HalfSpaceCut.h"
 #include "bake/BakeToFile.h"
 #include "live/LiveBake.h"
 #include "render/Renderer.h"
@@ -60,17 +61,11 @@ void run(const char* kind_name, GeneratorKind kind, std::uint64_t n, int threads
   p.count = n;
   const Scene scene = generate(kind, p);
   EmbreeDevice device;
-  const Bounds3d b = scene.bounds();
-  Crop crop;
-  crop.box = Bounds3d{b.lo - Vec3d(1, 1, 1), {b.hi.x + 1, b.hi.y + 1, 0.5 * (b.lo.z + b.hi.z)}};
+  const Crop crop = bench::lower_half(scene);
   const auto bvh = std::make_shared<SphereBvh>(device, scene, select(scene, crop));
   BakeSettings settings;
   settings.hidden_probe = 4;  // what `vicinity serve` bakes live by default
-  const Vec3d centre = 0.5 * (b.lo + b.hi), extent = b.hi - b.lo;
-  CameraParams camera;
-  camera.look_at = {centre.x, centre.y, 0.5 * (b.lo.z + b.hi.z)};
-  camera.eye = camera.look_at + Vec3d(0.6 * extent.x, -0.9 * extent.y, 1.0 * extent.z);
-  camera.up = {0, 0, 1};
+  const CameraParams camera = bench::looking_at_cut_face(scene);
   RenderSettings rs;
   rs.width = 1280;
   rs.height = 720;

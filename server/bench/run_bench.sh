@@ -110,6 +110,9 @@ echo "## live AO: its work against vicinity bake's, both running side by side (C
 "$bin/bench_live_engine" --n 200000 --dir "$data"
 echo "## live AO across crop changes: texels changed by a cut, by distance from it (unbounded rays, and bounded to 4 radii)"
 "$bin/bench_reuse" --n 20000 --samples 16
+echo "## live AO across crop changes: stand-ins beyond R radii (serve --live-ao-reuse-beyond), error against time"
+"$bin/bench_stand_ins" --n 20000 --samples 16 --moved 0.05 --dir "$data"
+"$bin/bench_stand_ins" --n 200000 --samples 16 --moved 0.05 --kinds fireball,random --beyond 16 --dir "$data"
 
 echo "## degenerate inputs (issue 15): repeated, coincident and overlapping particles against the normal 20k fireball"
 /usr/bin/python3 "$(dirname "$0")/bench_degenerate.py" "$bin/vicinity" "$data" --limit 120

@@ -196,3 +196,35 @@ def test_closing_the_session_mid_bake_stops_the_work(vicinity_bin, scene, tmp_pa
         assert s.bakes("done") == []
     finally:
         assert s.stop() == 0
+
+
+def test_stand_ins_after_a_crop_change_are_shown_and_baked_again(vicinity_bin, scene, run, tmp_path):
+    """serve --live-ao-reuse-beyond: after a crop change, the earlier crop's textures of the
+    particles far from the change are shown at once as stand-ins (Frame.live_ao.provisional), and
+    the bake still converges to the CLI's bake of the new crop, frame byte for byte."""
+    narrower = ((-0.2, -1, -1), (1, 1, 0.1))
+    s = rs.RestServer(vicinity_bin, scene, tmp_path / "state", *LIVE_ARGS, "--live-ao-reuse-beyond", "2")
+    try:
+        async def go():
+            c, _ = await look_at_cut(s)
+            await until_converged(c)
+            await c.send(ss.crop(box=narrower))
+            frames, textures = await until_converged(c)
+            await c.close()
+            return frames, textures
+
+        frames, textures = asyncio.run(go())
+        baking = [f.live_ao for f in frames if f.live_ao.state == "baking"]  # the new crop's (the old one had converged)
+        particles = frames[-1].live_ao.particles
+        provisional = {l.provisional for l in baking} | {frames[-1].live_ao.provisional}
+        assert len(provisional) == 1 and 0 < next(iter(provisional)) < particles, (provisional, particles)
+        assert all(l.reused == 0 for l in baking), "nothing is exact with unbounded rays"
+        crop = {"box": {"min": list(narrower[0]), "max": list(narrower[1])}}
+        rs.cli_bake(vicinity_bin, scene, tmp_path / "cli.exr", PARAMS, crop)
+        cli = render_cli(run, scene, tmp_path / "ao.png", "--crop-box", "-0.2,-1,-1,1,1,0.1", "--textures", tmp_path / "cli.exr")
+        assert ss.decode_frame(frames[-1]) == cli
+        assert s.bake(textures.bake_id)["particles_done"] == particles
+    finally:
+        assert s.stop() == 0
+    bad = run("serve", "--scene", scene, "--live-ao-reuse-beyond", "2", "--live-ao-max-distance", "4")
+    assert bad.returncode == 2 and "--live-ao-reuse-beyond is for unbounded rays" in bad.stderr, bad.stderr

@@ -76,6 +76,8 @@ std::vector<OptionSpec> serve_options() {
       {"live-ao-seed", true, "random seed of live bakes (default 0)"},
       {"live-ao-max-distance", true, "rays of live bakes stop after this many radii (default: unbounded); bounded, a crop "
                                      "change keeps the textures it provably did not change"},
+      {"live-ao-reuse-beyond", true, "unbounded rays: after a crop or step change, show the earlier bake's textures of particles "
+                                     "farther than this many radii from the change until they are baked again (approximate; default off)"},
       {"live-ao-refresh-ms", true, "how often a view is re-rendered while its live textures improve (default 250)"},
       {"up-axis", true, "x, y, z, -x, -y or -z: the scene's up for the default camera (default z)"},
       {"frame", true, "crop (default) or scene: what the default camera frames"},
@@ -148,6 +150,12 @@ session::SessionConfig session_config_from(const Args& args) {
   if (const auto d = args.number("live-ao-max-distance")) {
     if (!(*d > 0 && *d <= 1e6)) throw UsageError("--live-ao-max-distance must be > 0 (radii)");
     c.live.settings.max_distance = static_cast<float>(*d);
+  }
+  if (const auto r = args.number("live-ao-reuse-beyond")) {
+    if (!(*r > 0 && *r <= 1e6)) throw UsageError("--live-ao-reuse-beyond must be > 0 (radii)");
+    if (c.live.settings.max_distance)
+      throw UsageError("--live-ao-reuse-beyond is for unbounded rays; with --live-ao-max-distance a crop change keeps what it provably did not change");
+    c.live.reuse_beyond = *r;
   }
   c.live.threads = static_cast<int>(positive(args, "bake-threads", tbb::task_arena::automatic, 4096));  // as the job runner's
   c.live.notify_interval = std::chrono::milliseconds(positive(args, "live-ao-refresh-ms", c.live.notify_interval.count(), 60000));

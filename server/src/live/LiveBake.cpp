@@ -1,6 +1,8 @@
 #include "live/LiveBake.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <bit>
@@ -52,16 +54,17 @@ LiveBake::LiveBake(std::shared_ptr<const SphereBvh> bvh, Crop crop, BakeSettings
 LiveBake::~LiveBake() = default;
 
 std::size_t LiveBake::memory_estimate(std::size_t particles, const BakeSettings& settings, const LiveBakeConfig& config) {
-  // Textures, the order (at most two items a particle, three for a visible one), the probe flags,
-  // the Morton order and the sphere grid (about 12 B a particle: a cell index per particle and a
-  // few cells per particle). The texels pass's masks are per visible particle (a view's pixels at most).
+  // Textures, the order (at most two items a particle, three for a visible one), the probe and
+  // stand-in flags, the Morton order and the sphere grid (about 12 B a particle: a cell index per
+  // particle and a few cells per particle). The texels pass's masks are per visible particle (a
+  // view's pixels at most).
   return LiveTextures::bytes_for(particles, settings.resolution, config.estimate_resolution) +
-         particles * (2 * sizeof(Item) + 1 + sizeof(std::uint32_t) + 12);
+         particles * (2 * sizeof(Item) + 2 + sizeof(std::uint32_t) + 12);
 }
 
 std::size_t LiveBake::memory_bytes() const {
   return textures_.memory_bytes() + order_.capacity() * sizeof(Item) + bvh_->size() + morton_.size() * sizeof(std::uint32_t) +
-         scheduler_.grid_bytes() + wanted_.capacity() * sizeof(std::uint64_t);
+         scheduler_.grid_bytes() + wanted_.capacity() * sizeof(std::uint64_t) + provisional_.capacity();
 }
 
 void LiveBake::hint(std::uint64_t view, ViewHint hint) {
@@ -178,8 +181,12 @@ void LiveBake::rebuild_order() {
   }
   std::vector<std::uint8_t> queued(n, 0);
   for (const auto& [p, pixels] : visible) queued[p] = 1;
+  const auto stand_in = [&](std::uint32_t p) { return !provisional_.empty() && provisional_[p] != 0; };
   for (const std::uint32_t p : rest)
-    if (!queued[p]) add(p, Pass::full, false);
+    if (!queued[p] && !stand_in(p)) add(p, Pass::full, false);
+  if (!provisional_.empty())  // their stand-ins are close already: refined last
+    for (const std::uint32_t p : rest)
+      if (!queued[p] && stand_in(p)) add(p, Pass::full, false);
   cursor_ = 0;
   const auto now = std::chrono::steady_clock::now();
   const auto wait = std::max<std::chrono::steady_clock::duration>(config_.reorder_interval, 4 * (now - started));
@@ -290,15 +297,15 @@ void LiveBake::bake_full(ParticleBaker& baker, std::uint32_t prim) {
   std::uint64_t inside_count = 0;
   const ParticleRows out{rows.ao, rows.inside, {}};
   bool visible = true;
-  if (textures_.level(prim) == LiveTextures::Level::partial) {
+  const std::span<const std::uint64_t> exact = textures_.exact_texels(prim);
+  if (textures_.level(prim) == LiveTextures::Level::partial && std::any_of(exact.begin(), exact.end(), [](std::uint64_t w) { return w != 0; })) {
     // Only the texels the texels pass left; its probe verdict stands.
     rows_->read(prim, rows.ao, rows.inside);
-    const std::span<const std::uint64_t> exact = textures_.exact_texels(prim);
     rows.mask.assign(exact.begin(), exact.end());
     visible = probe_passed_[prim] != 0;
     baker.bake_rest(prim, rows.mask, visible, out, inside_count);
   } else {
-    visible = baker.bake(prim, out, inside_count);
+    visible = baker.bake(prim, out, inside_count);  // from nothing, or from a stand-in (no exact texel)
   }
   if (baker.interrupted()) return;  // a later step bakes it again
   publish_full(prim, rows.ao, rows.inside, settings_.hidden_probe > 0 && !visible);
@@ -328,6 +335,34 @@ std::size_t LiveBake::take_rows(const RowSpill& donor, std::span<const ReusePair
     ++taken;
   }
   reused_ += taken;
+  return taken;
+}
+
+std::size_t LiveBake::take_provisional_rows(const RowSpill& donor, std::span<const ReusePair> pairs) {
+  if (pairs.empty()) return 0;
+  if (provisional_.empty()) provisional_.assign(bvh_->size(), 0);
+  // In parallel (on the caller's arena): a row is a read, a write and 256 encoded texels, and a
+  // half-space cut of 10^6 particles takes hundreds of thousands before the first step.
+  std::atomic<std::size_t> taken{0};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 256), [&](const tbb::blocked_range<std::size_t>& range) {
+    std::vector<float> ao(texels_);
+    std::vector<std::uint8_t> inside(texels_);
+    std::size_t here = 0;
+    for (std::size_t k = range.begin(); k < range.end(); ++k) {
+      const ReusePair& pair = pairs[k];
+      if (!donor.has(pair.donor) || textures_.level(pair.target) != LiveTextures::Level::none) continue;
+      donor.read(pair.donor, ao, inside);
+      // A partial row: the texels pass reads it back and overwrites what it bakes; not the
+      // file's (only complete rows are), and not its ao_max.
+      rows_->write(pair.target, ao, inside, false);
+      textures_.publish_provisional(pair.target, ao);
+      provisional_[pair.target] = 1;
+      ++here;
+    }
+    taken.fetch_add(here, std::memory_order_relaxed);
+  });
+  estimated_.fetch_add(taken, std::memory_order_relaxed);
+  provisional_count_ += taken;
   return taken;
 }
 

@@ -9,6 +9,7 @@
 //      each sample's bilinear lookup), most pixels first (ParticleBaker::bake_texels);
 //   3. the rest of those particles' textures, most pixels first (bake_rest, or bake);
 //   4. the full texture of every other particle, nearest to the camera first.
+// Stand-ins (take_provisional_rows) need no estimate, and in (4) come after every other particle.
 // Before the first frame of a crop there is no id buffer: estimates of all particles, nearest
 // first, then (3)-(4) by distance. After (2) the view shows what the converged bake shows. A
 // particle's texels are exactly those `vicinity bake` writes for the crop, settings and seed
@@ -91,6 +92,12 @@ class LiveBake {
   // bit) as full textures, before the first step. Returns how many it took.
   std::size_t take_rows(const RowSpill& donor, std::span<const ReusePair> pairs);
   std::uint64_t reused() const { return reused_; }
+  // Takes those rows as stand-ins instead (approximate_reuse(): close to, not equal to, this
+  // crop's texels), before the first step: shown at once, every texel still baked, and those
+  // particles no view shows baked last (after every other particle), so the bake converges to
+  // the exact file all the same. Returns how many it took.
+  std::size_t take_provisional_rows(const RowSpill& donor, std::span<const ReusePair> pairs);
+  std::uint64_t provisional() const { return provisional_count_; }
   const std::shared_ptr<RowSpill>& rows() const { return rows_; }
 
   const SphereBvh& bvh() const { return *bvh_; }
@@ -157,6 +164,10 @@ class LiveBake {
   // Per primitive: the hidden-particle probe let a ray escape in an earlier texels pass
   // (bake threads, one per particle at a time).
   std::unique_ptr<std::uint8_t[]> probe_passed_;
+  // Per primitive, once take_provisional_rows() took any: whether its texture started as a
+  // stand-in (the order puts those last); empty otherwise.
+  std::vector<std::uint8_t> provisional_;
+  std::uint64_t provisional_count_ = 0;
 };
 
 }  // namespace vicinity

@@ -42,7 +42,7 @@ struct LiveView::Entry {
   std::size_t views = 0;
   std::uint64_t last_active = 0;
   std::size_t charged = 0;                        // bytes counted against the memory limit
-  std::uint64_t particles = 0, rays = 0, reused = 0;
+  std::uint64_t particles = 0, rays = 0, reused = 0, provisional = 0;
   // What a later crop's bake may take rows from (live/Reuse.h), kept past convergence: the
   // float rows on disk and the scene index of each primitive.
   std::shared_ptr<const RowSpill> rows;
@@ -74,6 +74,7 @@ LiveStatus LiveView::status() const {
   s.particles = e.particles;
   s.bake_id = e.bake_id;
   s.reused = e.reused;
+  s.provisional = e.provisional;
   if (!e.unavailable.empty()) {
     s.state = LiveStatus::State::unavailable;
     s.message = e.unavailable;
@@ -262,6 +263,7 @@ void LiveBakeService::build(const std::shared_ptr<Entry>& entry) {
     entry->rows = bake->rows();
     entry->selection = std::move(selection);
     entry->reused = bake->reused();
+    entry->provisional = bake->provisional();
     for (auto& [view, hint] : entry->pending) bake->hint(view, std::move(hint));
     entry->pending.clear();
     entry->bake = std::move(bake);
@@ -272,7 +274,8 @@ void LiveBakeService::build(const std::shared_ptr<Entry>& entry) {
 }
 
 void LiveBakeService::reuse(const Entry& entry, LiveBake& bake, const std::vector<std::uint32_t>& selection) {
-  if (!config_.settings.max_distance) return;  // unbounded rays: nothing is provably unchanged
+  // Unbounded rays: nothing is provably unchanged; stand-ins only if asked for.
+  if (!config_.settings.max_distance && !config_.reuse_beyond) return;
   // The donor: the most recently viewed bake of another crop of this scene, else of this crop in
   // another step of the same series (a step change: what did not move keeps its texture).
   const auto same_series = [&](const Entry& e) {
@@ -302,10 +305,17 @@ void LiveBakeService::reuse(const Entry& entry, LiveBake& bake, const std::vecto
     }
   }
   if (!rows) return;
-  if (donor_scene == entry.scene)
-    bake.take_rows(*rows, exact_reuse(entry.scene->scene, *donor, selection, config_.settings));
-  else
-    bake.take_rows(*rows, step_reuse(donor_scene->scene, *donor, entry.scene->scene, selection, config_.settings));
+  const bool same_scene = donor_scene == entry.scene;
+  if (config_.settings.max_distance) {
+    bake.take_rows(*rows, same_scene ? exact_reuse(entry.scene->scene, *donor, selection, config_.settings)
+                                     : step_reuse(donor_scene->scene, *donor, entry.scene->scene, selection, config_.settings));
+    return;
+  }
+  const double beyond = *config_.reuse_beyond;
+  const std::vector<ReusePair> pairs = same_scene ? approximate_reuse(entry.scene->scene, *donor, selection, config_.settings, beyond)
+                                                  : approximate_step_reuse(donor_scene->scene, *donor, entry.scene->scene, selection,
+                                                                           config_.settings, beyond);
+  arena_.execute([&] { bake.take_provisional_rows(*rows, pairs); });
 }
 
 bool LiveBakeService::adopt_done(const std::shared_ptr<Entry>& entry, std::size_t particles) {

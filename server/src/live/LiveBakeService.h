@@ -34,6 +34,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -54,6 +55,10 @@ struct LiveAoConfig {
   int threads = tbb::task_arena::automatic;  // of the low-priority arena
   int texture_tolerance = kDefaultTextureTolerance;  // of the converged TextureSet, as a loaded file's
   TextureStorage texture_storage = kDefaultTextureStorage;  // likewise
+  // Unbounded rays only: a crop or step change shows the earlier bake's textures of particles
+  // farther than this many radii from what changed as stand-ins until they are baked again, last
+  // (live/Reuse.h approximate_reuse; their error by distance: docs/LIVE_AO.md). Unset: off.
+  std::optional<double> reuse_beyond;
 
   // The CLI's defaults with the hidden-particle probe (4 rays per texel): buried particles cost
   // a probe, not a bake.
@@ -72,6 +77,7 @@ struct LiveStatus {
   std::uint64_t particles = 0, estimated = 0, full = 0, rays = 0;
   std::uint64_t milestones = 0;  // LiveBake::milestones(): the visible particles' estimates or textures completed
   std::uint64_t reused = 0;  // full textures taken from another crop's bake, or another step's (exact: bounded rays only)
+  std::uint64_t provisional = 0;  // textures taken from there as stand-ins (LiveAoConfig::reuse_beyond), baked again
   double seconds = 0;   // since the bake started (to convergence once converged)
   std::string bake_id;  // converged: the bake job it is recorded as
   bool saving = false;  // converged, its file still being written (the job is running until then)
@@ -157,7 +163,8 @@ class LiveBakeService {
   void save_loop();
   void save(const PendingSave& pending);
   void keep_texture_cache(const std::string& job_id, std::size_t particles);
-  // Before a new bake's first step: the rows it provably shares with the newest other bake of the scene.
+  // Before a new bake's first step: the rows it provably shares with the newest other bake of the
+  // scene, or (reuse_beyond) those it takes as stand-ins.
   void reuse(const Entry& entry, LiveBake& bake, const std::vector<std::uint32_t>& selection);
   void detach(Entry& entry, std::uint64_t view);
   void touched(Entry& entry);  // mutex_ held: entry's views were active now

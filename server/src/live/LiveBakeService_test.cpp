@@ -38,6 +38,31 @@ class LiveBakeServiceTest : public ::testing::Test {
   std::shared_ptr<LiveView> view_of(LiveBakeService& service, const Crop& crop, const Vec3d& eye) {
     return service.attach(scene_, crop, describe(crop), eye);
   }
+  // The bytes `vicinity bake` writes for `crop` of this test's scene at the live settings.
+  std::string cli_bake(const Crop& crop) {
+    const std::string cli = (dir_.path() / "cli.exr").string();
+    tbb::task_arena(2).execute([&] {
+      const auto bvh = scene_->bvhs.get(crop, describe(crop));
+      BakeProgress progress;
+      bake_to_file(*bvh, crop, config_.settings, progress, cli);
+    });
+    return testing::file_bytes(cli);
+  }
+  // The cut-away viewed until its live bake converged, then the cut-away less a slab on the -x
+  // side (narrower()): each crop's status once the service is idle.
+  static Crop narrower() {
+    Crop c = testing::cut_away();
+    c.box->lo.x = -0.2;
+    return c;
+  }
+  std::pair<LiveStatus, LiveStatus> crop_change(LiveBakeService& service) {
+    auto view = view_of(service, testing::cut_away(), {0, 0, 5});
+    EXPECT_TRUE(service.wait_idle(120s));
+    const LiveStatus first = view->status();
+    view = view_of(service, narrower(), {0, 0, 5});
+    EXPECT_TRUE(service.wait_idle(120s));
+    return {first, view->status()};
+  }
   Crop box_below(double z) {
     Crop c;
     c.box = Bounds3d{{-1, -1, -1}, {1, 1, z}};
@@ -69,13 +94,7 @@ TEST_F(LiveBakeServiceTest, AConvergedLiveBakeIsADoneJobWithTheCliFile) {
   EXPECT_EQ(again.job.state, JobState::done);
 
   // Its file is the CLI's, byte for byte.
-  const std::string cli = (dir_.path() / "cli.exr").string();
-  tbb::task_arena(2).execute([&] {
-    const auto bvh = scene_->bvhs.get(crop, describe(crop));
-    BakeProgress progress;
-    bake_to_file(*bvh, crop, config_.settings, progress, cli);
-  });
-  EXPECT_EQ(testing::file_bytes(again.job.result_path), testing::file_bytes(cli));
+  EXPECT_EQ(testing::file_bytes(again.job.result_path), cli_bake(crop));
   // Its render-ready cache is beside it, as a bake job's: a load reads it, and it holds the
   // textures the sessions switched to, as decoding the file gives them.
   EXPECT_TRUE(std::filesystem::exists(texture_cache_path(again.job.result_path, kDefaultTextureTolerance, kDefaultTextureStorage)));
@@ -162,28 +181,29 @@ TEST_F(LiveBakeServiceTest, ACropWithADoneBakeLoadsItInsteadOfBaking) {
 TEST_F(LiveBakeServiceTest, ACropChangeKeepsTheTexturesItCannotHaveChanged) {
   config_.settings.max_distance = 1.5f;  // bounded rays: reuse is exact
   LiveBakeService service(config_, &jobs_, count_notifications());
-  const Crop first = testing::cut_away();
-  Crop second = first;
-  second.box->lo.x = -0.2;
-  auto view = view_of(service, first, {0, 0, 5});
-  ASSERT_TRUE(service.wait_idle(120s));
-  EXPECT_EQ(view->status().reused, 0u);
-  view = view_of(service, second, {0, 0, 5});
-  ASSERT_TRUE(service.wait_idle(120s));
-  const LiveStatus status = view->status();
+  const auto [first, status] = crop_change(service);
+  EXPECT_EQ(first.reused, 0u);
   ASSERT_EQ(status.state, LiveStatus::State::converged);
   EXPECT_GT(status.reused, status.particles / 3);
   EXPECT_LT(status.reused, status.particles);
   // Fewer particles baked than the crop has: the reused ones were not baked again ...
-  EXPECT_EQ(service.stats().full_textures, view->status().particles - status.reused + jobs_.get(jobs_.list(JobState::done)[0].id)->particles_done);
+  EXPECT_EQ(service.stats().full_textures, status.particles - status.reused + first.particles);
   // ... and the file is still the CLI's.
-  const std::string cli = (dir_.path() / "cli.exr").string();
-  tbb::task_arena(2).execute([&] {
-    const auto bvh = scene_->bvhs.get(second, describe(second));
-    BakeProgress progress;
-    bake_to_file(*bvh, second, config_.settings, progress, cli);
-  });
-  EXPECT_EQ(testing::file_bytes(jobs_.get(status.bake_id)->result_path), testing::file_bytes(cli));
+  EXPECT_EQ(testing::file_bytes(jobs_.get(status.bake_id)->result_path), cli_bake(narrower()));
+}
+
+TEST_F(LiveBakeServiceTest, WithUnboundedRaysACropChangeShowsStandInsAndStillBakesThem) {
+  config_.reuse_beyond = 3.0;
+  LiveBakeService service(config_, &jobs_, count_notifications());
+  const auto [first, status] = crop_change(service);
+  EXPECT_EQ(first.provisional, 0u);
+  ASSERT_EQ(status.state, LiveStatus::State::converged);
+  EXPECT_EQ(status.reused, 0u) << "nothing is exact with unbounded rays";
+  EXPECT_GT(status.provisional, status.particles / 3);
+  EXPECT_LT(status.provisional, status.particles);
+  // Every particle of the second crop was baked, stand-ins too, and its file is the CLI's.
+  EXPECT_EQ(service.stats().full_textures, first.particles + status.particles);
+  EXPECT_EQ(testing::file_bytes(jobs_.get(status.bake_id)->result_path), cli_bake(narrower()));
 }
 
 TEST_F(LiveBakeServiceTest, AStepChangeKeepsTheTexturesOfWhatDidNotMove) {

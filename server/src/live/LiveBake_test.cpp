@@ -4,6 +4,7 @@
 
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "base/TestFiles.h"
@@ -289,6 +290,109 @@ TEST(LiveBake, UnboundedRaysReuseNothing) {
   BakeSettings bounded = f.settings;
   bounded.max_distance = 4.f;
   EXPECT_EQ(exact_reuse(f.scene, particles_of(*f.bvh), particles_of(*f.bvh), bounded).size(), f.bvh->size());
+}
+
+TEST(LiveBake, ApproximateReuseTakesTheParticlesFarFromTheChange) {
+  Fixture f;  // unbounded rays
+  Crop narrower = f.crop;
+  narrower.box->lo.x = -0.2;
+  const SphereBvh other(bake_device(), f.scene, select(f.scene, narrower));
+  const std::vector<std::uint32_t> from = particles_of(*f.bvh), to = particles_of(other);
+  constexpr double kBeyond = 3.0;
+  const std::vector<ReusePair> pairs = approximate_reuse(f.scene, from, to, f.settings, kBeyond);
+  ASSERT_GT(pairs.size(), to.size() / 3);
+  ASSERT_LT(pairs.size(), to.size());
+  EXPECT_TRUE(approximate_reuse(f.scene, from, to, f.settings, 0.0).empty());
+  EXPECT_TRUE(approximate_reuse(f.scene, from, to, f.settings, INFINITY).empty());
+  // Against every particle the change removed, by brute force: a kept one's surface is farther
+  // than kBeyond of its radii from all of theirs, and a particle of both crops that is not kept
+  // is within that of one (up to the rule's 1e-3 and 1e-4 margins).
+  std::vector<std::uint8_t> kept(to.size(), 0), in_target(f.scene.size(), 0);
+  for (const std::uint32_t i : to) in_target[i] = 1;
+  for (const ReusePair& pair : pairs) {
+    ASSERT_EQ(from[pair.donor], to[pair.target]);
+    kept[pair.target] = 1;
+  }
+  for (std::uint32_t t = 0; t < to.size(); ++t) {
+    const Vec3d c(f.scene.local_position(to[t]));
+    const double r = f.scene.radius(to[t]);
+    double gap = INFINITY;  // from its surface to the nearest removed sphere's, in its radii
+    for (const std::uint32_t j : from)
+      if (!in_target[j]) gap = std::min(gap, (length(c - Vec3d(f.scene.local_position(j))) - f.scene.radius(j) - r) / r);
+    if (kept[t]) {
+      EXPECT_GT(gap, kBeyond) << t;
+    } else {
+      EXPECT_LT(gap, kBeyond + 5e-3) << t;
+    }
+  }
+}
+
+TEST(LiveBake, StandInsAreShownBakedLastAndTheBakeStillConvergesToTheFile) {
+  Fixture f;  // unbounded rays: the stand-ins are not the new crop's texels
+  Crop narrower = f.crop;
+  narrower.box->lo.x = -0.2;
+  const auto to = std::make_shared<SphereBvh>(bake_device(), f.scene, select(f.scene, narrower));
+  testing::TempDir dir("live-stand-ins");
+  tbb::task_arena arena(2);
+  arena.execute([&] {
+    LiveBake donor(f.bvh, f.crop, f.settings, {});
+    run_to_convergence(donor);
+    const std::vector<ReusePair> pairs = approximate_reuse(f.scene, particles_of(*f.bvh), particles_of(*to), f.settings, 3.0);
+    ASSERT_GT(pairs.size(), to->size() / 3);
+    LiveBakeConfig config;
+    config.full_batch = 32;  // many steps, so the order is observed between them
+    LiveBake live(to, narrower, f.settings, config);
+    EXPECT_EQ(live.take_provisional_rows(*donor.rows(), pairs), pairs.size());
+    EXPECT_EQ(live.provisional(), pairs.size());
+    EXPECT_EQ(live.full(), 0u);
+    EXPECT_EQ(live.estimated(), pairs.size());
+    std::vector<std::uint8_t> stand_in(to->size(), 0);
+    const LiveTextures::Sampler sampler = live.textures().sampler();
+    float brightest = 0.f;
+    for (const ReusePair& pair : pairs) {
+      stand_in[pair.target] = 1;
+      ASSERT_EQ(live.textures().level(pair.target), LiveTextures::Level::partial);
+      const auto exact = live.textures().exact_texels(pair.target);
+      EXPECT_TRUE(std::all_of(exact.begin(), exact.end(), [](std::uint64_t w) { return w == 0; })) << "no texel is final yet";
+      std::uint32_t missing = 0;
+      brightest = std::max(brightest, sampler.lookup(pair.target, 0.3f, 0.4f, &missing));
+      EXPECT_NE(missing, LiveTextures::kExact) << "a stand-in's texels are still to bake";
+    }
+    EXPECT_GT(brightest, 0.5f) << "stand-ins show their texture before anything is baked";
+
+    // A view: its particles first (stand-ins among them), then every particle without one, then
+    // the stand-ins no view shows.
+    ViewHint hint;
+    render_view(*to, testing::looking_at_cut(), 96, 64, 1, nullptr, hint);
+    std::vector<std::uint8_t> visible(to->size(), 0);
+    for (const auto& [p, pixels] : hint.visible) visible[p] = 1;
+    live.hint(1, hint);
+    std::size_t hidden_stand_ins = 0;
+    for (std::uint32_t p = 0; p < to->size(); ++p) hidden_stand_ins += stand_in[p] && !visible[p];
+    ASSERT_GT(hidden_stand_ins, 100u);
+    int steps = 0;
+    for (bool more = true; more; ++steps) {
+      ASSERT_LT(steps, 100000);
+      more = live.step(nullptr);
+      std::size_t others_left = 0, stand_ins_full = 0;
+      for (std::uint32_t p = 0; p < to->size(); ++p) {
+        if (visible[p]) continue;
+        const bool full = live.textures().level(p) == LiveTextures::Level::full;
+        if (stand_in[p]) stand_ins_full += full;
+        else others_left += !full;
+      }
+      if (stand_ins_full > 0) {
+        EXPECT_EQ(others_left, 0u) << "step " << steps << ": a stand-in was baked before a particle with none";
+      }
+    }
+    EXPECT_GT(steps, 4);
+    EXPECT_EQ(live.full(), to->size());
+    const std::string cli = (dir.path() / "cli.exr").string(), file = (dir.path() / "live.exr").string();
+    BakeProgress progress;
+    bake_to_file(*to, narrower, f.settings, progress, cli);
+    live.write_file(file);
+    EXPECT_EQ(testing::file_bytes(file), testing::file_bytes(cli)) << "every stand-in was baked again";
+  });
 }
 
 TEST(LiveBake, StepReuseKeepsTheTexturesOfWhatDidNotMoveExactly) {

@@ -139,4 +139,23 @@ std::vector<ReusePair> step_reuse(const Scene& donor_scene, std::span<const std:
   return clear_of(common, spheres, changed, reach_of(settings));
 }
 
+namespace {
+BakeSettings bounded_to(BakeSettings settings, double beyond) {
+  settings.max_distance = static_cast<float>(beyond);
+  return settings;
+}
+}  // namespace
+
+std::vector<ReusePair> approximate_reuse(const Scene& scene, std::span<const std::uint32_t> donor, std::span<const std::uint32_t> target,
+                                         const BakeSettings& settings, double beyond) {
+  if (!(beyond > 0) || !std::isfinite(beyond)) return {};
+  return exact_reuse(scene, donor, target, bounded_to(settings, beyond));
+}
+
+std::vector<ReusePair> approximate_step_reuse(const Scene& donor_scene, std::span<const std::uint32_t> donor, const Scene& target_scene,
+                                              std::span<const std::uint32_t> target, const BakeSettings& settings, double beyond) {
+  if (!(beyond > 0) || !std::isfinite(beyond)) return {};
+  return step_reuse(donor_scene, donor, target_scene, target, bounded_to(settings, beyond));
+}
+
 }  // namespace vicinity

@@ -39,4 +39,15 @@ std::vector<ReusePair> exact_reuse(const Scene& scene, std::span<const std::uint
 std::vector<ReusePair> step_reuse(const Scene& donor_scene, std::span<const std::uint32_t> donor, const Scene& target_scene,
                                   std::span<const std::uint32_t> target, const BakeSettings& settings);
 
+// Approximate reuse for unbounded rays (settings.max_distance unset), an option (serve
+// --live-ao-reuse-beyond R): the particles exact_reuse / step_reuse would keep were the rays
+// bounded to `beyond` radii: every particle whose surface is farther than `beyond` of its radii
+// from the sphere of each particle the change added, removed or moved. Their old textures are
+// close to the new ones, not equal (docs/LIVE_AO.md measures how close by distance), so a live
+// bake takes them as stand-ins (LiveBake::take_provisional_rows) and still bakes them, last.
+std::vector<ReusePair> approximate_reuse(const Scene& scene, std::span<const std::uint32_t> donor, std::span<const std::uint32_t> target,
+                                         const BakeSettings& settings, double beyond);
+std::vector<ReusePair> approximate_step_reuse(const Scene& donor_scene, std::span<const std::uint32_t> donor, const Scene& target_scene,
+                                              std::span<const std::uint32_t> target, const BakeSettings& settings, double beyond);
+
 }  // namespace vicinity

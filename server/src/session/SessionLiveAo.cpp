@@ -95,6 +95,7 @@ void Session::set_live_ao(const LiveStatus& status, double visible_converged, do
   live->set_bake_id(status.bake_id);
   live->set_message(status.message);
   live->set_reused(status.reused);
+  live->set_provisional(status.provisional);
 }
 
 }  // namespace vicinity::session

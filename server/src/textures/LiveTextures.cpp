@@ -130,6 +130,17 @@ void LiveTextures::publish_partial(std::uint32_t prim, std::span<const float> ao
   levels_[prim].store(static_cast<std::uint8_t>(Level::partial), std::memory_order_release);
 }
 
+void LiveTextures::publish_provisional(std::uint32_t prim, std::span<const float> ao) {
+  const std::size_t count = static_cast<std::size_t>(resolution_) * resolution_;
+  VICINITY_CHECK(prim < particles_ && ao.size() == count);
+  if (levels_[prim].load(std::memory_order_relaxed) != 0) return;  // already has a texture
+  std::uint8_t* const slot = full_.get() + prim * count;
+  for (std::size_t k = 0; k < count; ++k) slot[k] = encode(ao[k]);
+  std::fill_n(masks_.get() + prim * mask_words_, mask_words_, std::uint64_t{0});
+  note_published(ao);
+  levels_[prim].store(static_cast<std::uint8_t>(Level::partial), std::memory_order_release);
+}
+
 LiveTextures::Sampler LiveTextures::sampler() const {
   Sampler s;
   s.textures_ = this;

@@ -49,6 +49,14 @@ class LiveTextures {
   // The bake's final values of the texels `texels` names (texel_mask bits; resolution^2 values in
   // `ao`, only those read). No effect on a full particle.
   void publish_partial(std::uint32_t prim, std::span<const float> ao, std::span<const std::uint64_t> texels);
+  // A stand-in of resolution^2 values (another crop's texture: live/Reuse.h's approximate_reuse)
+  // for a particle with nothing yet: level partial with no exact texel, so renders show it and
+  // the bake still bakes every texel. Its values count towards the gain as baked ones do (a
+  // crop's brightest texel is an open one's, about the same in any crop), so stand-ins shown
+  // before anything is baked are not black; not towards the value of particles with nothing
+  // (stand-ins are the particles far from a cut, many of them buried: their mean is darker
+  // than what the cut exposed).
+  void publish_provisional(std::uint32_t prim, std::span<const float> ao);
 
   Level level(std::uint32_t prim) const { return static_cast<Level>(levels_[prim].load(std::memory_order_acquire)); }
   // The texels of a partial particle that hold their final value (texel_mask words); the bake

@@ -93,6 +93,34 @@ TEST(LiveTextures, PartialTexturesSayWhichLookupsAreFinal) {
   EXPECT_EQ(t.level(0), LiveTextures::Level::full);
 }
 
+TEST(LiveTextures, AStandInIsShownButNoneOfItsTexelsIsFinal) {
+  LiveTextures t(2, 4, 2, 1.f, 1.f);
+  std::vector<float> stand_in(16, 0.5f);
+  stand_in[5] = 1.f;
+  t.publish_provisional(0, stand_in);
+  ASSERT_EQ(t.level(0), LiveTextures::Level::partial);
+  EXPECT_EQ(t.exact_texels(0)[0], 0u);
+  const LiveTextures::Sampler s = t.sampler();
+  std::uint32_t missing = LiveTextures::kExact;
+  // Its values are shown (its brightest sets the gain) ...
+  EXPECT_NEAR(s.lookup(0, 0.375f, 0.375f, &missing), 1.f, 1.f / 255);  // texel (1, 1)
+  EXPECT_NE(missing, LiveTextures::kExact);  // ... and still to bake
+  EXPECT_NEAR(s.lookup(0, 0.875f, 0.875f), 0.5f, 1.f / 255);
+  EXPECT_EQ(s.lookup(1, 0.5f, 0.5f), 1.f) << "a particle with nothing shows the mean of estimates and textures, not of stand-ins";
+  // The bake's texels replace it where they are final; a stand-in never replaces anything.
+  std::vector<float> baked(16, 0.25f);
+  std::vector<std::uint64_t> mask(1, std::uint64_t{1} << 5);
+  t.publish_partial(0, baked, mask);
+  EXPECT_EQ(t.exact_texels(0)[0], mask[0]);
+  EXPECT_NEAR(t.sampler().lookup(0, 0.375f, 0.375f), 0.25f, 1.f / 255);
+  EXPECT_NEAR(t.sampler().lookup(0, 0.875f, 0.875f), 0.5f, 1.f / 255);
+  t.publish_provisional(0, std::vector<float>(16, 0.f));
+  EXPECT_NEAR(t.sampler().lookup(0, 0.875f, 0.875f), 0.5f, 1.f / 255);
+  t.publish_estimate(1, std::vector<float>(4, 0.75f));
+  t.publish_provisional(1, std::vector<float>(16, 0.f));
+  EXPECT_EQ(t.level(1), LiveTextures::Level::estimate);
+}
+
 TEST(LiveTextures, MemoryIsOneLevelByteBothTexturesAndTheMask) {
   EXPECT_EQ(LiveTextures::bytes_for(1000, 16, 4), 1000u * (1 + 256 + 16 + 32));
   EXPECT_EQ(LiveTextures(10, 16, 4, 2.f, 1.f).memory_bytes(), 10u * 305);
