@@ -10,21 +10,24 @@
 # generation options, and -Winvalid-pch makes such a mismatch a build error rather than a silent
 # fallback to parsing the text.
 #
-# On by default in the AddressSanitizer build only. GCC 12 loses the system-header status of a
+# On by default in the sanitizer builds only. GCC 12 loses the system-header status of a
 # precompiled header's code for the warnings its optimiser raises in inlined library code, and at
 # -O2/-O3 those are false positives in std::string and std::vector (-Warray-bounds,
 # -Wstringop-overflow) that the same headers parsed from /usr/include do not raise. The ASan
-# build compiles at -O1, where GCC does not raise them, and is most of `make test`'s compile
-# time. The ThreadSanitizer build is -O1 too, but its instrumentation brings the -Warray-bounds
-# false positive back (in std::string's move, inlined into scene/Fields.h), so it parses the
-# headers itself, as does the release build, which so also checks that each file includes what
-# it uses.
-if(VICINITY_SANITIZE MATCHES "address")
+# build compiles at -O1, where GCC does not raise them. The ThreadSanitizer build is -O1 too, but
+# its instrumentation brings the -Warray-bounds one back (std::string's move, inlined into
+# scene/Fields.h), so with precompiled headers it leaves those two warnings out: the release
+# build, which parses every file's includes itself (so it also checks that each file includes
+# what it uses), raises them on the same code, and the TSan build is there for races.
+if(VICINITY_SANITIZE)
   set(vicinity_pch_default ON)
 else()
   set(vicinity_pch_default OFF)
 endif()
 option(VICINITY_PCH "Precompile the common third-party and standard headers" ${vicinity_pch_default})
+if(VICINITY_PCH AND VICINITY_SANITIZE MATCHES "thread")
+  target_compile_options(vicinity_flags INTERFACE -Wno-array-bounds -Wno-stringop-overflow)
+endif()
 
 set(VICINITY_PCH_HEADERS ${CMAKE_CURRENT_LIST_DIR}/PrecompiledHeaders.h)
 set(VICINITY_PCH_TEST_HEADERS ${CMAKE_CURRENT_LIST_DIR}/PrecompiledTestHeaders.h)
