@@ -24,6 +24,12 @@
 namespace vicinity {
 namespace {
 
+Scene generated(GeneratorKind kind, std::uint64_t n) {
+  GeneratorParams p;
+  p.count = n;
+  return generate(kind, p);
+}
+
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -192,9 +198,7 @@ void bench_scene(const char* label, const Scene& scene, int width, int height, i
 // synthetic (constant AO and light planes at 16x16): what a frame costs does not depend on the
 // values looked up, and this binary does not link the baker (bench_bake times the bake itself).
 void bench_baked_light(std::uint64_t n, int width, int height, int repeat) {
-  GeneratorParams q;
-  q.count = n;
-  const Scene scene = generate(GeneratorKind::Fireball, q);
+  const Scene scene = generated(GeneratorKind::Fireball, n);
   EmbreeDevice device;
   tbb::task_arena arena(2);
   arena.execute([&] {
@@ -229,9 +233,7 @@ void bench_baked_light(std::uint64_t n, int width, int height, int repeat) {
 // kept too; alternating between two lights traces them every frame, which is what every such
 // frame cost before they were kept. Without shadows for reference. Median of `repeat` frames.
 void bench_reshade(std::uint64_t n, int width, int height, int repeat) {
-  GeneratorParams q;
-  q.count = n;
-  const Scene scene = generate(GeneratorKind::Fireball, q);
+  const Scene scene = generated(GeneratorKind::Fireball, n);
   EmbreeDevice device;
   tbb::task_arena arena(2);
   arena.execute([&] {
@@ -296,11 +298,7 @@ int main(int argc, char** argv) {
     bench_baked_light(baked_light_n, width, height, repeat);
     return 0;
   }
-  GeneratorParams random;
-  random.count = random_n;
-  bench_scene("random (gen random -n 1000000)", generate(GeneratorKind::Random, random), width, height, repeat);
-  GeneratorParams fireball;
-  fireball.count = fireball_n;
-  bench_scene("fireball (gen fireball -n 955464)", generate(GeneratorKind::Fireball, fireball), width, height, repeat);
+  bench_scene("random (gen random -n 1000000)", generated(GeneratorKind::Random, random_n), width, height, repeat);
+  bench_scene("fireball (gen fireball -n 955464)", generated(GeneratorKind::Fireball, fireball_n), width, height, repeat);
   return 0;
 }

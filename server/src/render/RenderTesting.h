@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "math/Rng.h"
 #include "render/Renderer.h"
 #include "scene/SceneBuilder.h"
 
@@ -28,6 +29,16 @@ inline Scene scene_of(const std::vector<Ball>& balls, const Vec3d& offset = {}) 
     builder.add(p, b.r, &b.value, RecordRef::line(builder.records_seen() + 1));
   }
   return std::move(builder).finish();
+}
+
+// `count` balls at uniform positions in the unit cube, of radii radius + spread x uniform and
+// uniform values, drawn in that order from Rng(seed, 0).
+inline std::vector<Ball> random_balls(std::uint64_t seed, int count, double radius, double spread) {
+  std::vector<Ball> balls;
+  Rng rng(seed, 0);
+  for (int i = 0; i < count; ++i)
+    balls.push_back({rng.uniform_double(), rng.uniform_double(), rng.uniform_double(), radius + spread * rng.uniform_double(), rng.uniform_float()});
+  return balls;
 }
 
 inline EmbreeDevice& device() {

@@ -11,7 +11,6 @@
 #include <numbers>
 #include <set>
 
-#include "math/Rng.h"
 #include "render/RenderTesting.h"
 #include "trace/SphereIntersect.h"
 
@@ -19,6 +18,7 @@ namespace vicinity {
 namespace {
 
 using testing::Ball;
+using testing::random_balls;
 using testing::render_on;
 using testing::scene_of;
 using testing::looking;
@@ -226,10 +226,7 @@ TEST(Renderer, StoppedRendersThrowAndLeaveTheRendererUsable) {
 // is the frame a fresh renderer gives, bit for bit; a new camera, grid, seed or BVH object, or a
 // stopped trace, traces again.
 TEST(Renderer, AShadingChangeReusesTheTraceAndRendersTheSameFrame) {
-  std::vector<Ball> balls;
-  Rng rng(5, 0);
-  for (int i = 0; i < 400; ++i)
-    balls.push_back({rng.uniform_double(), rng.uniform_double(), rng.uniform_double(), 0.02 + 0.05 * rng.uniform_double(), rng.uniform_float()});
+  const std::vector<Ball> balls = random_balls(5, 400, 0.02, 0.05);
   const Scene scene = scene_of(balls);
   tbb::task_arena arena(2);
   arena.execute([&] {
@@ -301,11 +298,7 @@ TEST(Renderer, AShadingChangeReusesTheTraceAndRendersTheSameFrame) {
 // the fresh renderer's frame bit for bit); a new light, shadows switched off and on again, a new
 // trace or a stopped frame trace them again.
 TEST(Renderer, AReshadeUnderTheSameLightTracesNoShadowRay) {
-  std::vector<Ball> balls;
-  Rng rng(9, 0);
-  for (int i = 0; i < 300; ++i)
-    balls.push_back({rng.uniform_double(), rng.uniform_double(), rng.uniform_double(), 0.03 + 0.06 * rng.uniform_double(), rng.uniform_float()});
-  const Scene scene = scene_of(balls);
+  const Scene scene = scene_of(random_balls(9, 300, 0.03, 0.06));
   tbb::task_arena arena(2);
   arena.execute([&] {
     const auto bvh = std::make_shared<const SphereBvh>(testing::device(), scene, select(scene, {}));
@@ -359,12 +352,7 @@ TEST(Renderer, AReshadeUnderTheSameLightTracesNoShadowRay) {
 }
 
 TEST(Renderer, OneAndTwoThreadsGiveTheSameImageBitForBit) {
-  std::vector<Ball> balls;
-  Rng rng(11, 0);
-  for (int i = 0; i < 3000; ++i)
-    balls.push_back({rng.uniform_double(), rng.uniform_double(), rng.uniform_double(),
-                     0.005 + 0.03 * rng.uniform_double(), rng.uniform_float()});
-  const Scene scene = scene_of(balls);
+  const Scene scene = scene_of(random_balls(11, 3000, 0.005, 0.03));
   RenderSettings s = small_settings(190, 130);
   s.supersample = 2;
   s.shading.attribute = "value";
