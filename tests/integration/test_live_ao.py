@@ -228,3 +228,6 @@ def test_stand_ins_after_a_crop_change_are_shown_and_baked_again(vicinity_bin, s
         assert s.stop() == 0
     bad = run("serve", "--scene", scene, "--live-ao-reuse-beyond", "2", "--live-ao-max-distance", "4")
     assert bad.returncode == 2 and "--live-ao-reuse-beyond is for unbounded rays" in bad.stderr, bad.stderr
+    for value, message in (("0", "must be > 0 (radii)"), ("-3", "must be > 0 (radii)"), ("nan", "must be a finite number, got 'nan'")):
+        bad = run("serve", "--scene", scene, "--live-ao-reuse-beyond", value)
+        assert bad.returncode == 2 and f"--live-ao-reuse-beyond {message}" in bad.stderr, (value, bad.stderr)
