@@ -4,7 +4,8 @@
 //   bench_textures compressions FILE
 //     rewrites FILE's rows (any readable version) as version 2 with every compression the writer
 //     offers, next to FILE, and reports per compression the bytes, the write time and the best of 3
-//     full decodes (read_texture_half_chunks), and, for lossy b44, how many 8-bit texels of the
+//     full decodes (read_texture_half_chunks; for zip and zips also by InputFile, the chunk
+//     reader's baseline), and, for lossy b44, how many 8-bit texels of the
 //     loaded set differ from zip's. FILE itself is decoded too (its own version and layout), as the
 //     baseline of the same run. The rewritten files are removed.
 //
@@ -15,9 +16,10 @@
 //     writes FILE's rows in the layout before issue 14 (version 1: FLOAT ao and inside, ZIP, one
 //     thread), the baseline the load is compared with in the same run.
 //
-//   bench_textures load FILE SCENE [--tolerance T] [--cache on|off]
+//   bench_textures load FILE SCENE [--tolerance T] [--cache on|off] [--decoder fastest|openexr]
 //     loads SCENE (not timed), then FILE into a TextureSet through load_textures_for (the path
-//     `vicinity render --textures` and the server use), and reports the wall time, file MB/s,
+//     `vicinity render --textures` and the server use; with --decoder openexr the same steps
+//     with OpenEXR's InputFile decoding, the baseline of the chunk reader), and reports the wall time, file MB/s,
 //     particles/s, the set's resident bytes and the process's peak RSS above its RSS before the
 //     load, over those bytes, and whether the set came from its cache (textures/TextureCache.h)
 //     or was decoded and the cache written (default --cache off: the file decoded, no cache
@@ -45,6 +47,7 @@
 #include "base/InputError.h"
 #include "scene/Crop.h"
 #include "scene/Loader.h"
+#include "scene/SceneHash.h"
 #include "textures/LoadTextures.h"
 #include "textures/TextureCache.h"
 #include "textures/TextureFile.h"
@@ -73,14 +76,16 @@ const char* name_of(TextureCompression c) {
 }
 
 // Best of 3 full decodes as half rows (the load path's read); a checksum keeps the reads honest.
-double decode_seconds(const std::string& path, std::uint64_t& checksum) {
+double decode_seconds(const std::string& path, std::uint64_t& checksum, TextureDecoder decoder = TextureDecoder::kFastest) {
   double best = 1e30;
   for (int i = 0; i < 3; ++i) {
     checksum = 0;
     const auto t0 = Clock::now();
-    read_texture_half_chunks(path, 4096, [&](const TextureHalfRows& rows) {
-      for (std::size_t k = 0; k < rows.ao.size(); k += 61) checksum += rows.ao[k];
-    });
+    read_texture_half_chunks(
+        path, 4096, [&](const TextureHalfRows& rows) {
+          for (std::size_t k = 0; k < rows.ao.size(); k += 61) checksum += rows.ao[k];
+        },
+        decoder);
     best = std::min(best, since(t0));
   }
   return best;
@@ -119,6 +124,8 @@ int compressions(const std::string& path) {
     const double write_s = since(t0);
     const double mb = static_cast<double>(std::filesystem::file_size(out)) / 1e6;
     const double s = decode_seconds(out, checksum);
+    const bool chunk_reader = c == TextureCompression::zip || c == TextureCompression::zips;
+    const double openexr_s = chunk_reader ? decode_seconds(out, checksum, TextureDecoder::kOpenExr) : s;
     // 8-bit texels at full resolution, as the renderer would sample them at texel centres.
     const TextureSet set = set_of(out, -1);
     std::vector<std::uint8_t> texels;
@@ -138,9 +145,9 @@ int compressions(const std::string& path) {
         worst = std::max(worst, d);
       }
     std::printf("{\"compression\": \"%s\", \"mb\": %.2f, \"bytes_per_particle\": %.1f, \"write_s\": %.2f, \"decode_s\": %.3f, "
-                "\"decode_mb_per_s\": %.1f, \"decoded_mb_per_s\": %.1f, \"particles_per_s\": %.0f, \"texels_differing_from_zip\": %zu, "
-                "\"max_steps_from_zip\": %d}\n",
-                name_of(c), mb, mb * 1e6 / particles, write_s, s, mb / s, particles * res * res * 2 / 1e6 / s, particles / s,
+                "\"decode_openexr_s\": %.3f, \"decode_mb_per_s\": %.1f, \"decoded_mb_per_s\": %.1f, \"particles_per_s\": %.0f, "
+                "\"texels_differing_from_zip\": %zu, \"max_steps_from_zip\": %d}\n",
+                name_of(c), mb, mb * 1e6 / particles, write_s, s, openexr_s, mb / s, particles * res * res * 2 / 1e6 / s, particles / s,
                 reference.empty() ? std::size_t{0} : differ, worst);
     std::filesystem::remove(out);
   }
@@ -181,24 +188,37 @@ int write_v1(const std::string& path, const std::string& out_path) {
   return 0;
 }
 
-int load(const std::string& path, const std::string& scene_path, int tolerance, TextureCaching caching) {
+// load_textures_for without a cache, its file decoded by InputFile: the chunk reader's baseline.
+TextureSet load_by_openexr(const std::string& path, const Scene& scene, const Crop& crop, std::size_t particles, int tolerance) {
+  const TextureFileInfo info = read_texture_info(path);
+  check_texture_match(path, info, geometry_hash(scene), describe(crop), particles);
+  TextureSet::Builder builder(info.resolution, particles, info.gamma, info.ao_max, tolerance, kDefaultTextureStorage);
+  if (info.light) builder.enable_light(info.light->max);
+  read_texture_half_chunks(
+      path, 4096, [&](const TextureHalfRows& rows) { builder.add_half_rows(rows.ao, rows.light); }, TextureDecoder::kOpenExr);
+  return std::move(builder).finish();
+}
+
+int load(const std::string& path, const std::string& scene_path, int tolerance, TextureCaching caching, TextureDecoder decoder) {
   const Scene scene = load_scene(scene_path);
   const Crop crop;  // the whole scene
   const std::size_t particles = select(scene, crop).size();
   const std::size_t rss_before = current_rss_bytes();
   const auto t0 = Clock::now();
   TextureLoadReport report;
-  const TextureSet set = load_textures_for(path, scene, crop, particles, tolerance, kDefaultTextureStorage, caching, &report);
+  const TextureSet set = decoder == TextureDecoder::kOpenExr
+                             ? load_by_openexr(path, scene, crop, particles, tolerance)
+                             : load_textures_for(path, scene, crop, particles, tolerance, kDefaultTextureStorage, caching, &report);
   const double s = since(t0);
   const std::filesystem::path cache = texture_cache_path(path, tolerance, kDefaultTextureStorage);
   const double cache_mb = std::filesystem::exists(cache) ? static_cast<double>(std::filesystem::file_size(cache)) / 1e6 : 0.0;
   const std::size_t peak = peak_rss_bytes();
   const double mb = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
   const double resident = static_cast<double>(set.memory_bytes());
-  std::printf("{\"file\": \"%s\", \"version\": %d, \"tolerance\": %d, \"particles\": %zu, \"mb\": %.2f, \"load_s\": %.3f, "
+  std::printf("{\"file\": \"%s\", \"decoder\": \"%s\", \"version\": %d, \"tolerance\": %d, \"particles\": %zu, \"mb\": %.2f, \"load_s\": %.3f, "
               "\"file_mb_per_s\": %.1f, \"particles_per_s\": %.0f, \"resident_mb\": %.2f, \"peak_above_before_mb\": %.2f, "
               "\"peak_over_resident\": %.3f, \"levels_1_reduced_full\": [%zu, %zu, %zu], \"cache\": \"%s\", \"cache_mb\": %.2f}\n",
-              path.c_str(), read_texture_info(path).format_version, tolerance, particles, mb, s, mb / s,
+              path.c_str(), decoder == TextureDecoder::kOpenExr ? "openexr" : "fastest", read_texture_info(path).format_version, tolerance, particles, mb, s, mb / s,
               static_cast<double>(particles) / s, resident / 1e6, static_cast<double>(peak - rss_before) / 1e6,
               static_cast<double>(peak - rss_before) / resident, set.level_counts().one, set.level_counts().reduced,
               set.level_counts().full,
@@ -217,16 +237,22 @@ int main(int argc, char** argv) {
     if (argc >= 4 && std::strcmp(argv[1], "load") == 0) {
       int tolerance = kDefaultTextureTolerance;
       TextureCaching caching = TextureCaching::kOff;
+      TextureDecoder decoder = TextureDecoder::kFastest;
       for (int i = 4; i + 1 < argc; i += 2) {
         if (std::strcmp(argv[i], "--tolerance") == 0) tolerance = std::atoi(argv[i + 1]);
         else if (std::strcmp(argv[i], "--cache") == 0) caching = std::strcmp(argv[i + 1], "on") == 0 ? TextureCaching::kOn : TextureCaching::kOff;
+        else if (std::strcmp(argv[i], "--decoder") == 0) decoder = std::strcmp(argv[i + 1], "openexr") == 0 ? TextureDecoder::kOpenExr : TextureDecoder::kFastest;
       }
-      return load(argv[2], argv[3], tolerance, caching);
+      if (decoder == TextureDecoder::kOpenExr && caching == TextureCaching::kOn) {
+        std::fprintf(stderr, "bench_textures: --decoder openexr measures decoding: it reads no cache\n");
+        return 2;
+      }
+      return load(argv[2], argv[3], tolerance, caching, decoder);
     }
   } catch (const InputError& e) {
     std::fprintf(stderr, "bench_textures: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "usage: bench_textures compressions FILE | rewrite FILE OUT | write-v1 FILE OUT | load FILE SCENE [--tolerance T] [--cache on|off]\n");
+  std::fprintf(stderr, "usage: bench_textures compressions FILE | rewrite FILE OUT | write-v1 FILE OUT | load FILE SCENE [--tolerance T] [--cache on|off] [--decoder fastest|openexr]\n");
   return 2;
 }

@@ -141,8 +141,9 @@ fi
 
 echo "## texture files (issue 14): compressions, and load time and peak RSS of 20k, 200k and 1M fireball bakes (S=49, --hidden-probe 4)"
 # Baked once (the 1M bake takes several minutes on 2 cores) and kept in DATA_DIR. Each load is a
-# fresh process; the baseline of the same run is the same rows in the layout before issue 14
-# (version 1, FLOAT ao and inside), loaded by the same binary.
+# fresh process; the baselines of the same run are the same rows in the layout before issue 14
+# (version 1, FLOAT ao and inside), loaded by the same binary, and the version 2 file decoded by
+# OpenEXR's InputFile instead of the chunk reader (--decoder openexr).
 for n in 20000 200000 1000000; do
   scene="$data/fireball-tex-$n.ply" tex="$data/fireball-tex-$n.exr"
   [ -f "$scene" ] || "$bin/vicinity" gen fireball -n "$n" -o "$scene" >/dev/null
@@ -152,6 +153,7 @@ for n in 20000 200000 1000000; do
   for f in "$tex.v1.exr" "$tex"; do
     for tolerance in 1 -1; do "$bin/bench_textures" load "$f" "$scene" --tolerance "$tolerance"; done
   done
+  for tolerance in 1 -1; do "$bin/bench_textures" load "$tex" "$scene" --tolerance "$tolerance" --decoder openexr; done
   # The cache of the 8-bit set (textures/TextureCache.h): the first load decodes and writes it,
   # the second reads it (a fresh copy of the file, so no cache from an earlier run applies).
   cp "$tex" "$tex.cached.exr"

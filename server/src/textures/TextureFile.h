@@ -175,7 +175,14 @@ struct TextureHalfRows {
   std::span<const std::uint16_t> light;  // empty when the file has no light channel
 };
 using TextureHalfChunkCallback = std::function<void(const TextureHalfRows& rows)>;
-void read_texture_half_chunks(const std::string& path, std::size_t chunk_rows, const TextureHalfChunkCallback& rows);
+// What decodes a file's pixels. kFastest: for what the writer writes (version 2, ZIP or ZIPS, no
+// other channels) the chunk reader, in which OpenEXR's Core API finds and reads each chunk and
+// libdeflate inflates it, the chunks in parallel on the caller's TBB arena; OpenEXR's InputFile
+// for every other file. kOpenExr: InputFile always, the baseline bench_textures measures the
+// chunk reader against and the reference the tests hold it to. Both give the same rows.
+enum class TextureDecoder { kFastest, kOpenExr };
+void read_texture_half_chunks(const std::string& path, std::size_t chunk_rows, const TextureHalfChunkCallback& rows,
+                              TextureDecoder decoder = TextureDecoder::kFastest);
 
 // Checks a file's header (`info`, read from `path`) against what the caller will use it with and
 // throws InputError naming the path and what differs: another scene, another crop or another

@@ -11,6 +11,8 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "base/AtomicFile.h"
@@ -18,6 +20,7 @@
 #include "textures/TextureFile.h"
 #include "textures/TextureFileSchema.h"
 #include "textures/TextureFileStreams.h"
+#include "textures/ZipChunkReader.h"
 
 namespace vicinity {
 
@@ -27,7 +30,7 @@ namespace {
 
 class TextureReader {
  public:
-  explicit TextureReader(const std::string& path) : path_(path) {
+  explicit TextureReader(const std::string& path, TextureDecoder decoder = TextureDecoder::kFastest) : path_(path), decoder_(decoder) {
     file_.reset(std::fopen(path.c_str(), "rb"));
     if (!file_) throw InputError(path + ": cannot open file: " + errno_text());
     struct stat st {};
@@ -80,11 +83,14 @@ class TextureReader {
                       Scratch& scratch) {
     const std::size_t n = count * parsed_.info.texels_per_row();
     if (parsed_.info.format_version >= 2) {
-      decode(first, count, Imf::HALF, ao_bits, nullptr, light_bits);
-      for (std::size_t k = 0; k < n; ++k) {
-        if ((ao_bits[k] & 0x7fffu) > 0x7c00u) throw_nan(first, k, "ao");
-        if (light_bits && (light_bits[k] & 0x7fffu) > 0x7c00u) throw_nan(first, k, "light");
+      if (const ZipChunkReader* chunks = zip_chunks()) {
+        std::uint16_t* const planes[] = {ao_bits, light_bits};
+        guarded(path_, "cannot read texture file", [&] { chunks->read(first, count, std::span<std::uint16_t* const>(planes, light_bits ? 2 : 1)); });
+      } else {
+        decode(first, count, Imf::HALF, ao_bits, nullptr, light_bits);
       }
+      check_finite_halves(first, std::span<const std::uint16_t>(ao_bits, n), "ao");
+      if (light_bits) check_finite_halves(first, std::span<const std::uint16_t>(light_bits, n), "light");
       return;
     }
     guarded(path_, "cannot read texture file", [&] {
@@ -135,6 +141,30 @@ class TextureReader {
   }
 
  private:
+  // The fast path for the files the writer writes (ZipChunkReader), opened on first use; null when
+  // the file is not one (another compression, more channels), which InputFile then reads.
+  const ZipChunkReader* zip_chunks() {
+    if (!zip_chunks_tried_ && decoder_ == TextureDecoder::kFastest) {
+      zip_chunks_tried_ = true;
+      std::vector<std::string> channels{kChannelAo};
+      if (parsed_.info.light) channels.emplace_back(kChannelLight);
+      zip_chunks_ = guarded(path_, "cannot read texture file",
+                            [&] { return ZipChunkReader::open(path_, ::fileno(file_.get()), parsed_.info.texels_per_row(), channels); });
+    }
+    return zip_chunks_.get();
+  }
+
+  // NaN is refused by name. The scan has no early exit and no compare, so it vectorises: a NaN's
+  // magnitude (above 0x7c00) plus 0x3ff reaches the top bit, no other value's does. Only a file
+  // that has one looks for where.
+  void check_finite_halves(std::uint64_t first, std::span<const std::uint16_t> bits, const char* channel) const {
+    std::uint16_t seen = 0;
+    for (const std::uint16_t b : bits) seen |= static_cast<std::uint16_t>((b & 0x7fffu) + 0x3ffu);
+    if ((seen & 0x8000u) == 0) return;
+    for (std::size_t k = 0; k < bits.size(); ++k)
+      if ((bits[k] & 0x7fffu) > 0x7c00u) throw_nan(first, k, channel);
+  }
+
   // Decodes `count` rows from `first` into the given buffers, of `type` (OpenEXR converts from the
   // file's channel types); `inside` is null for a version 2 file, `light` null without light.
   void decode(std::uint64_t first, std::size_t count, Imf::PixelType type, void* ao, void* inside, void* light) {
@@ -169,10 +199,13 @@ class TextureReader {
   }
 
   std::string path_;
+  TextureDecoder decoder_;
   FilePtr file_;
   std::optional<FileIStream> stream_;
   ParsedHeader parsed_;
   std::unique_ptr<Imf::InputFile> input_;
+  std::unique_ptr<ZipChunkReader> zip_chunks_;
+  bool zip_chunks_tried_ = false;
 };
 
 }  // namespace
@@ -187,10 +220,10 @@ struct ChunkedReader {
   std::unique_ptr<TextureReader> reader;
   std::size_t chunk = 0;
 };
-ChunkedReader open_chunked(const std::string& path, std::size_t chunk_rows) {
+ChunkedReader open_chunked(const std::string& path, std::size_t chunk_rows, TextureDecoder decoder = TextureDecoder::kFastest) {
   if (chunk_rows == 0) throw InputError(path + ": texture rows must be read in chunks of at least one row");
   ChunkedReader r;
-  r.reader = guarded(path, "cannot read texture file", [&] { return std::make_unique<TextureReader>(path); });
+  r.reader = guarded(path, "cannot read texture file", [&] { return std::make_unique<TextureReader>(path, decoder); });
   r.chunk = static_cast<std::size_t>(std::min<std::uint64_t>(chunk_rows, r.reader->info().particles));
   return r;
 }
@@ -223,8 +256,9 @@ void read_texture_chunks(const std::string& path, std::size_t chunk_rows, const 
   }
 }
 
-void read_texture_half_chunks(const std::string& path, std::size_t chunk_rows, const TextureHalfChunkCallback& rows) {
-  const auto [reader, chunk] = open_chunked(path, chunk_rows);
+void read_texture_half_chunks(const std::string& path, std::size_t chunk_rows, const TextureHalfChunkCallback& rows,
+                              TextureDecoder decoder) {
+  const auto [reader, chunk] = open_chunked(path, chunk_rows, decoder);
   const TextureFileInfo& info = reader->info();
   const std::size_t texels = info.texels_per_row();
   std::vector<std::uint16_t> ao, light;

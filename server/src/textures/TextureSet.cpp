@@ -77,6 +77,7 @@ float TextureSet::lookup_light(std::size_t index, float u, float v) const {
 struct TextureSet::Builder::Reducer {
   int full, m;
   std::vector<Tap> tu, tv;       // per full-resolution column / row
+  std::vector<int> affine_u;     // columns i whose neighbours i - 1 and i + 1 read the same two taps
   std::vector<float> pu, pv;     // m x full, row-major
   std::vector<float> g;          // full x m scratch
   std::vector<std::uint8_t> box, fit, chosen;  // chosen: what reduce() picked, for the caller
@@ -87,6 +88,13 @@ struct TextureSet::Builder::Reducer {
       tu.push_back(tap_wrapped(c, m));
       tv.push_back(tap_clamped(c, m));
     }
+    const auto same_taps = [&](int a, int b) {
+      const Tap& ta = tu[static_cast<std::size_t>(a)];
+      const Tap& tb = tu[static_cast<std::size_t>(b)];
+      return ta.i0 == tb.i0 && ta.i1 == tb.i1;
+    };
+    for (int i = 1; i + 1 < full; ++i)
+      if (same_taps(i - 1, i) && same_taps(i, i + 1)) affine_u.push_back(i);
     pu = pseudo_inverse(tu);
     pv = pseudo_inverse(tv);
     g.resize(static_cast<std::size_t>(full * m));
@@ -135,10 +143,26 @@ struct TextureSet::Builder::Reducer {
     return worst;
   }
 
+  // False when no m x m level at all can be within `limit` of the texels, by a test far cheaper
+  // than fitting one (most visible textures are Monte Carlo noise, and fail it within a row or
+  // two). Along a row, a bilinear lookup is affine in i wherever i - 1, i and i + 1 read the same
+  // two taps, so its second difference there is 0 (up to float rounding); texels within `limit`
+  // of it have a second difference of at most 4 * limit.
+  bool might_fit(const std::uint8_t* texels, float limit) const {
+    const float bound = 4.f * limit + 0.01f;
+    for (int j = 0; j < full; ++j) {
+      const std::uint8_t* row = texels + j * full;
+      for (const int i : affine_u)
+        if (static_cast<float>(std::abs(row[i - 1] - 2 * row[i] + row[i + 1])) > bound) return false;
+    }
+    return true;
+  }
+
   // Writes the better candidate into `out` (m * m bytes) and returns its max error, when one is
   // within `limit`; otherwise returns a value above `limit` (and `out` is not to be used). The
   // choice is the one full errors would make: a candidate within `limit` has its full error.
   float reduce(const std::uint8_t* texels, std::uint8_t* out, float limit) {
+    if (!might_fit(texels, limit)) return limit + 1.f;
     const int s = full / m;
     for (int b = 0; b < m; ++b)
       for (int a = 0; a < m; ++a) {

@@ -11,6 +11,8 @@
 #include <numbers>
 #include <vector>
 
+#include "textures/Bilinear.h"
+
 namespace vicinity {
 namespace {
 
@@ -114,6 +116,22 @@ TEST(TextureSet, SmoothTexturesAreStoredAt4x4WithinTheTolerance) {
   EXPECT_LE(max_error_at_centres(set, 1, 16, cosine_in_u), 2 + kStepRounding);
   EXPECT_EQ(set.level_counts().reduced, 2u);
   EXPECT_EQ(set.level_counts().one + set.level_counts().full, 0u);
+}
+
+// A 4x4 level's lookup bends at every tap, so its rows have large second differences there and
+// none between: the level choice's quick rejection (no 4x4 level can be within the tolerance)
+// must not fire on such a texture, however curved, and it is kept at 4x4.
+TEST(TextureSet, TheBilinearLookupOfACheckerboard4x4LevelIsStoredAt4x4) {
+  const int grid[4][4] = {{40, 240, 40, 240}, {240, 40, 240, 40}, {40, 240, 40, 240}, {240, 40, 240, 40}};
+  const Texel8 lookup_of_grid = [&](int i, int j) {
+    const bilinear::Tap x = bilinear::tap_wrapped((static_cast<float>(i) + 0.5f) / 16.f, 4);
+    const bilinear::Tap y = bilinear::tap_clamped((static_cast<float>(j) + 0.5f) / 16.f, 4);
+    return static_cast<int>(std::lround(bilinear::blend(static_cast<float>(grid[y.i0][x.i0]), static_cast<float>(grid[y.i0][x.i1]),
+                                                        static_cast<float>(grid[y.i1][x.i0]), static_cast<float>(grid[y.i1][x.i1]), x.w, y.w)));
+  };
+  const TextureSet set = build8(16, {lookup_of_grid}, 2);
+  ASSERT_EQ(set.resolution_of(0), 4);
+  EXPECT_LE(max_error_at_centres(set, 0, 16, lookup_of_grid), 2 + kStepRounding);
 }
 
 TEST(TextureSet, SharpTexturesStayAtFullResolution) {
