@@ -19,14 +19,17 @@
 // estimate), a second table judges candidate encodings of FILE's visible textures against REF's
 // instead: FILE's own 16x16 texels, their 8x8 and 4x4 box filters (64 and 16 bytes), and a 3x3
 // tent filter of them at 16x16 (what smoothing alone does), each looked up bilinearly at the
-// 16x16 texel centres like the renderer does. A third table loads FILE both ways the renderer can
-// (TextureStorage full and compact, tolerance 1) and compares the ambient term of a frame with
-// the converged bake's frame, and the frame times.
+// 16x16 texel centres like the renderer does. A third table loads FILE every way the renderer can
+// (TextureStorage full, compact and codebook, tolerance 1) and compares the ambient term of a
+// frame with the converged bake's frame, and the frame times; then the per-particle noise test
+// (not built) and the codebook's fit limit varied.
 //
 // Usage: bench_texture_levels FILE SCENE [--threads N] [--versus OTHER] [--converged REF]
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -39,6 +42,7 @@
 #include "scene/Crop.h"
 #include "scene/Loader.h"
 #include "textures/Bilinear.h"
+#include "textures/TextureCodebook.h"
 #include "textures/TextureFile.h"
 #include "textures/TextureSet.h"
 #include "trace/SphereBvh.h"
@@ -48,6 +52,7 @@ namespace {
 
 TextureSet build(const std::string& path, const TextureFileInfo& info, int tolerance, TextureStorage storage = TextureStorage::kFull) {
   TextureSet::Builder builder(info.resolution, info.particles, info.gamma, info.ao_max, tolerance, storage);
+  builder.set_bake_samples(info.samples);
   read_texture_half_chunks(path, 4096, [&](const TextureHalfRows& rows) { builder.add_half_rows(rows.ao); });
   return std::move(builder).finish();
 }
@@ -221,6 +226,55 @@ void noise_test_rows(const SphereBvh& bvh, const CameraParams& camera, const Tex
   std::printf("\n");
 }
 
+// Codebook storage's one parameter, the fit limit (TextureCodebook.h), measured: the codebook of
+// the visible full-resolution textures built at each limit X, each such particle a codeword where
+// it fits one, else compact, as the storage does. Bytes per visible particle include the codebook.
+void codebook_rows(const SphereBvh& bvh, const CameraParams& camera, const TextureFileInfo& info, const TextureSet& full_set,
+                   const TextureSet& compact_set, const TextureSet& converged, const std::vector<std::uint8_t>& reference, int threads) {
+  const int res = info.resolution, n_texels = res * res;
+  std::vector<const std::uint8_t*> candidates;
+  for (std::size_t k = 0; k < full_set.size(); ++k)
+    if (full_set.resolution_of(k) == res) candidates.push_back(full_set.texels(k));
+  const std::array<float, 256> noise = texture_codebook::texel_noise(info.samples, info.gamma, info.ao_max);
+  std::printf("| codebook storage at fit limit X (kCodewordFit = %.2f) | bytes / visible particle | codewords kept | "
+              "particles as codewords | frame PSNR (dB) |\n|---|---|---|---|---|\n",
+              static_cast<double>(texture_codebook::kCodewordFit));
+  for (const float X : {0.5f, 0.75f, 1.0f, 1.5f}) {
+    texture_codebook::Codebook book;
+    tbb::task_arena(threads).execute([&] { book = texture_codebook::build_codebook(candidates, n_texels, noise, X); });
+    std::vector<std::uint8_t> table(full_set.size()), texels;
+    std::size_t bytes = book.words.size(), visible = 0, as_words = 0, candidate = 0;
+    for (std::size_t p = 0; p < full_set.size(); ++p) {
+      int level = full_set.resolution_of(p);
+      const std::uint8_t* src = full_set.texels(p);
+      std::size_t stored = static_cast<std::size_t>(level * level);
+      if (level == res) {
+        if (const std::int32_t word = book.word_of[candidate++]; word >= 0) {
+          src = book.words.data() + static_cast<std::size_t>(word) * static_cast<std::size_t>(n_texels);  // drawn at 16x16: the same lookups
+          stored = 0;
+          ++as_words;
+        } else {
+          level = compact_set.resolution_of(p);
+          src = compact_set.texels(p);
+          stored = static_cast<std::size_t>(level * level);
+        }
+      }
+      texels.insert(texels.end(), src, src + level * level);
+      table[p] = static_cast<std::uint8_t>(level);
+      if (visible_in(converged, p)) {
+        bytes += stored + 3;
+        ++visible;
+      }
+    }
+    auto flat = std::make_unique_for_overwrite<std::uint8_t[]>(texels.size());
+    std::copy(texels.begin(), texels.end(), flat.get());
+    const TextureSet set = TextureSet::from_flat("codebook", res, table, std::move(flat), texels.size(), 0.f, {});
+    std::printf("| X = %.2f | %.1f | %zu | %zu | %.2f |\n", static_cast<double>(X), double(bytes) / double(std::max<std::size_t>(visible, 1)),
+                book.words.size() / static_cast<std::size_t>(n_texels), as_words, psnr(render_ambient(bvh, camera, set, threads), reference));
+  }
+  std::printf("\n");
+}
+
 // The two storages as loaded (TextureStorage, at the default tolerance 1): bytes per visible
 // particle, the ambient term of a 1280x720 frame against the converged bake's frame (PSNR, and
 // RMSE in 8-bit steps over the pixels that show particles) and the frame's render time (median of
@@ -231,31 +285,36 @@ void storage_against_converged(const SphereBvh& bvh, const CameraParams& camera,
   const TextureSet converged = build(converged_path, read_texture_info(converged_path), 1, TextureStorage::kFull);
   const std::vector<std::uint8_t> reference = render_ambient(bvh, camera, converged, threads);
   std::printf("the storages as loaded (tolerance 1) against the converged bake's frame:\n\n");
-  std::printf("| storage | bytes / visible particle | visible at 1 / 4x4 / 8x8 / 16x16 | frame PSNR (dB) | frame RMSE (steps) | "
+  std::printf("| storage | bytes / visible particle | visible at 1 / 4x4 / 8x8 / 16x16 / codeword | frame PSNR (dB) | frame RMSE (steps) | "
               "frame time (ms, median of 11) |\n|---|---|---|---|---|---|\n");
   const TextureSet full_set = build(path, info, 1, TextureStorage::kFull), compact_set = build(path, info, 1, TextureStorage::kCompact);
-  std::vector<double> ms[2];  // full, compact
+  const auto t0 = std::chrono::steady_clock::now();
+  const TextureSet codebook_set = build(path, info, 1, TextureStorage::kCodebook);
+  const double codebook_build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const TextureSet* sets[3] = {&full_set, &compact_set, &codebook_set};
+  std::vector<double> ms[3];  // full, compact, codebook
   tbb::task_arena(threads).execute([&] {
     Renderer renderer;
     RenderSettings settings;
     settings.shading.ambient = 1.f;
     settings.shading.diffuse = 0.f;
     for (int k = 0; k < 11; ++k)
-      for (const int s : {0, 1}) {
-        settings.shading.textures = s == 0 ? &full_set : &compact_set;
+      for (const int s : {0, 1, 2}) {
+        settings.shading.textures = sets[s];
         ms[s].push_back(renderer.render(bvh, camera, settings).timings.total_ms);
       }
   });
   for (std::vector<double>& m : ms) std::sort(m.begin(), m.end());
-  for (const TextureStorage storage : {TextureStorage::kFull, TextureStorage::kCompact}) {
-    const TextureSet& set = storage == TextureStorage::kFull ? full_set : compact_set;
-    std::size_t bytes = 0, visible = 0, at[4] = {0, 0, 0, 0};
+  for (const TextureStorage storage : {TextureStorage::kFull, TextureStorage::kCompact, TextureStorage::kCodebook}) {
+    const int s = static_cast<int>(storage);
+    const TextureSet& set = *sets[s];
+    std::size_t bytes = set.codebook().size(), visible = 0, at[5] = {0, 0, 0, 0, 0};
     for (std::size_t k = 0; k < set.size(); ++k) {
       if (!visible_in(converged, k)) continue;  // buried
-      const int r = set.resolution_of(k);
+      const int r = set.is_codeword(k) ? 0 : set.resolution_of(k);
       bytes += static_cast<std::size_t>(r * r) + 3;
       ++visible;
-      ++at[r == 1 ? 0 : r == set.reduced_resolution() ? 1 : r == set.compact_resolution() ? 2 : 3];
+      ++at[r == 0 ? 4 : r == 1 ? 0 : r == set.reduced_resolution() ? 1 : r == set.compact_resolution() ? 2 : 3];
     }
     const std::vector<std::uint8_t> frame = render_ambient(bvh, camera, set, threads);
     double sq = 0;
@@ -265,13 +324,16 @@ void storage_against_converged(const SphereBvh& bvh, const CameraParams& camera,
       for (int c = 0; c < 3; ++c) sq += (double(frame[p + c]) - reference[p + c]) * (double(frame[p + c]) - reference[p + c]);
       shown += 3;
     }
-    const double median_ms = ms[storage == TextureStorage::kFull ? 0 : 1][5];
-    std::printf("| %s | %.1f | %zu / %zu / %zu / %zu | %.2f | %.2f | %.1f (%.3fx) |\n", to_string(storage),
-                static_cast<double>(bytes) / static_cast<double>(std::max<std::size_t>(visible, 1)), at[0], at[1], at[2], at[3],
+    const double median_ms = ms[s][5];
+    std::printf("| %s | %.1f | %zu / %zu / %zu / %zu / %zu | %.2f | %.2f | %.1f (%.3fx) |\n", to_string(storage),
+                static_cast<double>(bytes) / static_cast<double>(std::max<std::size_t>(visible, 1)), at[0], at[1], at[2], at[3], at[4],
                 psnr(frame, reference), std::sqrt(sq / static_cast<double>(std::max<std::size_t>(shown, 1))), median_ms, median_ms / ms[0][5]);
   }
-  std::printf("\n");
+  std::printf("\n(the codebook set, %zu codewords (%zu bytes, counted above), built in %.3f s: the decode and the codebook)\n\n",
+              codebook_set.codebook().size() / static_cast<std::size_t>(info.resolution * info.resolution), codebook_set.codebook().size(),
+              codebook_build_s);
   noise_test_rows(bvh, camera, info, full_set, compact_set, converged, reference, threads);
+  codebook_rows(bvh, camera, info, full_set, compact_set, converged, reference, threads);
 }
 
 int run(const std::string& path, const std::string& scene_path, int threads, const std::string& versus, const std::string& converged) {

@@ -16,7 +16,7 @@
 //     writes FILE's rows in the layout before issue 14 (version 1: FLOAT ao and inside, ZIP, one
 //     thread), the baseline the load is compared with in the same run.
 //
-//   bench_textures load FILE SCENE [--tolerance T] [--cache on|off] [--decoder fastest|openexr]
+//   bench_textures load FILE SCENE [--tolerance T] [--cache on|off] [--decoder fastest|openexr] [--storage full|compact|codebook]
 //     loads SCENE (not timed), then FILE into a TextureSet through load_textures_for (the path
 //     `vicinity render --textures` and the server use; with --decoder openexr the same steps
 //     with OpenEXR's InputFile decoding, the baseline of the chunk reader), and reports the wall time, file MB/s,
@@ -189,17 +189,20 @@ int write_v1(const std::string& path, const std::string& out_path) {
 }
 
 // load_textures_for without a cache, its file decoded by InputFile: the chunk reader's baseline.
-TextureSet load_by_openexr(const std::string& path, const Scene& scene, const Crop& crop, std::size_t particles, int tolerance) {
+TextureSet load_by_openexr(const std::string& path, const Scene& scene, const Crop& crop, std::size_t particles, int tolerance,
+                           TextureStorage storage) {
   const TextureFileInfo info = read_texture_info(path);
   check_texture_match(path, info, geometry_hash(scene), describe(crop), particles);
-  TextureSet::Builder builder(info.resolution, particles, info.gamma, info.ao_max, tolerance, kDefaultTextureStorage);
+  TextureSet::Builder builder(info.resolution, particles, info.gamma, info.ao_max, tolerance, storage);
+  builder.set_bake_samples(info.samples);
   if (info.light) builder.enable_light(info.light->max);
   read_texture_half_chunks(
       path, 4096, [&](const TextureHalfRows& rows) { builder.add_half_rows(rows.ao, rows.light); }, TextureDecoder::kOpenExr);
   return std::move(builder).finish();
 }
 
-int load(const std::string& path, const std::string& scene_path, int tolerance, TextureCaching caching, TextureDecoder decoder) {
+int load(const std::string& path, const std::string& scene_path, int tolerance, TextureCaching caching, TextureDecoder decoder,
+         TextureStorage storage) {
   const Scene scene = load_scene(scene_path);
   const Crop crop;  // the whole scene
   const std::size_t particles = select(scene, crop).size();
@@ -207,18 +210,19 @@ int load(const std::string& path, const std::string& scene_path, int tolerance, 
   const auto t0 = Clock::now();
   TextureLoadReport report;
   const TextureSet set = decoder == TextureDecoder::kOpenExr
-                             ? load_by_openexr(path, scene, crop, particles, tolerance)
-                             : load_textures_for(path, scene, crop, particles, tolerance, kDefaultTextureStorage, caching, &report);
+                             ? load_by_openexr(path, scene, crop, particles, tolerance, storage)
+                             : load_textures_for(path, scene, crop, particles, tolerance, storage, caching, &report);
   const double s = since(t0);
-  const std::filesystem::path cache = texture_cache_path(path, tolerance, kDefaultTextureStorage);
+  const std::filesystem::path cache = texture_cache_path(path, tolerance, storage);
   const double cache_mb = std::filesystem::exists(cache) ? static_cast<double>(std::filesystem::file_size(cache)) / 1e6 : 0.0;
   const std::size_t peak = peak_rss_bytes();
   const double mb = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
   const double resident = static_cast<double>(set.memory_bytes());
-  std::printf("{\"file\": \"%s\", \"decoder\": \"%s\", \"version\": %d, \"tolerance\": %d, \"particles\": %zu, \"mb\": %.2f, \"load_s\": %.3f, "
+  std::printf("{\"file\": \"%s\", \"decoder\": \"%s\", \"storage\": \"%s\", \"codewords\": %zu, \"version\": %d, \"tolerance\": %d, \"particles\": %zu, \"mb\": %.2f, \"load_s\": %.3f, "
               "\"file_mb_per_s\": %.1f, \"particles_per_s\": %.0f, \"resident_mb\": %.2f, \"peak_above_before_mb\": %.2f, "
               "\"peak_over_resident\": %.3f, \"levels_1_reduced_full\": [%zu, %zu, %zu], \"cache\": \"%s\", \"cache_mb\": %.2f}\n",
-              path.c_str(), decoder == TextureDecoder::kOpenExr ? "openexr" : "fastest", read_texture_info(path).format_version, tolerance, particles, mb, s, mb / s,
+              path.c_str(), decoder == TextureDecoder::kOpenExr ? "openexr" : "fastest", to_string(storage), set.level_counts().codeword,
+              read_texture_info(path).format_version, tolerance, particles, mb, s, mb / s,
               static_cast<double>(particles) / s, resident / 1e6, static_cast<double>(peak - rss_before) / 1e6,
               static_cast<double>(peak - rss_before) / resident, set.level_counts().one, set.level_counts().reduced,
               set.level_counts().full,
@@ -238,21 +242,23 @@ int main(int argc, char** argv) {
       int tolerance = kDefaultTextureTolerance;
       TextureCaching caching = TextureCaching::kOff;
       TextureDecoder decoder = TextureDecoder::kFastest;
+      TextureStorage storage = kDefaultTextureStorage;
       for (int i = 4; i + 1 < argc; i += 2) {
         if (std::strcmp(argv[i], "--tolerance") == 0) tolerance = std::atoi(argv[i + 1]);
         else if (std::strcmp(argv[i], "--cache") == 0) caching = std::strcmp(argv[i + 1], "on") == 0 ? TextureCaching::kOn : TextureCaching::kOff;
         else if (std::strcmp(argv[i], "--decoder") == 0) decoder = std::strcmp(argv[i + 1], "openexr") == 0 ? TextureDecoder::kOpenExr : TextureDecoder::kFastest;
+        else if (std::strcmp(argv[i], "--storage") == 0) storage = texture_storage_from_name(argv[i + 1]).value_or(kDefaultTextureStorage);
       }
       if (decoder == TextureDecoder::kOpenExr && caching == TextureCaching::kOn) {
         std::fprintf(stderr, "bench_textures: --decoder openexr measures decoding: it reads no cache\n");
         return 2;
       }
-      return load(argv[2], argv[3], tolerance, caching, decoder);
+      return load(argv[2], argv[3], tolerance, caching, decoder, storage);
     }
   } catch (const InputError& e) {
     std::fprintf(stderr, "bench_textures: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "usage: bench_textures compressions FILE | rewrite FILE OUT | write-v1 FILE OUT | load FILE SCENE [--tolerance T] [--cache on|off] [--decoder fastest|openexr]\n");
+  std::fprintf(stderr, "usage: bench_textures compressions FILE | rewrite FILE OUT | write-v1 FILE OUT | load FILE SCENE [--tolerance T] [--cache on|off] [--decoder fastest|openexr] [--storage full|compact|codebook]\n");
   return 2;
 }

@@ -507,6 +507,21 @@ def test_textures_apply_only_to_their_crop(serve_bin, run, tmp_path):
     assert ss.decode_frame(plain) == render_cli(run, scene, tmp_path, name="plain.png")
 
 
+def served_ao_frame(serve_bin, scene, textures, *extra):
+    """The AO frame of the test camera from a `serve --scene SCENE --textures TEXTURES EXTRA...`."""
+    s = ss.ServeProcess(serve_bin, "--scene", scene, "--textures", textures, *extra, "--listen", "127.0.0.1:0", "--live-ao", "off")
+    try:
+        async def go():
+            c, _ = await session(s)
+            frame = await ao_frame(c)
+            await c.close()
+            return frame
+
+        return asyncio.run(go())
+    finally:
+        assert s.stop() == 0
+
+
 def test_compact_texture_storage_draws_what_the_cli_draws(serve_bin, run, tmp_path):
     """serve --texture-storage compact keeps the scene's textures at 8x8 (textures/TextureSet.h):
     its frame is `render --texture-storage compact`'s byte for byte, and not the full storage's."""
@@ -515,18 +530,7 @@ def test_compact_texture_storage_draws_what_the_cli_draws(serve_bin, run, tmp_pa
     assert run("gen", "fireball", "-n", "3000", "-o", scene).returncode == 0
     r = run("bake", scene, "-o", textures, "--samples", "9", "--texture-cache", "off")
     assert r.returncode == 0, r.stderr
-    s = ss.ServeProcess(serve_bin, "--scene", scene, "--textures", textures, "--texture-storage", "compact",
-                        "--listen", "127.0.0.1:0", "--live-ao", "off")
-    try:
-        async def go():
-            c, _ = await session(s)
-            frame = await ao_frame(c)
-            await c.close()
-            return frame
-
-        frame = asyncio.run(go())
-    finally:
-        assert s.stop() == 0
+    frame = served_ao_frame(serve_bin, scene, textures, "--texture-storage", "compact")
     compact = render_cli(run, scene, tmp_path, "--textures", textures, "--texture-storage", "compact", name="compact.png")
     full = render_cli(run, scene, tmp_path, "--textures", textures, name="full.png")
     assert ss.decode_frame(frame) == compact
@@ -534,7 +538,25 @@ def test_compact_texture_storage_draws_what_the_cli_draws(serve_bin, run, tmp_pa
     assert (tmp_path / ".ao.exr.t1.c.vicinity-texset").exists() and (tmp_path / ".ao.exr.t1.vicinity-texset").exists()
     for command in (["render", scene, "--textures", textures, "-o", tmp_path / "x.png"], ["serve", "--scene", scene]):
         bad = run(*command, "--texture-storage", "8x8")
-        assert bad.returncode == 2 and "--texture-storage must be full or compact, got '8x8'" in bad.stderr, (command, bad.stderr)
+        assert bad.returncode == 2 and "--texture-storage must be full, compact or codebook, got '8x8'" in bad.stderr, (command, bad.stderr)
+
+
+def test_codebook_texture_storage_draws_what_the_cli_draws_and_is_not_cached(serve_bin, run, tmp_path):
+    """serve --texture-storage codebook (textures/TextureCodebook.h) on a lattice, whose particles
+    share neighbourhoods: its frame is `render --texture-storage codebook`'s byte for byte, differs
+    from the compact storage's (some particles are codewords), and neither writes a cache."""
+    scene = tmp_path / "lattice.ply"
+    textures = tmp_path / "ao.exr"
+    assert run("gen", "cylinder", "-n", "3000", "-o", scene).returncode == 0
+    r = run("bake", scene, "-o", textures, "--samples", "9", "--texture-cache", "off")
+    assert r.returncode == 0, r.stderr
+    frame = served_ao_frame(serve_bin, scene, textures, "--texture-storage", "codebook")
+    codebook = render_cli(run, scene, tmp_path, "--textures", textures, "--texture-storage", "codebook", name="codebook.png")
+    compact = render_cli(run, scene, tmp_path, "--textures", textures, "--texture-storage", "compact", "--texture-cache", "off",
+                         name="compact.png")
+    assert ss.decode_frame(frame) == codebook
+    assert codebook != compact
+    assert not list(tmp_path.glob(".ao.exr.*"))  # codebook sets are not cached; the compact run was told not to
 
 
 def test_a_compact_server_keeps_its_bake_results_cache_at_its_storage(vicinity_bin, tmp_path):

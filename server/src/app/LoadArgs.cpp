@@ -83,7 +83,7 @@ Scene load_input_scene(const std::string& source, const Args& args) {
 TextureStorage texture_storage_from(const Args& args) {
   const std::string name = args.value("texture-storage").value_or(to_string(kDefaultTextureStorage));
   const std::optional<TextureStorage> storage = texture_storage_from_name(name);
-  if (!storage) throw UsageError("--texture-storage must be full or compact, got '" + name + "'");
+  if (!storage) throw UsageError("--texture-storage must be full, compact or codebook, got '" + name + "'");
   return *storage;
 }
 

@@ -28,7 +28,7 @@ Scene load_input_scene(const std::string& source, const Args& args);
 std::size_t chosen_step(const SceneSeries& series, const Args& args);
 // Whether SOURCE names a numbered series (a glob pattern or a directory) rather than one file.
 bool names_numbered_series(const std::string& source);
-// --texture-storage full|compact (default kDefaultTextureStorage). Throws UsageError for another value.
+// --texture-storage full|compact|codebook (default kDefaultTextureStorage). Throws UsageError for another value.
 TextureStorage texture_storage_from(const Args& args);
 
 }  // namespace vicinity

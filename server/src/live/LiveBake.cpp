@@ -381,6 +381,7 @@ TextureSet LiveBake::build_texture_set(int tolerance, TextureStorage storage) co
   VICINITY_CHECK(converged());
   const float ao_max = std::bit_cast<float>(ao_max_bits_.load());
   TextureSet::Builder builder(settings_.resolution, bvh_->size(), settings_.gamma, ao_max, tolerance, storage);
+  builder.set_bake_samples(settings_.samples);
   rows_->read_all([&](std::span<const float> ao, std::span<const std::uint8_t>) { builder.add_rows(ao); });
   return std::move(builder).finish();
 }

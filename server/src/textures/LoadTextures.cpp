@@ -15,6 +15,7 @@ namespace {
 TextureSet decode(const std::string& path, const TextureFileInfo& info, std::size_t particles, int tolerance, TextureStorage storage,
                   const std::optional<TextureCacheKey>& key, TextureLoadReport& report) {
   TextureSet::Builder builder(info.resolution, particles, info.gamma, info.ao_max, tolerance, storage);
+  builder.set_bake_samples(info.samples);
   if (info.light) builder.enable_light(info.light->max);
   // Half bit patterns, as a version 2 file stores them: the builder maps them to 8 bits by table,
   // with no copy or conversion between the decoded chunk and the set.

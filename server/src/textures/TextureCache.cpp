@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "base/AtomicFile.h"
+#include "base/Check.h"
 #include "base/InputError.h"
 
 namespace vicinity {
@@ -110,6 +111,7 @@ bool read_frame(std::FILE* file, std::span<const std::span<std::uint8_t>> target
 }  // namespace
 
 std::optional<TextureCacheKey> texture_cache_key(const std::filesystem::path& source, int tolerance, TextureStorage storage) {
+  if (storage == TextureStorage::kCodebook) return std::nullopt;
   const std::optional<FileStamp> stamp = try_stamp_of(source.string());
   if (!stamp) return std::nullopt;
   return TextureCacheKey{*stamp, tolerance, storage};
@@ -150,6 +152,7 @@ std::optional<TextureSet> read_texture_cache(const std::filesystem::path& cache,
 }
 
 void write_texture_cache(const std::filesystem::path& cache, const TextureCacheKey& key, const TextureSet& set) {
+  VICINITY_CHECK(set.codebook().empty());  // the layout has no codebook (texture_cache_key gives no key for one)
   const std::size_t count = set.size();
   std::uint64_t texel_bytes = 0;
   for (const std::uint8_t r : set.resolution_table()) texel_bytes += std::uint64_t{r} * r;

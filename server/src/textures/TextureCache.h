@@ -34,7 +34,8 @@ struct TextureCacheKey {
   bool operator==(const TextureCacheKey&) const = default;
 };
 
-// The key of texture file `source` loaded at `tolerance` and `storage`; nullopt when it cannot be stat'ed.
+// The key of texture file `source` loaded at `tolerance` and `storage`; nullopt when it cannot be
+// stat'ed, and for kCodebook storage, which is not cached (its set is rebuilt on every load).
 std::optional<TextureCacheKey> texture_cache_key(const std::filesystem::path& source, int tolerance, TextureStorage storage);
 
 // Where the cache of `source` at `tolerance` and `storage` lives: beside it, hidden,

@@ -217,5 +217,22 @@ TEST(TextureCache, LoadsWriteTheCacheThenReadItAndDecodeAgainWhenTheFileChanges)
   EXPECT_THROW(load_textures_for(file.string(), tiny_scene(n + 1), Crop{}, n + 1, 1), InputError);
 }
 
+// Codebook storage has no cache layout: its loads neither read nor write one, and the bake's
+// cache writer says so.
+TEST(TextureCache, CodebookStorageIsNeverCached) {
+  TempDir dir;
+  const std::size_t n = 400;
+  const Scene scene = tiny_scene(n);
+  const fs::path file = dir.path() / "ao.exr";
+  write_texture_file(file, scene, rows_of(n, 8));
+  EXPECT_FALSE(texture_cache_key(file, 1, TextureStorage::kCodebook).has_value());
+  TextureLoadReport report;
+  const TextureSet set = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureStorage::kCodebook, TextureCaching::kOn, &report);
+  EXPECT_EQ(set.size(), n);
+  EXPECT_FALSE(report.from_cache || report.cache_written);
+  EXPECT_FALSE(write_texture_cache_for(file.string(), n, TextureStorage::kCodebook));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator{}), 1);  // the file alone
+}
+
 }  // namespace
 }  // namespace vicinity

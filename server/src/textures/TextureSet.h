@@ -16,6 +16,13 @@
 // it blurs the AO where the AO is smooth; where contacts make it sharp it blurs them
 // (docs/BENCHMARKS.md, "Compression in memory", measures both against converged bakes).
 //
+// Codebook storage (TextureStorage::kCodebook): a per-scene codebook of shared full-resolution
+// textures (textures/TextureCodebook.h, k-means over the scene's own textures); a particle the
+// levels keep at full resolution is stored as a codeword's 2-byte index where its texels fit the
+// codeword within the bake's Monte Carlo noise, else at the compact level. Every interior site of
+// a lattice shares one neighbourhood, so there most particles become a codeword, which is also
+// closer to the converged AO than their own texels (the members' noise averages out).
+//
 // Layout: every particle's texels back to back (r * r bytes, texel (i, j) at j * r + i) in slabs of
 // at most 4 MiB that are never reallocated, so loading holds no second copy of them (a growing
 // vector's last doubling held up to 3x the final size); resolution_of_ is 1 byte per particle; a
@@ -23,6 +30,7 @@
 // 2^block_shift_ particles (a block never spans two slabs) and a 16-bit offset within the block
 // (block_shift_ is 8 for 16 x 16, smaller for larger textures, so the offset always fits).
 // Bytes per particle at 16 x 16: 1 + 3 at one value, 16 + 3 at 4 x 4, 256 + 3 at full resolution,
+// 0 + 3 as a codeword (resolution_of_ 0, relative_ the codeword's index, its texels in codebook_),
 // plus 8 bytes per 256 particles (and at most 1.6% unused at the end of each slab).
 //
 // Quantisation starts from the value rounded to half precision (11 significant bits, what texture
@@ -49,9 +57,9 @@
 
 namespace vicinity {
 
-enum class TextureStorage : std::uint8_t { kFull, kCompact };
+enum class TextureStorage : std::uint8_t { kFull, kCompact, kCodebook };
 
-// "full" / "compact", and back (nullopt for anything else).
+// "full" / "compact" / "codebook", and back (nullopt for anything else).
 const char* to_string(TextureStorage storage);
 std::optional<TextureStorage> texture_storage_from_name(std::string_view name);
 
@@ -73,12 +81,19 @@ class TextureSet {
   bool has_light() const { return has_light_; }
   float light_max() const { return light_max_; }
   float lookup_light(std::size_t index, float u, float v) const;
-  // 1, reduced_resolution(), compact_resolution() or resolution().
-  int resolution_of(std::size_t index) const { return resolution_of_[index]; }
-  // resolution_of() of every particle, in order.
+  // 1, reduced_resolution(), compact_resolution() or resolution() (a codeword's).
+  int resolution_of(std::size_t index) const { return resolution_of_[index] != 0 ? resolution_of_[index] : resolution_; }
+  // Whether particle `index` is stored as a codeword of the set's codebook (kCodebook storage).
+  bool is_codeword(std::size_t index) const { return resolution_of_[index] == 0; }
+  // Every particle's entry of the resolution table, in order: resolution_of(), or 0 for a codeword.
   std::span<const std::uint8_t> resolution_table() const { return resolution_of_; }
   // Particle `index`'s resolution_of()^2 texels (texel (i, j) at j * r + i).
-  const std::uint8_t* texels(std::size_t index) const { return block_base_[index >> block_shift_] + relative_[index]; }
+  const std::uint8_t* texels(std::size_t index) const {
+    return resolution_of_[index] != 0 ? block_base_[index >> block_shift_] + relative_[index]
+                                      : codebook_.data() + std::size_t{relative_[index]} * static_cast<std::size_t>(resolution_ * resolution_);
+  }
+  // The codebook's texels (resolution()^2 bytes a codeword), empty but with kCodebook storage.
+  std::span<const std::uint8_t> codebook() const { return codebook_; }
   // The light plane (resolution()^2 bytes a particle), empty unless has_light().
   std::span<const std::uint8_t> light_texels() const { return light_texels_; }
 
@@ -94,12 +109,11 @@ class TextureSet {
 
   // How many particles are stored at each level.
   struct LevelCounts {
-    std::size_t one = 0, reduced = 0, compact = 0, full = 0;
+    std::size_t one = 0, reduced = 0, compact = 0, full = 0, codeword = 0;
   };
   const LevelCounts& level_counts() const { return counts_; }
-  // Texels, resolution table and offsets.
-  // Texels, resolution table and offsets, and the light plane when there is one.
-  std::size_t memory_bytes() const { return slab_bytes_ + light_texels_.size() + tables_bytes(); }
+  // Texels, codebook, resolution table and offsets, and the light plane when there is one.
+  std::size_t memory_bytes() const { return slab_bytes_ + codebook_.size() + light_texels_.size() + tables_bytes(); }
   // What memory_bytes() would be with every particle at full resolution (the same tables), so
   // full_resolution_bytes() - memory_bytes() is what adaptive resolution saves.
   std::size_t full_resolution_bytes() const {
@@ -120,7 +134,9 @@ class TextureSet {
     // lookup to the texels (both rounded to 8 bits).
     // ao_max is rounded to half precision like the texels (a version 2 file's ao_max already is).
     // With kCompact storage, what would be kept at full resolution is kept at the compact level
-    // (the 2 x 2 box filter of its 8-bit texels, rounded), where the resolution has one.
+    // (the 2 x 2 box filter of its 8-bit texels, rounded), where the resolution has one. With
+    // kCodebook storage it is kept as a codeword where it fits one (TextureCodebook.h), else at the
+    // compact level; finish() builds the codebook, after every row (set_bake_samples first).
     Builder(int resolution, std::size_t count, float gamma, float ao_max, int tolerance = 0,
             TextureStorage storage = TextureStorage::kFull);
     ~Builder();
@@ -129,6 +145,9 @@ class TextureSet {
     // brightest light texel becomes 255. Call before the first add_rows; every add_rows must then
     // pass light rows.
     void enable_light(float light_max);
+    // The rays per texel of the bake (the noise kCodebook storage fits codewords within; default
+    // 49, `vicinity bake`'s default).
+    void set_bake_samples(int samples) { samples_ = samples; }
     void add_rows(std::span<const float> ao);  // whole rows
     void add_rows(std::span<const float> ao, std::span<const float> light);  // whole rows, light laid out like ao
     // The same from half-precision bit patterns (IEEE binary16, a version 2 file's rows): the sign
@@ -139,12 +158,18 @@ class TextureSet {
    private:
     struct Reducer;
     struct Staging;
-    void push(const std::uint8_t* texels, int res);
+    std::uint8_t* start_particle(TextureSet& set);
+    void push(TextureSet& set, const std::uint8_t* texels, int res);
+    void push_codeword(TextureSet& set, std::uint16_t word);
+    TextureSet with_codebook(TextureSet& full);
     void stage_and_push(std::size_t rows, const std::uint16_t* ao_bits, const std::uint16_t* light_bits);
     int resolution_;
     std::size_t count_;
     int tolerance_;
     int compact_ = 0;  // the compact level's resolution when storing compactly, else 0
+    bool use_codebook_ = false;  // kCodebook storage
+    int samples_ = 49;
+    float gamma_ = 2.f, quantised_ao_max_ = 0.f;  // as the table quantises: for the noise model
     std::size_t texels_per_row_;
     std::vector<std::uint8_t> ao_table_, light_table_;  // 2^16 entries each: half bits -> 8 bits
     std::unique_ptr<Staging> staging_;
@@ -169,6 +194,7 @@ class TextureSet {
   bool has_light_ = false;
   float light_max_ = 0.f;
   std::vector<std::uint8_t> light_texels_;   // full resolution, particle k at k * resolution_^2
+  std::vector<std::uint8_t> codebook_;       // kCodebook storage: resolution_^2 bytes a codeword
 };
 
 }  // namespace vicinity
