@@ -29,6 +29,16 @@ describe('ao state', () => {
     expect(aoOfFrame(live({ state: 'paused' }), true, null)).toMatchObject({ kind: 'live', state: 'starting' });
   });
 
+  it('names the stand-ins while the bake runs, and carries what was reused', () => {
+    const ao = aoOfFrame(live({ state: 'baking', visibleConverged: 0.5, particles: 1000n, converged: 100n, reused: 40n, provisional: 300n }), true, null);
+    expect(ao).toMatchObject({ kind: 'live', reused: 40, provisional: 300 });
+    expect(describeAo(ao)).toBe('live 50% (crop 10%, 300 stand-ins)');
+    expect(describeAo(aoOfFrame(live({ state: 'baking', visibleConverged: 0.5, particles: 10n, converged: 1n, provisional: 1n }), true, null))).toBe(
+      'live 50% (crop 10%, 1 stand-in)',
+    );
+    expect(describeAo(aoOfFrame(live({ state: 'converged', visibleConverged: 1, provisional: 300n }), true, null))).toBe('live 100%');
+  });
+
   it('never shows more than 100% or less than 0%', () => {
     expect(describeAo(aoOfFrame(live({ state: 'baking', visibleConverged: 1.2, particles: 10n, converged: 20n }), true, null))).toBe('live 100% (crop 100%)');
     expect(describeAo(aoOfFrame(live({ state: 'baking', visibleConverged: -1, particles: 0n }), true, null))).toBe('live 0% (crop 0%)');

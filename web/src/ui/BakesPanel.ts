@@ -217,7 +217,13 @@ export class BakesPanel {
         ? [ao.message]
         : ao.state === 'converged'
           ? [`converged in ${formatSeconds(ao.seconds)}`, savedFact(ao.bakeId, ao.message)]
-          : [`view ${percent(ao.visible)}`, `crop ${percent(ao.particles > 0 ? ao.converged / ao.particles : 0)}`, formatSeconds(ao.seconds)];
+          : [
+              `view ${percent(ao.visible)}`,
+              `crop ${percent(ao.particles > 0 ? ao.converged / ao.particles : 0)}`,
+              ...(ao.reused > 0 ? [`${ao.reused} reused`] : []),
+              ...(ao.provisional > 0 ? [`${ao.provisional} stand-ins`] : []),
+              formatSeconds(ao.seconds),
+            ];
     const cropShare = ao.particles > 0 ? ao.converged / ao.particles : 0;
     this.liveRow.replaceChildren(
       el('div', { class: 'job-head' },

@@ -15,6 +15,10 @@ export type AoState =
       estimated: number;
       particles: number;
       converged: number;
+      /** Particles whose texture came exactly from a bake of an earlier crop (bounded rays). */
+      reused: number;
+      /** Particles shown with an earlier crop's texture as a stand-in until baked again (serve --live-ao-reuse-beyond). */
+      provisional: number;
       seconds: number;
       bakeId: string;
       message: string;
@@ -32,6 +36,8 @@ export function aoOfFrame(live: LiveAo | undefined, aoOn: boolean, bakeId: strin
       estimated: live.visibleEstimated,
       particles: Number(live.particles),
       converged: Number(live.converged),
+      reused: Number(live.reused),
+      provisional: Number(live.provisional),
       seconds: live.seconds,
       bakeId: live.bakeId,
       message: live.message,
@@ -44,7 +50,10 @@ export function percent(x: number): string {
   return `${Math.floor(Math.min(Math.max(x, 0), 1) * 100)}%`;
 }
 
-/** One line: "live 47% (crop 12%)", "live 100%", "live: unavailable", "baked 0123abcd", "off". */
+/**
+ * One line: "live 47% (crop 12%)", "live 47% (crop 12%, 300 stand-ins)", "live 100%", "live: unavailable",
+ * "baked 0123abcd", "off". Stand-ins are named while the bake runs: their AO is an earlier crop's, not yet this one's.
+ */
 export function describeAo(ao: AoState): string {
   switch (ao.kind) {
     case 'off':
@@ -55,6 +64,11 @@ export function describeAo(ao: AoState): string {
       if (ao.state === 'unavailable') return 'live: unavailable';
       if (ao.state === 'starting') return 'live: starting';
       if (ao.state === 'converged') return 'live 100%';
-      return `live ${percent(ao.visible)} (crop ${percent(ao.particles > 0 ? ao.converged / ao.particles : 0)})`;
+      return `live ${percent(ao.visible)} (crop ${percent(ao.particles > 0 ? ao.converged / ao.particles : 0)}${standIns(ao.provisional)})`;
   }
+}
+
+function standIns(provisional: number): string {
+  if (provisional <= 0) return '';
+  return provisional === 1 ? ', 1 stand-in' : `, ${provisional} stand-ins`;
 }
