@@ -541,22 +541,26 @@ def test_compact_texture_storage_draws_what_the_cli_draws(serve_bin, run, tmp_pa
         assert bad.returncode == 2 and "--texture-storage must be full, compact or codebook, got '8x8'" in bad.stderr, (command, bad.stderr)
 
 
-def test_codebook_texture_storage_draws_what_the_cli_draws_and_is_not_cached(serve_bin, run, tmp_path):
+def test_codebook_texture_storage_draws_what_the_cli_draws_and_from_its_cache_too(serve_bin, run, tmp_path):
     """serve --texture-storage codebook (textures/TextureCodebook.h) on a lattice, whose particles
     share neighbourhoods: its frame is `render --texture-storage codebook`'s byte for byte, differs
-    from the compact storage's (some particles are codewords), and neither writes a cache."""
+    from the compact storage's (some particles are codewords), and the set kept in its own cache
+    (.t1.cb) draws the same frame when read back."""
     scene = tmp_path / "lattice.ply"
     textures = tmp_path / "ao.exr"
     assert run("gen", "cylinder", "-n", "3000", "-o", scene).returncode == 0
     r = run("bake", scene, "-o", textures, "--samples", "9", "--texture-cache", "off")
     assert r.returncode == 0, r.stderr
     frame = served_ao_frame(serve_bin, scene, textures, "--texture-storage", "codebook")
-    codebook = render_cli(run, scene, tmp_path, "--textures", textures, "--texture-storage", "codebook", name="codebook.png")
+    cache = tmp_path / ".ao.exr.t1.cb.vicinity-texset"
+    assert cache.exists()  # written by the server's load
+    from_cache = render_cli(run, scene, tmp_path, "--textures", textures, "--texture-storage", "codebook", name="cached.png")
+    decoded = render_cli(run, scene, tmp_path, "--textures", textures, "--texture-storage", "codebook", "--texture-cache", "off",
+                         name="decoded.png")
     compact = render_cli(run, scene, tmp_path, "--textures", textures, "--texture-storage", "compact", "--texture-cache", "off",
                          name="compact.png")
-    assert ss.decode_frame(frame) == codebook
-    assert codebook != compact
-    assert not list(tmp_path.glob(".ao.exr.*"))  # codebook sets are not cached; the compact run was told not to
+    assert ss.decode_frame(frame) == decoded == from_cache
+    assert decoded != compact
 
 
 def test_a_compact_server_keeps_its_bake_results_cache_at_its_storage(vicinity_bin, tmp_path):

@@ -35,9 +35,10 @@ struct Header {
   std::uint64_t texel_bytes;
   std::uint64_t light_bytes;
   std::uint32_t storage;  // TextureStorage
-  std::uint32_t unused;
+  std::uint32_t codewords;  // in the codebook
+  std::uint64_t codeword_particles;  // particles stored as a codeword
 };
-static_assert(sizeof(Header) == 72);
+static_assert(sizeof(Header) == 80);
 
 struct FreeCCtx {
   void operator()(ZSTD_CCtx* c) const { ZSTD_freeCCtx(c); }
@@ -111,7 +112,6 @@ bool read_frame(std::FILE* file, std::span<const std::span<std::uint8_t>> target
 }  // namespace
 
 std::optional<TextureCacheKey> texture_cache_key(const std::filesystem::path& source, int tolerance, TextureStorage storage) {
-  if (storage == TextureStorage::kCodebook) return std::nullopt;
   const std::optional<FileStamp> stamp = try_stamp_of(source.string());
   if (!stamp) return std::nullopt;
   return TextureCacheKey{*stamp, tolerance, storage};
@@ -119,7 +119,8 @@ std::optional<TextureCacheKey> texture_cache_key(const std::filesystem::path& so
 
 std::filesystem::path texture_cache_path(const std::filesystem::path& source, int tolerance, TextureStorage storage) {
   return source.parent_path() / ("." + source.filename().string() + ".t" + std::to_string(tolerance) +
-                                 (storage == TextureStorage::kCompact ? ".c" : "") + ".vicinity-texset");
+                                 (storage == TextureStorage::kCompact ? ".c" : storage == TextureStorage::kCodebook ? ".cb" : "") +
+                                 ".vicinity-texset");
 }
 
 std::optional<TextureSet> read_texture_cache(const std::filesystem::path& cache, const TextureCacheKey& key) {
@@ -130,32 +131,39 @@ std::optional<TextureSet> read_texture_cache(const std::filesystem::path& cache,
   if (std::fread(magic, 1, sizeof magic, file.get()) != sizeof magic || std::memcmp(magic, kMagic, sizeof magic) != 0 ||
       std::fread(&h, sizeof h, 1, file.get()) != 1)
     return std::nullopt;
-  if (h.version != kTextureSetVersion || h.storage > static_cast<std::uint32_t>(TextureStorage::kCompact)) return std::nullopt;
+  if (h.version != kTextureSetVersion || h.storage > static_cast<std::uint32_t>(TextureStorage::kCodebook)) return std::nullopt;
   const TextureCacheKey stored{{h.source_bytes, h.source_mtime_ns, h.source_inode}, h.tolerance, static_cast<TextureStorage>(h.storage)};
   if (!(stored == key) || h.resolution < 1 || h.resolution > 255) return std::nullopt;
   // Sizes a header can claim are bounded by what its own resolution allows, and the buffers are
   // made only then: a damaged header cannot ask for more than its texture file's worth.
   const std::uint64_t full = static_cast<std::uint64_t>(h.resolution) * static_cast<std::uint64_t>(h.resolution);
-  if (h.count > (std::uint64_t{1} << 32) || h.texel_bytes > h.count * full || h.texel_bytes < h.count ||
-      (h.light_bytes != 0 && h.light_bytes != h.count * full) || h.source_bytes == 0)
+  if (h.count > (std::uint64_t{1} << 32) || h.codeword_particles > h.count || h.texel_bytes > (h.count - h.codeword_particles) * full ||
+      h.texel_bytes < h.count - h.codeword_particles || (h.light_bytes != 0 && h.light_bytes != h.count * full) ||
+      h.codewords > 65536 || (h.codewords == 0) != (h.codeword_particles == 0) || h.source_bytes == 0)
     return std::nullopt;
-  std::vector<std::uint8_t> resolution_of(h.count), light(h.light_bytes);
+  std::vector<std::uint8_t> resolution_of(h.count), light(h.light_bytes), codebook(h.codewords * full);
+  std::vector<std::uint16_t> words(h.codeword_particles);
   auto texels = std::make_unique_for_overwrite<std::uint8_t[]>(std::max<std::uint64_t>(h.texel_bytes, 1));
-  const std::span<std::uint8_t> targets[] = {resolution_of, {texels.get(), h.texel_bytes}, light};
+  const std::span<std::uint8_t> targets[] = {resolution_of, {texels.get(), h.texel_bytes}, light, codebook,
+                                             {reinterpret_cast<std::uint8_t*>(words.data()), words.size() * sizeof(std::uint16_t)}};
   if (!read_frame(file.get(), targets)) return std::nullopt;
   try {
     return TextureSet::from_flat(cache.string(), h.resolution, std::move(resolution_of), std::move(texels), h.texel_bytes,
-                                 h.light_max, std::move(light));
+                                 h.light_max, std::move(light), std::move(codebook), std::move(words));
   } catch (const InputError&) {
     return std::nullopt;  // a table that does not fit its texels: decode the file instead
   }
 }
 
 void write_texture_cache(const std::filesystem::path& cache, const TextureCacheKey& key, const TextureSet& set) {
-  VICINITY_CHECK(set.codebook().empty());  // the layout has no codebook (texture_cache_key gives no key for one)
   const std::size_t count = set.size();
   std::uint64_t texel_bytes = 0;
-  for (const std::uint8_t r : set.resolution_table()) texel_bytes += std::uint64_t{r} * r;
+  std::vector<std::uint16_t> words;  // of the codeword particles, in order
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::uint8_t r = set.resolution_table()[k];
+    texel_bytes += std::uint64_t{r} * r;
+    if (r == 0) words.push_back(set.codeword_of(k));
+  }
   Header h{};
   h.version = kTextureSetVersion;
   h.tolerance = key.tolerance;
@@ -168,16 +176,20 @@ void write_texture_cache(const std::filesystem::path& cache, const TextureCacheK
   h.texel_bytes = texel_bytes;
   h.light_bytes = set.light_texels().size();
   h.storage = static_cast<std::uint32_t>(key.storage);
+  const std::size_t full = static_cast<std::size_t>(set.resolution()) * static_cast<std::size_t>(set.resolution());
+  h.codewords = static_cast<std::uint32_t>(set.codebook().size() / full);
+  h.codeword_particles = words.size();
 
   AtomicFile file(cache);
   file.write(kMagic, sizeof kMagic);
   file.write(&h, sizeof h);
-  FrameWriter frame(file, count + texel_bytes + h.light_bytes);
+  FrameWriter frame(file, count + texel_bytes + h.light_bytes + set.codebook().size() + words.size() * sizeof(std::uint16_t));
   frame.add(set.resolution_table());
   // Consecutive particles' texels are contiguous within a slab: one call per run.
   const std::uint8_t* run = nullptr;
   std::size_t run_bytes = 0;
   for (std::size_t k = 0; k < count; ++k) {
+    if (set.is_codeword(k)) continue;  // its texels are the codebook's
     const std::uint8_t* t = set.texels(k);
     const std::size_t bytes = static_cast<std::size_t>(set.resolution_of(k)) * static_cast<std::size_t>(set.resolution_of(k));
     if (run && t == run + run_bytes) {
@@ -190,6 +202,8 @@ void write_texture_cache(const std::filesystem::path& cache, const TextureCacheK
   }
   if (run) frame.add({run, run_bytes});
   frame.add(set.light_texels());
+  frame.add(set.codebook());
+  frame.add({reinterpret_cast<const std::uint8_t*>(words.data()), words.size() * sizeof(std::uint16_t)});
   frame.finish();
   file.commit();
 }

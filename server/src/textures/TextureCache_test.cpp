@@ -217,21 +217,52 @@ TEST(TextureCache, LoadsWriteTheCacheThenReadItAndDecodeAgainWhenTheFileChanges)
   EXPECT_THROW(load_textures_for(file.string(), tiny_scene(n + 1), Crop{}, n + 1, 1), InputError);
 }
 
-// Codebook storage has no cache layout: its loads neither read nor write one, and the bake's
-// cache writer says so.
-TEST(TextureCache, CodebookStorageIsNeverCached) {
+// Rows most of which share one of two textures up to a little noise (codewords), with constant
+// and noisy ones between them.
+std::vector<float> shared_rows_of(std::size_t particles, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<float> ao(particles * kRes * kRes);
+  for (std::size_t k = 0; k < particles; ++k)
+    for (int j = 0; j < kRes; ++j)
+      for (int i = 0; i < kRes; ++i) {
+        const float shared = k % 2 == 0 ? 0.3f + 0.04f * static_cast<float>(j) : (i / 4 + j / 4) % 2 == 0 ? 0.8f : 0.35f;
+        const float v = k % 10 == 0 ? 0.5f : k % 10 == 1 ? rng.uniform_float() : shared + 0.01f * (rng.uniform_float() - 0.5f);
+        ao[(k * kRes + static_cast<std::size_t>(j)) * kRes + static_cast<std::size_t>(i)] = stored_texture_value(v);
+      }
+  return ao;
+}
+
+// A codebook set round-trips through its own cache: the codebook and which particle is which word.
+TEST(TextureCache, CodebookSetsAreCachedWithTheirCodebook) {
   TempDir dir;
   const std::size_t n = 400;
   const Scene scene = tiny_scene(n);
   const fs::path file = dir.path() / "ao.exr";
-  write_texture_file(file, scene, rows_of(n, 8));
-  EXPECT_FALSE(texture_cache_key(file, 1, TextureStorage::kCodebook).has_value());
-  TextureLoadReport report;
-  const TextureSet set = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureStorage::kCodebook, TextureCaching::kOn, &report);
-  EXPECT_EQ(set.size(), n);
-  EXPECT_FALSE(report.from_cache || report.cache_written);
-  EXPECT_FALSE(write_texture_cache_for(file.string(), n, TextureStorage::kCodebook));
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator{}), 1);  // the file alone
+  write_texture_file(file, scene, shared_rows_of(n, 8));
+  TextureLoadReport first, second;
+  const TextureSet decoded = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureStorage::kCodebook, TextureCaching::kOn, &first);
+  EXPECT_TRUE(first.cache_written);
+  EXPECT_TRUE(fs::exists(dir.path() / ".ao.exr.t1.cb.vicinity-texset"));
+  ASSERT_GT(decoded.level_counts().codeword, 0u);
+  ASSERT_GT(decoded.level_counts().compact, 0u);
+  const TextureSet cached = load_textures_for(file.string(), scene, Crop{}, n, 1, TextureStorage::kCodebook, TextureCaching::kOn, &second);
+  EXPECT_TRUE(second.from_cache);
+  expect_same_set(decoded, cached);
+  EXPECT_EQ(decoded.level_counts().codeword, cached.level_counts().codeword);
+  EXPECT_TRUE(std::equal(decoded.codebook().begin(), decoded.codebook().end(), cached.codebook().begin(), cached.codebook().end()));
+  EXPECT_EQ(decoded.memory_bytes(), cached.memory_bytes());
+  for (std::size_t k = 0; k < n; ++k) {
+    ASSERT_EQ(decoded.is_codeword(k), cached.is_codeword(k)) << k;
+    if (decoded.is_codeword(k)) {
+      EXPECT_EQ(decoded.codeword_of(k), cached.codeword_of(k)) << k;
+    }
+  }
+  // A table naming a codeword the codebook does not hold is refused, as a cache's would be.
+  EXPECT_THROW(TextureSet::from_flat("flat", kRes, {0}, std::make_unique<std::uint8_t[]>(1), 0, 0.f, {}, {}, {}), InputError);
+  const std::vector<std::uint16_t> beyond = {1};
+  EXPECT_THROW(TextureSet::from_flat("flat", kRes, {0}, std::make_unique<std::uint8_t[]>(1), 0, 0.f, {}, std::vector<std::uint8_t>(kRes * kRes),
+                                     beyond),
+               InputError);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include "textures/TextureSet.h"
 
 #include <memory>
+#include <span>
 #include <string>
 #include <utility>
 
@@ -44,7 +45,8 @@ std::optional<TextureStorage> texture_storage_from_name(std::string_view name) {
 
 TextureSet TextureSet::from_flat(const std::string& what, int resolution, std::vector<std::uint8_t> resolution_of,
                                  std::unique_ptr<std::uint8_t[]> texels, std::size_t texel_bytes, float light_max,
-                                 std::vector<std::uint8_t> light_texels) {
+                                 std::vector<std::uint8_t> light_texels, std::vector<std::uint8_t> codebook,
+                                 std::span<const std::uint16_t> codewords) {
   if (resolution < 1 || resolution > 255) throw InputError(what + ": resolution " + std::to_string(resolution) + " is out of range");
   TextureSet set;
   set.resolution_ = resolution;
@@ -56,9 +58,21 @@ TextureSet TextureSet::from_flat(const std::string& what, int resolution, std::v
   const std::size_t count = resolution_of.size();
   set.relative_.resize(count);
   set.block_base_.reserve((count >> set.block_shift_) + 1);
-  std::size_t at = 0;
+  if (codebook.size() % full != 0)
+    throw InputError(what + ": a codebook of " + std::to_string(codebook.size()) + " bytes is not whole codewords of " + std::to_string(full));
+  const std::size_t words = codebook.size() / full;
+  std::size_t at = 0, next_codeword = 0;
   for (std::size_t k = 0; k < count; ++k) {
     const int r = resolution_of[k];
+    if (r == 0) {  // a codeword: no texels of its own
+      if (next_codeword == codewords.size() || codewords[next_codeword] >= words)
+        throw InputError(what + ": particle " + std::to_string(k) + " is a codeword the codebook (" + std::to_string(words) +
+                         " words) does not hold");
+      if ((k & ((std::size_t{1} << set.block_shift_) - 1)) == 0) set.block_base_.push_back(texels.get() + at);
+      set.relative_[k] = codewords[next_codeword++];
+      ++set.counts_.codeword;
+      continue;
+    }
     if (r == 1) ++set.counts_.one;
     else if (r == set.reduced_resolution_ && r > 0) ++set.counts_.reduced;
     else if (r == set.compact_resolution_ && r > 0) ++set.counts_.compact;
@@ -72,6 +86,9 @@ TextureSet TextureSet::from_flat(const std::string& what, int resolution, std::v
   if (at != texel_bytes)
     throw InputError(what + ": the resolution table needs " + std::to_string(at) + " texels, the texel block has " +
                      std::to_string(texel_bytes));
+  if (next_codeword != codewords.size())
+    throw InputError(what + ": the resolution table has " + std::to_string(next_codeword) + " codeword particles, the list " +
+                     std::to_string(codewords.size()));
   if (!light_texels.empty() && light_texels.size() != count * full)
     throw InputError(what + ": the light plane has " + std::to_string(light_texels.size()) + " texels, not " +
                      std::to_string(count * full));
@@ -82,6 +99,7 @@ TextureSet TextureSet::from_flat(const std::string& what, int resolution, std::v
   set.has_light_ = !light_texels.empty();
   set.light_max_ = set.has_light_ ? light_max : 0.f;
   set.light_texels_ = std::move(light_texels);
+  set.codebook_ = std::move(codebook);
   return set;
 }
 

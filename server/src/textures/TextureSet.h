@@ -83,8 +83,10 @@ class TextureSet {
   float lookup_light(std::size_t index, float u, float v) const;
   // 1, reduced_resolution(), compact_resolution() or resolution() (a codeword's).
   int resolution_of(std::size_t index) const { return resolution_of_[index] != 0 ? resolution_of_[index] : resolution_; }
-  // Whether particle `index` is stored as a codeword of the set's codebook (kCodebook storage).
+  // Whether particle `index` is stored as a codeword of the set's codebook (kCodebook storage),
+  // and which (only when it is).
   bool is_codeword(std::size_t index) const { return resolution_of_[index] == 0; }
+  std::uint16_t codeword_of(std::size_t index) const { return relative_[index]; }
   // Every particle's entry of the resolution table, in order: resolution_of(), or 0 for a codeword.
   std::span<const std::uint8_t> resolution_table() const { return resolution_of_; }
   // Particle `index`'s resolution_of()^2 texels (texel (i, j) at j * r + i).
@@ -98,14 +100,16 @@ class TextureSet {
   std::span<const std::uint8_t> light_texels() const { return light_texels_; }
 
   // A set from its flat form, as a cache of the render-ready set stores it (textures/TextureCache.h):
-  // the resolution table, every particle's texels back to back in particle order (`texels`,
-  // `texel_bytes` of them, kept as the set's one slab: no copy), and the light plane (empty, or
-  // resolution^2 bytes a particle, quantised by `light_max`). Throws InputError naming `what` when
-  // they do not fit together (a level the resolution has no room for, a texel count that
-  // disagrees with the table).
+  // the resolution table (0 for a codeword), every other particle's texels back to back in particle
+  // order (`texels`, `texel_bytes` of them, kept as the set's one slab: no copy), the light plane
+  // (empty, or resolution^2 bytes a particle, quantised by `light_max`), the codebook
+  // (resolution^2 bytes a codeword) and each codeword particle's codeword, in order. Throws
+  // InputError naming `what` when they do not fit together (a level the resolution has no room
+  // for, a texel or codeword count that disagrees with the table, a codeword beyond the codebook).
   static TextureSet from_flat(const std::string& what, int resolution, std::vector<std::uint8_t> resolution_of,
                               std::unique_ptr<std::uint8_t[]> texels, std::size_t texel_bytes, float light_max,
-                              std::vector<std::uint8_t> light_texels);
+                              std::vector<std::uint8_t> light_texels, std::vector<std::uint8_t> codebook = {},
+                              std::span<const std::uint16_t> codewords = {});
 
   // How many particles are stored at each level.
   struct LevelCounts {
