@@ -20,6 +20,7 @@ namespace vicinity {
 namespace {
 
 using testing::bake_all;
+using testing::expected_texel;
 using testing::Baked;
 Scene scene_of(const std::vector<std::array<double, 4>>& balls) { return testing::spheres(balls); }
 
@@ -31,34 +32,6 @@ TEST(Baker, IsolatedSphereIsFullyVisibleEverywhere) {
   for (float v : b.ao) EXPECT_EQ(v, 1.f);
   EXPECT_EQ(b.result.rays, 256u * 16);
   EXPECT_EQ(b.result.ao_max, 1.f);
-}
-
-// Cosine-weighted visibility at a point with normal n, occluded by one sphere of angular radius
-// alpha (sin alpha = R / d) whose centre direction makes angle theta with n: 1 - cos(theta)
-// sin^2(alpha) when theta + alpha <= pi/2, and 1 when theta >= pi/2 + alpha (shared/REFERENCE.md).
-// Returns -1 between those regimes (the occluder straddles the horizon).
-double analytic_visibility(const Vec3d& point, const Vec3d& normal, const Vec3d& centre, double R) {
-  const Vec3d to = centre - point;
-  const double d = length(to);
-  const double alpha = std::asin(R / d), theta = std::acos(std::clamp(dot(normal, to) / d, -1.0, 1.0));
-  if (theta + alpha <= std::numbers::pi / 2) return 1.0 - std::cos(theta) * std::sin(alpha) * std::sin(alpha);
-  if (theta >= std::numbers::pi / 2 + alpha) return 1.0;
-  return -1.0;
-}
-
-// A texel's expected value: V averaged uniformly over its (u, v) square (as its samples are),
-// on a 12x12 grid; -1 when any point of the texel is outside the two analytic regimes.
-double expected_texel(int i, int j, int res, const Vec3d& occluder, double R) {
-  double sum = 0;
-  const int g = 12;
-  for (int b = 0; b < g; ++b)
-    for (int a = 0; a < g; ++a) {
-      const Vec3d n = direction_of_uv((i + (a + 0.5) / g) / res, (j + (b + 0.5) / g) / res);
-      const double v = analytic_visibility(n * 1.001, n, occluder, R);
-      if (v < 0) return -1;
-      sum += v;
-    }
-  return sum / (g * g);
 }
 
 TEST(Baker, TwoSpheresMatchTheAnalyticOcclusion) {

@@ -14,6 +14,6 @@ target_compile_options(vicinity_bake PRIVATE -ffp-contract=off -fno-trapping-mat
 
 if(VICINITY_TESTS)
   vicinity_add_test(bake_tests SOURCES Sampling_test.cpp Dilation_test.cpp Baker_test.cpp BakedLight_test.cpp ParticleBaker_test.cpp
-                    StopSignal_test.cpp
+                    StopSignal_test.cpp TextureStorage_test.cpp
                     LIBS vicinity_bake)
 endif()
