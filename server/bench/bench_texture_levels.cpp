@@ -226,9 +226,10 @@ void noise_test_rows(const SphereBvh& bvh, const CameraParams& camera, const Tex
   std::printf("\n");
 }
 
-// Codebook storage's one parameter, the fit limit (TextureCodebook.h), measured: the codebook of
-// the visible full-resolution textures built at each limit X, each such particle a codeword where
-// it fits one, else compact, as the storage does. Bytes per visible particle include the codebook.
+// Codebook storage's codeword fit limit (TextureCodebook.h), measured: the codebook of the
+// full-resolution textures built at each limit X, each such particle a codeword where it fits
+// one, else at the reduced level where that fits the compact one, else compact, as the storage
+// does. Bytes per visible particle include the codebook.
 void codebook_rows(const SphereBvh& bvh, const CameraParams& camera, const TextureFileInfo& info, const TextureSet& full_set,
                    const TextureSet& compact_set, const TextureSet& converged, const std::vector<std::uint8_t>& reference, int threads) {
   const int res = info.resolution, n_texels = res * res;
@@ -242,7 +243,7 @@ void codebook_rows(const SphereBvh& bvh, const CameraParams& camera, const Textu
   for (const float X : {0.5f, 0.75f, 1.0f, 1.5f}) {
     texture_codebook::Codebook book;
     tbb::task_arena(threads).execute([&] { book = texture_codebook::build_codebook(candidates, n_texels, noise, X); });
-    std::vector<std::uint8_t> table(full_set.size()), texels;
+    std::vector<std::uint8_t> table(full_set.size()), texels, box4;
     std::size_t bytes = book.words.size(), visible = 0, as_words = 0, candidate = 0;
     for (std::size_t p = 0; p < full_set.size(); ++p) {
       int level = full_set.resolution_of(p);
@@ -256,6 +257,19 @@ void codebook_rows(const SphereBvh& bvh, const CameraParams& camera, const Textu
         } else {
           level = compact_set.resolution_of(p);
           src = compact_set.texels(p);
+          const int reduced = full_set.reduced_resolution(), f = reduced > 0 ? res / reduced : 1;
+          box4.assign(static_cast<std::size_t>(reduced * reduced), 0);
+          for (int b = 0; b < reduced; ++b)
+            for (int a = 0; a < reduced; ++a) {
+              int sum = 0;
+              for (int j = b * f; j < (b + 1) * f; ++j)
+                for (int i = a * f; i < (a + 1) * f; ++i) sum += full_set.texels(p)[j * res + i];
+              box4[static_cast<std::size_t>(b * reduced + a)] = static_cast<std::uint8_t>((sum + f * f / 2) / (f * f));
+            }
+          if (reduced > 0 && texture_codebook::reduced_fits(src, level, box4.data(), reduced, noise)) {
+            level = reduced;
+            src = box4.data();
+          }
           stored = static_cast<std::size_t>(level * level);
         }
       }

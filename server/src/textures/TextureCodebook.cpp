@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "textures/Bilinear.h"
+
 namespace vicinity::texture_codebook {
 
 namespace {
@@ -142,6 +144,21 @@ Codebook build_codebook(std::span<const std::uint8_t* const> textures, int texel
   for (std::size_t k = 0; k < chosen.size(); ++k)
     if (chosen[k] >= 0) book.word_of[k] = renumbered[static_cast<std::size_t>(chosen[k])];  // -1 for a dropped word
   return book;
+}
+
+bool reduced_fits(const std::uint8_t* compact, int compact_res, const std::uint8_t* reduced, int reduced_res,
+                  const std::array<float, 256>& noise, float fit_limit) {
+  float z2 = 0.f;
+  for (int j = 0; j < compact_res; ++j)
+    for (int i = 0; i < compact_res; ++i) {
+      const float u = (static_cast<float>(i) + 0.5f) / static_cast<float>(compact_res);
+      const float v = (static_cast<float>(j) + 0.5f) / static_cast<float>(compact_res);
+      const float value = bilinear::lookup_with([reduced](int q) { return reduced[q]; }, reduced_res, u, v);
+      const std::uint8_t c = compact[j * compact_res + i];
+      const float z = (static_cast<float>(c) - value) / (0.5f * noise[c]);
+      z2 += z * z;
+    }
+  return z2 <= fit_limit * static_cast<float>(compact_res * compact_res);
 }
 
 }  // namespace vicinity::texture_codebook

@@ -11,7 +11,12 @@
 // mean visibility p (at least 1/S; jittered rays are stratified, so the true noise is smaller),
 // carried through the set's gamma and quantisation, and at least 2 steps. A texture fits a
 // codeword when the mean over its texels of ((texel - codeword) / sigma(texel))^2 is at most
-// kCodewordFit. Internal to the textures module.
+// kCodewordFit. A texture that fits no codeword is stored at the compact level (its 2 x 2 box
+// filter), or at the reduced level (its 4 x 4 box filter) where that level's lookups at the compact
+// level's texel centres fit the compact texels within half the noise (a 2 x 2 box has half a
+// texel's deviation): the mean squared z at most kReducedFit. Judging the 4 x 4 level against the
+// less noisy 8 x 8 one, rather than the texels, tells a smooth texture from a noisy one.
+// Internal to the textures module.
 #pragma once
 
 #include <array>
@@ -26,6 +31,7 @@ namespace vicinity::texture_codebook {
 // 0.75 (the stratified rays' noise being smaller than the model's) is the largest limit that kept
 // every scene measured at least as close to the converged AO as its baked textures.
 inline constexpr float kCodewordFit = 0.75f;
+inline constexpr float kReducedFit = 1.f;
 inline constexpr int kMaxWords = 256;
 // The fewest textures a codeword must fit to be kept: below that its texels cost more than the
 // compact textures it would replace.
@@ -50,5 +56,10 @@ struct Codebook {
 // (ties to the lower index), parallel over the textures (TBB, the caller's arena).
 Codebook build_codebook(std::span<const std::uint8_t* const> textures, int texels, const std::array<float, 256>& noise,
                         float fit_limit = kCodewordFit);
+
+// Whether the reduced level `reduced` (reduced_res^2 texels) may stand for the compact level
+// `compact` (compact_res^2 texels) of one texture, by the test above.
+bool reduced_fits(const std::uint8_t* compact, int compact_res, const std::uint8_t* reduced, int reduced_res,
+                  const std::array<float, 256>& noise, float fit_limit = kReducedFit);
 
 }  // namespace vicinity::texture_codebook

@@ -180,6 +180,36 @@ TEST(TextureSet, CodebookStorageKeepsTheLightPlaneAndIsTheSameOnOneThreadAsOnMan
   EXPECT_GT(many.level_counts().codeword, 0u);
 }
 
+// Unique textures (no codeword), each smooth or with a sharp spot, each with noise of up to 3
+// steps: the smooth ones at the reduced level, the spotted ones compact.
+TEST(TextureSet, CodebookStorageKeepsSmoothUniqueTexturesAt4x4AndSharpOnesCompact) {
+  Scene scene;
+  Rng rng(9);
+  for (int k = 0; k < 40; ++k) {
+    std::vector<std::uint8_t> t(kTexels);
+    const bool spot = k % 2 == 1;
+    for (int j = 0; j < kRes; ++j)
+      for (int i = 0; i < kRes; ++i) {
+        int value = 80 + 4 * k + 6 * j;  // a gradient of its own (no two alike)
+        if (spot && std::abs(i - 5) <= 1 && std::abs(j - 6) <= 1) value = 20;
+        value += static_cast<int>(rng.next_u32() % 7) - 3;
+        t[static_cast<std::size_t>(j * kRes + i)] = static_cast<std::uint8_t>(std::clamp(value, 0, 255));
+      }
+    scene.textures.push_back(std::move(t));
+    scene.kind.push_back(-1);
+  }
+  const TextureSet set = build(scene, TextureStorage::kCodebook);
+  for (std::size_t k = 0; k < 40; ++k) {
+    ASSERT_FALSE(set.is_codeword(k)) << k;
+    EXPECT_EQ(set.resolution_of(k), k % 2 == 1 ? set.compact_resolution() : set.reduced_resolution()) << k;
+  }
+  // The smooth ones' lookups stay within the noise of their texels (a few steps), away from the
+  // first and last rows, where a clamped 4x4 lookup cannot follow a ramp's ends.
+  for (int j = 2; j < kRes - 2; ++j)
+    for (int i = 0; i < kRes; ++i)
+      EXPECT_NEAR(255.f * set.lookup(0, (i + 0.5f) / kRes, (j + 0.5f) / kRes), scene.textures[0][static_cast<std::size_t>(j * kRes + i)], 7.f);
+}
+
 TEST(TextureSet, CodebookIsAStorageName) {
   EXPECT_EQ(texture_storage_from_name("codebook"), TextureStorage::kCodebook);
   EXPECT_STREQ(to_string(TextureStorage::kCodebook), "codebook");

@@ -19,7 +19,8 @@
 // Codebook storage (TextureStorage::kCodebook): a per-scene codebook of shared full-resolution
 // textures (textures/TextureCodebook.h, k-means over the scene's own textures); a particle the
 // levels keep at full resolution is stored as a codeword's 2-byte index where its texels fit the
-// codeword within the bake's Monte Carlo noise, else at the compact level. Every interior site of
+// codeword within the bake's Monte Carlo noise, else at the reduced level where that fits the
+// compact level within the noise (a smooth texture), else at the compact level. Every interior site of
 // a lattice shares one neighbourhood, so there most particles become a codeword, which is also
 // closer to the converged AO than their own texels (the members' noise averages out).
 //
@@ -140,7 +141,8 @@ class TextureSet {
     // With kCompact storage, what would be kept at full resolution is kept at the compact level
     // (the 2 x 2 box filter of its 8-bit texels, rounded), where the resolution has one. With
     // kCodebook storage it is kept as a codeword where it fits one (TextureCodebook.h), else at the
-    // compact level; finish() builds the codebook, after every row (set_bake_samples first).
+    // reduced level (its 4 x 4 box filter) where that fits the compact level, else at the compact
+    // level; finish() builds the codebook, after every row (set_bake_samples first).
     Builder(int resolution, std::size_t count, float gamma, float ao_max, int tolerance = 0,
             TextureStorage storage = TextureStorage::kFull);
     ~Builder();

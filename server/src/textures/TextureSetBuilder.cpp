@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -274,14 +275,14 @@ void TextureSet::Builder::push_codeword(TextureSet& set, std::uint16_t word) {
 }
 
 // kCodebook storage: the set as streamed (its full-resolution particles as baked) again, with
-// those that fit a codeword as that codeword and the rest at the compact level (at full
-// resolution where the resolution has none).
+// those that fit a codeword as that codeword and the rest at the reduced level where it fits the
+// compact one, else at the compact level (at full resolution where the resolution has none).
 TextureSet TextureSet::Builder::with_codebook(TextureSet& full) {
   std::vector<const std::uint8_t*> candidates;
   for (std::size_t k = 0; k < full.size(); ++k)
     if (full.resolution_of_[k] == resolution_) candidates.push_back(full.texels(k));
-  const texture_codebook::Codebook book = texture_codebook::build_codebook(
-      candidates, static_cast<int>(texels_per_row_), texture_codebook::texel_noise(samples_, gamma_, quantised_ao_max_));
+  const std::array<float, 256> noise = texture_codebook::texel_noise(samples_, gamma_, quantised_ao_max_);
+  const texture_codebook::Codebook book = texture_codebook::build_codebook(candidates, static_cast<int>(texels_per_row_), noise);
   TextureSet set;
   set.resolution_ = full.resolution_;
   set.reduced_resolution_ = full.reduced_resolution_;
@@ -290,8 +291,8 @@ TextureSet TextureSet::Builder::with_codebook(TextureSet& full) {
   set.resolution_of_.reserve(full.size());
   set.relative_.reserve(full.size());
   set.block_base_.reserve(full.block_base_.size());
-  const int compact = set.compact_resolution_;
-  std::vector<std::uint8_t> box(static_cast<std::size_t>(compact * compact));
+  const int compact = set.compact_resolution_, reduced = set.reduced_resolution_;
+  std::vector<std::uint8_t> box(static_cast<std::size_t>(compact * compact)), box4(static_cast<std::size_t>(reduced * reduced));
   std::size_t candidate = 0;
   for (std::size_t k = 0; k < full.size(); ++k) {
     const int res = full.resolution_of_[k];
@@ -308,6 +309,20 @@ TextureSet TextureSet::Builder::with_codebook(TextureSet& full) {
           const std::uint8_t* q = t + 2 * b * resolution_ + 2 * a;
           box[static_cast<std::size_t>(b * compact + a)] = static_cast<std::uint8_t>((q[0] + q[1] + q[resolution_] + q[resolution_ + 1] + 2) / 4);
         }
+      if (reduced > 0) {  // the reduced level's box filter, rounded, as the Reducer's
+        const int f = resolution_ / reduced;
+        for (int b = 0; b < reduced; ++b)
+          for (int a = 0; a < reduced; ++a) {
+            int sum = 0;
+            for (int j = b * f; j < (b + 1) * f; ++j)
+              for (int i = a * f; i < (a + 1) * f; ++i) sum += t[j * resolution_ + i];
+            box4[static_cast<std::size_t>(b * reduced + a)] = static_cast<std::uint8_t>((sum + f * f / 2) / (f * f));
+          }
+        if (texture_codebook::reduced_fits(box.data(), compact, box4.data(), reduced, noise)) {
+          push(set, box4.data(), reduced);
+          continue;
+        }
+      }
       push(set, box.data(), compact);
     } else {
       push(set, t, res);
