@@ -162,6 +162,13 @@ for n in 20000 200000 1000000; do
   done
   rm -f "$tex.cached.exr" "$data/.fireball-tex-$n.exr.cached.exr".t*.vicinity-texset
 done
+# Codebook storage's price at load (docs/BAKING.md): decoded, then its own cache written and read.
+tex="$data/fireball-tex-1000000.exr" scene="$data/fireball-tex-1000000.ply"
+"$bin/bench_textures" load "$tex" "$scene" --storage full
+"$bin/bench_textures" load "$tex" "$scene" --storage codebook
+cp "$tex" "$tex.cb.exr"
+for pass in write read; do "$bin/bench_textures" load "$tex.cb.exr" "$scene" --storage codebook --cache on; done
+rm -f "$tex.cb.exr" "$data/.fireball-tex-1000000.exr.cb.exr".t*.vicinity-texset
 "$bin/bench_textures" compressions "$data/fireball-tex-1000000.exr"
 
 echo "## texture levels (issue 14, item 2): bytes per visible particle against the lookup error, and the bake's own noise"
