@@ -53,7 +53,7 @@ std::vector<OptionSpec> serve_options() {
       {"textures", true, "baked vicinity shading (.exr) for the crop given by --crop-box/--crop-attribute"},
       {"texture-storage", true, "full | compact | codebook: textures in memory as baked (default), their full-resolution ones at half "
                                 "resolution (a quarter of the memory), or as codewords of a per-scene codebook where they fit one, else at "
-                                "half resolution (render --texture-storage): --textures, bake results, live AO"},
+                                "4x4 or half resolution (render --texture-storage): --textures, bake results, live AO"},
       {"listen", true, "HOST:PORT (default 127.0.0.1:8080; port 0 picks a free one)"},
       {"web", true, "static client directory (default: the repository's web/dist, else web/)"},
       {"data", true, "directory whose particle files POST /api/v1/scenes may load (default: none)"},
