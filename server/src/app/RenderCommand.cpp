@@ -33,7 +33,7 @@ std::vector<OptionSpec> render_options() {
       {"textures", true, "baked vicinity shading (.exr from vicinity bake) for the ambient term"},
       {"texture-tolerance", true, "STEPS: keep a texture at 1x1 or 4x4 when its lookups stay within this many 8-bit steps (default 1; 0 exact, -1 off)"},
       {"texture-storage", true, "full|compact|codebook: keep a full-resolution texture as baked (default); or at half resolution, its 2x2 box filter (8x8 for 16x16: a quarter of the memory; smooths the bake's noise, blurs sharp contacts); or as a codeword of a per-scene codebook where it fits one within the bake's noise, else at 4x4 where that fits the 8x8 level, else compact (at most 64 bytes a visible particle, as close to the converged AO as the baked texels; a lattice's in a tenth of the memory; the first load runs a k-means)"},
-      {"texture-cache", true, "on|off: keep the loaded 8-bit textures beside the file (.NAME.tT[.c].vicinity-texset) and read them from there next time (default on)"},
+      {"texture-cache", true, "on|off: keep the loaded 8-bit textures beside the file (.NAME.tT[.c|.cb].vicinity-texset) and read them from there next time (default on)"},
       {"o", true, "output image, .png or .exr (required)"},
       {"size", true, "WxH in pixels (default 1280x720)"},
       {"eye", true, "camera position X,Y,Z (default: a view of the crop, see --frame)"},
