@@ -143,6 +143,7 @@ void ZipChunkReader::read_chunk(std::uint64_t chunk, std::uint64_t first, std::s
   // A chunk that deflate did not shrink is stored as it is (OpenEXR's rule for every compressor).
   if (info.packed_size == 0 || info.packed_size > info.unpacked_size) fail("the chunk's packed size is out of range");
   ChunkScratch& s = context_->scratch.local();
+  if (!s.inflater) fail("out of memory for libdeflate");
   const auto packed_size = static_cast<std::size_t>(info.packed_size), unpacked_size = static_cast<std::size_t>(info.unpacked_size);
   if (s.packed.size() < packed_size) s.packed.resize(packed_size);
   if (s.bytes.size() < unpacked_size) s.bytes.resize(unpacked_size);
