@@ -139,7 +139,8 @@ std::optional<TextureSet> read_texture_cache(const std::filesystem::path& cache,
   const std::uint64_t full = static_cast<std::uint64_t>(h.resolution) * static_cast<std::uint64_t>(h.resolution);
   if (h.count > (std::uint64_t{1} << 32) || h.codeword_particles > h.count || h.texel_bytes > (h.count - h.codeword_particles) * full ||
       h.texel_bytes < h.count - h.codeword_particles || (h.light_bytes != 0 && h.light_bytes != h.count * full) ||
-      h.codewords > 65536 || (h.codewords == 0) != (h.codeword_particles == 0) || h.source_bytes == 0)
+      h.codewords > 65536 || h.codewords > h.codeword_particles || (h.codewords == 0) != (h.codeword_particles == 0) ||
+      h.source_bytes == 0)
     return std::nullopt;
   std::vector<std::uint8_t> resolution_of(h.count), light(h.light_bytes), codebook(h.codewords * full);
   std::vector<std::uint16_t> words(h.codeword_particles);
