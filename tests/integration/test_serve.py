@@ -522,14 +522,20 @@ def served_ao_frame(serve_bin, scene, textures, *extra):
         assert s.stop() == 0
 
 
+def baked_scene(run, tmp_path, kind):
+    """A 3000-particle `gen KIND` scene and its textures (9 samples, no cache): (scene, textures)."""
+    scene = tmp_path / f"{kind}.ply"
+    textures = tmp_path / "ao.exr"
+    assert run("gen", kind, "-n", "3000", "-o", scene).returncode == 0
+    r = run("bake", scene, "-o", textures, "--samples", "9", "--texture-cache", "off")
+    assert r.returncode == 0, r.stderr
+    return scene, textures
+
+
 def test_compact_texture_storage_draws_what_the_cli_draws(serve_bin, run, tmp_path):
     """serve --texture-storage compact keeps the scene's textures at 8x8 (textures/TextureSet.h):
     its frame is `render --texture-storage compact`'s byte for byte, and not the full storage's."""
-    scene = tmp_path / "fireball.ply"
-    textures = tmp_path / "ao.exr"
-    assert run("gen", "fireball", "-n", "3000", "-o", scene).returncode == 0
-    r = run("bake", scene, "-o", textures, "--samples", "9", "--texture-cache", "off")
-    assert r.returncode == 0, r.stderr
+    scene, textures = baked_scene(run, tmp_path, "fireball")
     frame = served_ao_frame(serve_bin, scene, textures, "--texture-storage", "compact")
     compact = render_cli(run, scene, tmp_path, "--textures", textures, "--texture-storage", "compact", name="compact.png")
     full = render_cli(run, scene, tmp_path, "--textures", textures, name="full.png")
@@ -546,11 +552,7 @@ def test_codebook_texture_storage_draws_what_the_cli_draws_and_from_its_cache_to
     share neighbourhoods: its frame is `render --texture-storage codebook`'s byte for byte, differs
     from the compact storage's (some particles are codewords), and the set kept in its own cache
     (.t1.cb) draws the same frame when read back."""
-    scene = tmp_path / "lattice.ply"
-    textures = tmp_path / "ao.exr"
-    assert run("gen", "cylinder", "-n", "3000", "-o", scene).returncode == 0
-    r = run("bake", scene, "-o", textures, "--samples", "9", "--texture-cache", "off")
-    assert r.returncode == 0, r.stderr
+    scene, textures = baked_scene(run, tmp_path, "cylinder")
     frame = served_ao_frame(serve_bin, scene, textures, "--texture-storage", "codebook")
     cache = tmp_path / ".ao.exr.t1.cb.vicinity-texset"
     assert cache.exists()  # written by the server's load

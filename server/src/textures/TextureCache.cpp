@@ -150,7 +150,7 @@ std::optional<TextureSet> read_texture_cache(const std::filesystem::path& cache,
   if (!read_frame(file.get(), targets)) return std::nullopt;
   try {
     return TextureSet::from_flat(cache.string(), h.resolution, std::move(resolution_of), std::move(texels), h.texel_bytes,
-                                 h.light_max, std::move(light), std::move(codebook), std::move(words));
+                                 h.light_max, std::move(light), std::move(codebook), words);
   } catch (const InputError&) {
     return std::nullopt;  // a table that does not fit its texels: decode the file instead
   }

@@ -29,18 +29,24 @@ struct TempDir : testing::TempDir {
 
 constexpr int kRes = 16;
 
-// Rows where particle k is constant (k % 3 == 0), smooth (k % 3 == 1: a 4 x 4 level fits) or
-// noisy (full resolution), so a set at tolerance 4 has all three levels.
-std::vector<float> rows_of(std::size_t particles, std::uint64_t seed) {
+// Rows of `particles` textures, texel (i, j) of particle k value(k, i, j, rng), as a file stores it.
+template <class Value>
+std::vector<float> rows_by(std::size_t particles, std::uint64_t seed, Value value) {
   Rng rng(seed);
   std::vector<float> ao(particles * kRes * kRes);
   for (std::size_t k = 0; k < particles; ++k)
     for (int j = 0; j < kRes; ++j)
-      for (int i = 0; i < kRes; ++i) {
-        const float v = k % 3 == 0 ? 0.5f : k % 3 == 1 ? 0.5f + 0.05f * static_cast<float>(j) / kRes : rng.uniform_float();
-        ao[(k * kRes + static_cast<std::size_t>(j)) * kRes + static_cast<std::size_t>(i)] = stored_texture_value(v);
-      }
+      for (int i = 0; i < kRes; ++i)
+        ao[(k * kRes + static_cast<std::size_t>(j)) * kRes + static_cast<std::size_t>(i)] = stored_texture_value(value(k, i, j, rng));
   return ao;
+}
+
+// Rows where particle k is constant (k % 3 == 0), smooth (k % 3 == 1: a 4 x 4 level fits) or
+// noisy (full resolution), so a set at tolerance 4 has all three levels.
+std::vector<float> rows_of(std::size_t particles, std::uint64_t seed) {
+  return rows_by(particles, seed, [](std::size_t k, int, int j, Rng& rng) {
+    return k % 3 == 0 ? 0.5f : k % 3 == 1 ? 0.5f + 0.05f * static_cast<float>(j) / kRes : rng.uniform_float();
+  });
 }
 
 TextureSet set_of(const std::vector<float>& ao, std::size_t particles, int tolerance, bool light,
@@ -220,16 +226,10 @@ TEST(TextureCache, LoadsWriteTheCacheThenReadItAndDecodeAgainWhenTheFileChanges)
 // Rows most of which share one of two textures up to a little noise (codewords), with constant
 // and noisy ones between them.
 std::vector<float> shared_rows_of(std::size_t particles, std::uint64_t seed) {
-  Rng rng(seed);
-  std::vector<float> ao(particles * kRes * kRes);
-  for (std::size_t k = 0; k < particles; ++k)
-    for (int j = 0; j < kRes; ++j)
-      for (int i = 0; i < kRes; ++i) {
-        const float shared = k % 2 == 0 ? 0.3f + 0.04f * static_cast<float>(j) : (i / 4 + j / 4) % 2 == 0 ? 0.8f : 0.35f;
-        const float v = k % 10 == 0 ? 0.5f : k % 10 == 1 ? rng.uniform_float() : shared + 0.01f * (rng.uniform_float() - 0.5f);
-        ao[(k * kRes + static_cast<std::size_t>(j)) * kRes + static_cast<std::size_t>(i)] = stored_texture_value(v);
-      }
-  return ao;
+  return rows_by(particles, seed, [](std::size_t k, int i, int j, Rng& rng) {
+    const float shared = k % 2 == 0 ? 0.3f + 0.04f * static_cast<float>(j) : (i / 4 + j / 4) % 2 == 0 ? 0.8f : 0.35f;
+    return k % 10 == 0 ? 0.5f : k % 10 == 1 ? rng.uniform_float() : shared + 0.01f * (rng.uniform_float() - 0.5f);
+  });
 }
 
 // A codebook set round-trips through its own cache: the codebook and which particle is which word.

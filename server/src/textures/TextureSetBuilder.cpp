@@ -54,6 +54,20 @@ void invert(std::vector<double>& a, int n) {
 
 constexpr std::size_t kSlabBytes = std::size_t{4} << 20;
 
+// The m x m level of a full x full texture as the rounded mean of the texels each of its texels
+// covers (full / m on a side). `out` may be `texels` itself: texel (a, b) reads full-resolution
+// rows from b * full / m on, never one an earlier texel overwrote.
+void box_filter(const std::uint8_t* texels, int full, int m, std::uint8_t* out) {
+  const int s = full / m;
+  for (int b = 0; b < m; ++b)
+    for (int a = 0; a < m; ++a) {
+      int sum = 0;
+      for (int j = b * s; j < (b + 1) * s; ++j)
+        for (int i = a * s; i < (a + 1) * s; ++i) sum += texels[j * full + i];
+      out[b * m + a] = static_cast<std::uint8_t>((sum + s * s / 2) / (s * s));
+    }
+}
+
 float half_value(std::uint16_t bits) {
   half h;
   h.setBits(bits);
@@ -156,14 +170,7 @@ struct TextureSet::Builder::Reducer {
   // choice is the one full errors would make: a candidate within `limit` has its full error.
   float reduce(const std::uint8_t* texels, std::uint8_t* out, float limit) {
     if (!might_fit(texels, limit)) return limit + 1.f;
-    const int s = full / m;
-    for (int b = 0; b < m; ++b)
-      for (int a = 0; a < m; ++a) {
-        int sum = 0;
-        for (int j = b * s; j < (b + 1) * s; ++j)
-          for (int i = a * s; i < (a + 1) * s; ++i) sum += texels[j * full + i];
-        box[static_cast<std::size_t>(b * m + a)] = static_cast<std::uint8_t>((sum + s * s / 2) / (s * s));
-      }
+    box_filter(texels, full, m, box.data());
     for (int j = 0; j < full; ++j)
       for (int a = 0; a < m; ++a) {
         float sum = 0;
@@ -304,20 +311,9 @@ TextureSet TextureSet::Builder::with_codebook(TextureSet& full) {
     if (const std::int32_t word = book.word_of[candidate++]; word >= 0) {
       push_codeword(set, static_cast<std::uint16_t>(word));
     } else if (compact > 0) {
-      for (int b = 0; b < compact; ++b)  // the compact level's rounded 2 x 2 box filter
-        for (int a = 0; a < compact; ++a) {
-          const std::uint8_t* q = t + 2 * b * resolution_ + 2 * a;
-          box[static_cast<std::size_t>(b * compact + a)] = static_cast<std::uint8_t>((q[0] + q[1] + q[resolution_] + q[resolution_ + 1] + 2) / 4);
-        }
-      if (reduced > 0) {  // the reduced level's box filter, rounded, as the Reducer's
-        const int f = resolution_ / reduced;
-        for (int b = 0; b < reduced; ++b)
-          for (int a = 0; a < reduced; ++a) {
-            int sum = 0;
-            for (int j = b * f; j < (b + 1) * f; ++j)
-              for (int i = a * f; i < (a + 1) * f; ++i) sum += t[j * resolution_ + i];
-            box4[static_cast<std::size_t>(b * reduced + a)] = static_cast<std::uint8_t>((sum + f * f / 2) / (f * f));
-          }
+      box_filter(t, resolution_, compact, box.data());
+      if (reduced > 0) {
+        box_filter(t, resolution_, reduced, box4.data());
         if (texture_codebook::reduced_fits(box.data(), compact, box4.data(), reduced, noise)) {
           push(set, box4.data(), reduced);
           continue;
@@ -426,15 +422,7 @@ void TextureSet::Builder::stage_and_push(std::size_t rows, const std::uint16_t* 
         std::copy(reducer->chosen.begin(), reducer->chosen.end(), q);
         st.level[r] = static_cast<std::uint8_t>(reducer->m);
       } else if (compact_ > 0) {
-        // The 2 x 2 box filter, rounded, written over the row's first compact^2 bytes: texel
-        // (a, b) reads full-resolution rows 2b and 2b + 1, never one an earlier texel overwrote.
-        const int full = resolution_;
-        for (int b = 0; b < compact_; ++b)
-          for (int a = 0; a < compact_; ++a) {
-            const std::uint8_t* t = q + 2 * b * full + 2 * a;
-            const int sum = t[0] + t[1] + t[full] + t[full + 1];
-            q[b * compact_ + a] = static_cast<std::uint8_t>((sum + 2) / 4);
-          }
+        box_filter(q, resolution_, compact_, q);  // over the row's first compact^2 bytes
         st.level[r] = static_cast<std::uint8_t>(compact_);
       } else {
         st.level[r] = static_cast<std::uint8_t>(resolution_);
